@@ -1,0 +1,40 @@
+# sketchpatch developer commands. `make help` lists them.
+PYTHON ?= python3
+VENV ?= .venv
+TORCH ?= torch==2.13.0
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: help install test lint format demo bench clean
+
+help:  ## list the targets
+	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-10s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q "$(TORCH)"
+	$(BIN)/python -m pip install -q -e ".[dev]"
+	touch $(STAMP)
+
+install: $(STAMP)  ## create .venv with a CPU torch ($(TORCH)) and the package in editable mode
+
+test: install  ## run the test suite
+	$(BIN)/python -m pytest
+
+lint: install  ## ruff lint + format check
+	$(BIN)/ruff check src tests experiments
+	$(BIN)/ruff format --check src tests experiments
+
+format: install  ## apply ruff fixes and formatting
+	$(BIN)/ruff check --fix src tests experiments
+	$(BIN)/ruff format src tests experiments
+
+demo: install  ## train a small model on a built-in style and stylize the sample sketches
+	$(BIN)/python experiments/demo.py
+
+bench: install  ## training and stylization speed benchmarks -> experiments/results/bench.{json,md}
+	$(BIN)/python experiments/bench.py
+
+clean:  ## remove build products and caches (keeps .venv)
+	rm -rf build dist *.egg-info .pytest_cache .ruff_cache outputs multirun
