@@ -1,0 +1,17 @@
+channels: 1              # 3 keeps colour end to end (natural media, paper Fig. 12)
+max_pixels: 40000000     # refuse larger images (decompression bombs)
+mining:                  # paper Sec. 3.1 / REFERENCE.md "Patch mining"
+  patch_size: 64
+  stride: 8              # p = 8
+  rotation_step: 8.0     # d = 8 degrees
+  ink_min: 0.1
+  ink_max: 0.9
+  pad: null              # null = patch_size / 2
+  max_patches: 0         # 0 = keep all
+  seed: ${seed}
+hybrid:
+  rule: reference        # reference | paper | none (no hybrids: patch pix2pix)
+  delta: 8               # paper rule: extents in [0, p/2 - delta]
+  flip: true
+batch_size: 64
+num_workers: auto

@@ -1,0 +1,7 @@
+# Built-in paired style 'barbed' (drawn by code, see sketchpatch.data.procedural).
+kind: procedural
+name: barbed
+pattern: barbed
+size: 512          # exemplar canvas (px)
+stroke_width: 6    # plain stroke width of the exemplar (px)
+seed: 0

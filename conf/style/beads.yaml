@@ -1,0 +1,7 @@
+# Built-in paired style 'beads' (drawn by code, see sketchpatch.data.procedural).
+kind: procedural
+name: beads
+pattern: beads
+size: 512          # exemplar canvas (px)
+stroke_width: 6    # plain stroke width of the exemplar (px)
+seed: 0

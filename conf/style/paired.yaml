@@ -1,0 +1,6 @@
+# Your own paired exemplar: style.styled=PATH style.plain=PATH (two files, or two folders
+# whose images are matched by name). Black strokes on white; aligned pixel for pixel.
+kind: paired
+name: paired
+styled: ???
+plain: ???

@@ -1,0 +1,7 @@
+# Distributed data parallel across GPUs and nodes (gloo on CPU, nccl on GPU).
+defaults:
+  - cpu
+accelerator: auto
+devices: auto
+num_nodes: 1
+strategy: ddp

@@ -1,0 +1,1 @@
+"""LightningModules (training logic only) and their helpers."""

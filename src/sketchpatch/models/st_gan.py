@@ -1,0 +1,153 @@
+"""Seamless-translation (ST) GAN: the paper's main network (Sec. 3.2-3.4, Fig. 2).
+
+The generator G maps a hybrid patch h (plain inside, styled borders) to the fully styled
+patch s. Its loss is ``w_recon * L1(G(h), s) + w_disc * (D(G(h)) - 1)^2
++ w_blur * L1(g(G(h)), g(s))`` with g a Gaussian filter; the PatchGAN D sees G(h) as fake
+and a randomly drawn styled patch as real (LSGAN). Loss sets switch terms off for the
+ablation (Fig. 5); without ``w_disc`` there is no discriminator at all.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import lightning as L
+import torch
+import torch.nn.functional as F
+
+from sketchpatch.ink import to_net
+from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
+from sketchpatch.models.logging_utils import log_image_rows
+from sketchpatch.models.schedule import linear_decay_scheduler
+from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
+
+
+class SeamlessTranslationGAN(L.LightningModule):
+    """ST generator (+ optional PatchGAN) trained with manual optimisation: G step, then D step.
+
+    Args:
+        generator: ``ResnetGenerator`` kwargs (paper: ngf 64, n_blocks 9, instance norm).
+        discriminator: ``NLayerDiscriminator`` kwargs (paper: ndf 64, n_layers 3).
+        loss: ``w_recon``, ``w_disc``, ``w_blur`` (paper: all 1), ``blur_kernel`` (10),
+            ``blur_sigma`` (10), ``gan_mode`` ("lsgan").
+        optim: ``lr`` (2e-4), ``beta1`` (0.5), ``beta2`` (0.999).
+        schedule: ``n_constant``, ``n_decay`` and ``unit`` ("epoch" or "step").
+        patch_size, channels: patch geometry (stored for the stylization step).
+        exemplar_stroke_width: median stroke width of the plain training domain (px).
+        style: style name, for the record.
+        log_images_every_n_steps: TensorBoard grid period in batches (0: never).
+        channels_last: run convolutions in channels-last memory format (fast bf16 on CPU).
+    """
+
+    def __init__(self, generator: dict[str, Any], discriminator: dict[str, Any],
+                 loss: dict[str, Any], optim: dict[str, Any], schedule: dict[str, Any],
+                 patch_size: int = 64, channels: int = 1, exemplar_stroke_width: float = 0.0,
+                 style: str = "", log_images_every_n_steps: int = 200,
+                 channels_last: bool = True) -> None:
+        super().__init__()
+        self.save_hyperparameters()
+        self.automatic_optimization = False
+        gen_kwargs = {**generator, "in_channels": channels, "out_channels": channels}
+        self.hparams.generator = gen_kwargs
+        self.generator = ResnetGenerator(**gen_kwargs)
+        self.use_disc = float(loss.get("w_disc", 0.0)) > 0
+        self.use_blur = float(loss.get("w_blur", 0.0)) > 0
+        self.discriminator = (NLayerDiscriminator(in_channels=channels, **discriminator)
+                              if self.use_disc else None)
+        self.gan_loss = GANLoss(loss.get("gan_mode", "lsgan"))
+        self.blur = GaussianBlur(channels, int(loss.get("blur_kernel", 10)),
+                                 float(loss.get("blur_sigma", 10.0)))
+
+    def forward(self, hybrid: torch.Tensor) -> torch.Tensor:
+        """``(N, C, p, p)`` hybrid in [-1, 1] -> styled patch in [-1, 1] (ink = +1)."""
+        return self.generator(hybrid)
+
+    # -- training ---------------------------------------------------------------------------
+    def _inputs(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        fmt = torch.channels_last if self.hparams.channels_last else torch.contiguous_format
+        return {k: to_net(v).contiguous(memory_format=fmt) for k, v in batch.items()}
+
+    def generator_losses(self, fake: torch.Tensor, styled: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Weighted loss terms of G for ``fake = G(h)`` against the styled target."""
+        w = self.hparams.loss
+        terms = {"recon": float(w.get("w_recon", 1.0)) * F.l1_loss(fake.float(), styled.float())}
+        if self.use_blur:
+            terms["blur"] = float(w["w_blur"]) * F.l1_loss(self.blur(fake.float()),
+                                                          self.blur(styled.float()))
+        if self.use_disc:
+            terms["disc"] = float(w["w_disc"]) * self.gan_loss(self.discriminator(fake), True)
+        return terms
+
+    def discriminator_loss(self, real: torch.Tensor, fake: torch.Tensor) -> torch.Tensor:
+        """LSGAN D loss: mean of the real and (detached) fake terms."""
+        return 0.5 * (self.gan_loss(self.discriminator(real), True)
+                      + self.gan_loss(self.discriminator(fake.detach()), False))
+
+    def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        x = self._inputs(batch)
+        optimizers = self.optimizers()
+        opt_g = optimizers[0] if isinstance(optimizers, list) else optimizers
+
+        with self.toggled_optimizer(opt_g):
+            fake = self.generator(x["hybrid"])
+            terms = self.generator_losses(fake, x["styled"])
+            loss_g = sum(terms.values())
+            opt_g.zero_grad(set_to_none=True)
+            self.manual_backward(loss_g)
+            opt_g.step()
+        logs = {f"loss/g_{k}": v.detach() for k, v in terms.items()}
+        logs["loss/g_total"] = loss_g.detach()
+
+        if self.use_disc:
+            opt_d = optimizers[1]
+            with self.toggled_optimizer(opt_d):
+                loss_d = self.discriminator_loss(x["real"], fake)
+                opt_d.zero_grad(set_to_none=True)
+                self.manual_backward(loss_d)
+                opt_d.step()
+            logs["loss/d"] = loss_d.detach()
+
+        if self.hparams.schedule.get("unit", "epoch") == "step":
+            self._step_schedulers()
+        logs["lr"] = torch.tensor(opt_g.param_groups[0]["lr"])
+        self.log_dict(logs, prog_bar=False, on_step=True, on_epoch=False)
+        self.log("g", loss_g.detach(), prog_bar=True, on_step=True, on_epoch=False, logger=False)
+
+        every = int(self.hparams.log_images_every_n_steps)
+        if every > 0 and batch_idx % every == 0:
+            log_image_rows(self, "train/hybrid|generated|styled|mask",
+                           [x["hybrid"], fake, x["styled"], x["mask"]])
+
+    def on_train_epoch_end(self) -> None:
+        if self.hparams.schedule.get("unit", "epoch") == "epoch":
+            self._step_schedulers()
+
+    def _step_schedulers(self) -> None:
+        schedulers = self.lr_schedulers()
+        for s in schedulers if isinstance(schedulers, list) else [schedulers]:
+            s.step()
+
+    def configure_optimizers(self) -> Any:
+        o, s = self.hparams.optim, self.hparams.schedule
+        betas = (float(o.get("beta1", 0.5)), float(o.get("beta2", 0.999)))
+        lr = float(o.get("lr", 2e-4))
+        opts = [torch.optim.Adam(self.generator.parameters(), lr=lr, betas=betas)]
+        if self.use_disc:
+            opts.append(torch.optim.Adam(self.discriminator.parameters(), lr=lr, betas=betas))
+        scheds = [linear_decay_scheduler(opt, int(s["n_constant"]), int(s["n_decay"]))
+                  for opt in opts]
+        return opts, scheds
+
+    def on_fit_start(self) -> None:
+        if self.hparams.channels_last:
+            self.to(memory_format=torch.channels_last)
+
+    # -- checkpoint metadata ----------------------------------------------------------------
+    def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        checkpoint["sketchpatch"] = {
+            "kind": "st", "version": CHECKPOINT_VERSION,
+            "patch_size": int(self.hparams.patch_size), "channels": int(self.hparams.channels),
+            "generator": dict(self.hparams.generator),
+            "exemplar_stroke_width": float(self.hparams.exemplar_stroke_width),
+            "style": str(self.hparams.style),
+        }

@@ -1,0 +1,71 @@
+"""ResNet generator (Johnson et al. 2016, as used by CycleGAN and by SketchPatch's ST network)."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from sketchpatch.nn.norms import init_weights, norm_layer
+
+
+class ResnetBlock(nn.Module):
+    """``x + F(x)`` with F = [reflect-pad, 3x3 conv, norm, ReLU] x 2 (second without ReLU)."""
+
+    def __init__(self, channels: int, norm: str = "instance", dropout: float = 0.0) -> None:
+        super().__init__()
+        norm_fn = norm_layer(norm)
+        use_bias = norm == "instance"  # an affine-free norm leaves the conv its bias
+        layers: list[nn.Module] = [
+            nn.ReflectionPad2d(1),
+            nn.Conv2d(channels, channels, 3, bias=use_bias),
+            norm_fn(channels),
+            nn.ReLU(True),
+        ]
+        if dropout > 0:
+            layers.append(nn.Dropout(dropout))
+        layers += [nn.ReflectionPad2d(1), nn.Conv2d(channels, channels, 3, bias=use_bias),
+                   norm_fn(channels)]
+        self.block = nn.Sequential(*layers)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x + self.block(x)
+
+
+class ResnetGenerator(nn.Module):
+    """Encoder (7x7 conv, two stride-2 convs), ``n_blocks`` residual blocks, decoder, tanh.
+
+    Paper / reference sizes: ``ngf=64``, ``n_blocks=9``, instance norm, no dropout,
+    reflection padding, weights from N(0, 0.02).
+
+    Input and output: ``(N, in_channels, H, W)`` in [-1, 1] (ink = +1), H and W multiples of 4.
+    """
+
+    def __init__(self, in_channels: int = 1, out_channels: int = 1, ngf: int = 64,
+                 n_blocks: int = 9, norm: str = "instance", dropout: float = 0.0,
+                 n_downsampling: int = 2) -> None:
+        super().__init__()
+        norm_fn = norm_layer(norm)
+        use_bias = norm == "instance"
+        layers: list[nn.Module] = [
+            nn.ReflectionPad2d(3),
+            nn.Conv2d(in_channels, ngf, 7, bias=use_bias),
+            norm_fn(ngf),
+            nn.ReLU(True),
+        ]
+        for i in range(n_downsampling):
+            c = ngf * 2**i
+            layers += [nn.Conv2d(c, c * 2, 3, stride=2, padding=1, bias=use_bias),
+                       norm_fn(c * 2), nn.ReLU(True)]
+        width = ngf * 2**n_downsampling
+        layers += [ResnetBlock(width, norm, dropout) for _ in range(n_blocks)]
+        for i in range(n_downsampling, 0, -1):
+            c = ngf * 2**i
+            layers += [nn.ConvTranspose2d(c, c // 2, 3, stride=2, padding=1, output_padding=1,
+                                          bias=use_bias),
+                       norm_fn(c // 2), nn.ReLU(True)]
+        layers += [nn.ReflectionPad2d(3), nn.Conv2d(ngf, out_channels, 7), nn.Tanh()]
+        self.model = nn.Sequential(*layers)
+        init_weights(self)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.model(x)

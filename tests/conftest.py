@@ -1,0 +1,52 @@
+"""Shared fixtures: synthetic exemplars drawn in code (no files, no downloads)."""
+
+from __future__ import annotations
+
+
+import numpy as np
+import pytest
+import torch
+from skimage.draw import disk, line_aa
+
+torch.set_num_threads(2)
+
+
+def draw_strokes(size: int = 160, width: int = 5, seed: int = 0) -> np.ndarray:
+    """A ``(1, size, size)`` plain ink drawing of random thick lines (ink = 1)."""
+    rng = np.random.default_rng(seed)
+    img = np.zeros((size, size), np.float32)
+    for _ in range(6):
+        r0, c0, r1, c1 = rng.integers(10, size - 10, 4)
+        rr, cc, val = line_aa(r0, c0, r1, c1)
+        img[rr, cc] = np.maximum(img[rr, cc], val)
+    from scipy.ndimage import grey_dilation
+
+    img = grey_dilation(img, size=(width, width))
+    return img[None]
+
+
+def stripe_style(plain: np.ndarray) -> np.ndarray:
+    """A crude 'styled' version: the stroke thickened with stripes cut out of it."""
+    from scipy.ndimage import grey_dilation
+
+    thick = grey_dilation(plain[0], size=(5, 5))
+    yy, xx = np.mgrid[: plain.shape[1], : plain.shape[2]]
+    stripes = ((yy + xx) % 6 < 3).astype(np.float32)
+    styled = thick * stripes
+    rr, cc = disk((10, 10), 4, shape=plain.shape[1:])
+    styled[rr, cc] = 1.0
+    return styled[None].astype(np.float32)
+
+
+@pytest.fixture(scope="session")
+def paired_images() -> tuple[np.ndarray, np.ndarray]:
+    """(styled, plain) ``(1, 160, 160)`` aligned synthetic exemplar."""
+    plain = draw_strokes()
+    return stripe_style(plain), plain
+
+
+@pytest.fixture()
+def cache_dir(tmp_path, monkeypatch):
+    path = tmp_path / "cache"
+    monkeypatch.setenv("SKETCHPATCH_CACHE", str(path))
+    return path
