@@ -32,4 +32,5 @@ hydra:
     chdir: false
     config:
       override_dirname:
-        exclude_keys: [experiment, ckpt_path]
+        exclude_keys: [experiment, ckpt_path, paths.cache_dir, paths.output_dir, style.styled,
+                       style.plain, style.font, plain.font, plain.images]

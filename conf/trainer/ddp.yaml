@@ -4,4 +4,4 @@ defaults:
 accelerator: auto
 devices: auto
 num_nodes: 1
-strategy: ddp
+strategy: ddp_find_unused_parameters_true   # G and D are updated by separate backward passes

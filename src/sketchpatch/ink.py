@@ -28,7 +28,9 @@ def ink_mask(ink: np.ndarray, threshold: float = INK_THRESHOLD) -> np.ndarray:
     return ink > threshold
 
 
-def ink_bbox(ink: np.ndarray, threshold: float = INK_THRESHOLD) -> tuple[int, int, int, int] | None:
+def ink_bbox(
+    ink: np.ndarray, threshold: float = INK_THRESHOLD
+) -> tuple[int, int, int, int] | None:
     """Bounding box of the ink as ``(top, left, bottom, right)`` (exclusive end), or None."""
     mask = ink_mask(ink, threshold)
     rows = np.flatnonzero(mask.any(axis=1))

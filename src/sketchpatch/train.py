@@ -29,15 +29,22 @@ def _container(node: Any) -> Any:
     return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
 
 
-def build_trainer(cfg: DictConfig, trainer_cfg: DictConfig | None = None,
-                  output_dir: str | None = None) -> L.Trainer:
+def build_trainer(
+    cfg: DictConfig, trainer_cfg: DictConfig | None = None, output_dir: str | None = None
+) -> L.Trainer:
     """Instantiate the Lightning Trainer with the configured logger and callbacks."""
-    callbacks = [hydra.utils.instantiate(c) for c in (cfg.get("callbacks") or {}).values()
-                 if c is not None and "_target_" in c]
+    callbacks = [
+        hydra.utils.instantiate(c)
+        for c in (cfg.get("callbacks") or {}).values()
+        if c is not None and "_target_" in c
+    ]
     loggers = hydra.utils.instantiate(cfg.logger) if cfg.get("logger") else False
-    return hydra.utils.instantiate(trainer_cfg or cfg.trainer, callbacks=callbacks,
-                                   logger=loggers, **({"default_root_dir": output_dir}
-                                                      if output_dir else {}))
+    return hydra.utils.instantiate(
+        trainer_cfg or cfg.trainer,
+        callbacks=callbacks,
+        logger=loggers,
+        **({"default_root_dir": output_dir} if output_dir else {}),
+    )
 
 
 def mine_paired(exemplars: Exemplars, cfg: DictConfig) -> Path:
@@ -64,8 +71,9 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     L.seed_everything(int(cfg.seed), workers=True)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
-    exemplars = load_exemplars(_container(cfg.style), int(cfg.data.channels),
-                               int(cfg.data.max_pixels))
+    exemplars = load_exemplars(
+        _container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
+    )
     if exemplars.paired:
         pairs_path = mine_paired(exemplars, cfg)
         stroke_width = plain_stroke_width(exemplars)
@@ -76,17 +84,27 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
 
     datamodule = PairedPatchDataModule(
-        str(pairs_path), hybrid_rule=cfg.data.hybrid.rule, delta=int(cfg.data.hybrid.delta),
-        flip=bool(cfg.data.hybrid.flip), batch_size=int(cfg.data.batch_size),
-        num_workers=cfg.data.num_workers, seed=int(cfg.seed))
-    model = hydra.utils.instantiate(cfg.model, exemplar_stroke_width=stroke_width,
-                                    style=exemplars.name)
+        str(pairs_path),
+        hybrid_rule=cfg.data.hybrid.rule,
+        delta=int(cfg.data.hybrid.delta),
+        flip=bool(cfg.data.hybrid.flip),
+        batch_size=int(cfg.data.batch_size),
+        num_workers=cfg.data.num_workers,
+        seed=int(cfg.seed),
+    )
+    model = hydra.utils.instantiate(
+        cfg.model, exemplar_stroke_width=stroke_width, style=exemplars.name
+    )
     trainer = build_trainer(cfg, output_dir=str(output_dir))
     trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.get("ckpt_path"))
 
     checkpoint = output_dir / "checkpoints" / "last.ckpt"
-    result = {"checkpoint": str(checkpoint), "output_dir": str(output_dir),
-              "pairs": str(pairs_path), "stroke_width": stroke_width}
+    result = {
+        "checkpoint": str(checkpoint),
+        "output_dir": str(output_dir),
+        "pairs": str(pairs_path),
+        "stroke_width": stroke_width,
+    }
     if trainer.is_global_zero and cfg.get("preview", {}).get("enabled", False):
         from sketchpatch.stylize import preview_samples
 

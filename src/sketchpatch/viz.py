@@ -6,8 +6,9 @@ import numpy as np
 import torch
 
 
-def make_grid(images: torch.Tensor | np.ndarray, nrow: int = 8, padding: int = 2,
-              pad_value: float = 0.5) -> np.ndarray:
+def make_grid(
+    images: torch.Tensor | np.ndarray, nrow: int = 8, padding: int = 2, pad_value: float = 0.5
+) -> np.ndarray:
     """Tile a batch of images into one image.
 
     Args:
@@ -24,12 +25,15 @@ def make_grid(images: torch.Tensor | np.ndarray, nrow: int = 8, padding: int = 2
     n, c, h, w = images.shape
     ncol = min(nrow, n)
     nrows = (n + ncol - 1) // ncol
-    grid = np.full((c, nrows * (h + padding) + padding, ncol * (w + padding) + padding),
-                   pad_value, dtype=np.float32)
+    grid = np.full(
+        (c, nrows * (h + padding) + padding, ncol * (w + padding) + padding),
+        pad_value,
+        dtype=np.float32,
+    )
     for i in range(n):
         r, col = divmod(i, ncol)
         y, x = padding + r * (h + padding), padding + col * (w + padding)
-        grid[:, y:y + h, x:x + w] = images[i]
+        grid[:, y : y + h, x : x + w] = images[i]
     return grid
 
 

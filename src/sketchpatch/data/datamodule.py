@@ -36,8 +36,13 @@ def load_patches(path: str | Path) -> np.ndarray:
 
 
 class _PatchDataModule(L.LightningDataModule):
-    def __init__(self, batch_size: int = 64, num_workers: int | str = "auto", seed: int = 0,
-                 drop_last: bool = True) -> None:
+    def __init__(
+        self,
+        batch_size: int = 64,
+        num_workers: int | str = "auto",
+        seed: int = 0,
+        drop_last: bool = True,
+    ) -> None:
         super().__init__()
         self.batch_size, self.seed, self.drop_last = batch_size, seed, drop_last
         self.num_workers = auto_workers(num_workers)
@@ -47,10 +52,15 @@ class _PatchDataModule(L.LightningDataModule):
         assert self.dataset is not None, "call setup('fit') first"
         if len(self.dataset) < self.batch_size and self.drop_last:
             raise ValueError(f"only {len(self.dataset)} patches for batch size {self.batch_size}")
-        return DataLoader(self.dataset, batch_size=self.batch_size,
-                          sampler=SeededSampler(len(self.dataset), self.seed),
-                          num_workers=self.num_workers, drop_last=self.drop_last,
-                          persistent_workers=self.num_workers > 0, pin_memory=False)
+        return DataLoader(
+            self.dataset,
+            batch_size=self.batch_size,
+            sampler=SeededSampler(len(self.dataset), self.seed),
+            num_workers=self.num_workers,
+            drop_last=self.drop_last,
+            persistent_workers=self.num_workers > 0,
+            pin_memory=False,
+        )
 
     def train_dataloader(self) -> DataLoader:
         return self._loader()
@@ -66,8 +76,14 @@ class PairedPatchDataModule(_PatchDataModule):
         batch_size, num_workers, seed: loader settings.
     """
 
-    def __init__(self, patches_path: str, hybrid_rule: str = "reference", delta: int = 8,
-                 flip: bool = True, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        patches_path: str,
+        hybrid_rule: str = "reference",
+        delta: int = 8,
+        flip: bool = True,
+        **kwargs: Any,
+    ) -> None:
         super().__init__(**kwargs)
         self.patches_path = patches_path
         self.hybrid_rule, self.delta, self.flip = hybrid_rule, delta, flip
@@ -76,23 +92,31 @@ class PairedPatchDataModule(_PatchDataModule):
         if self.dataset is None:
             patches = load_patches(self.patches_path)
             self.dataset = HybridPatchDataset(patches, self.hybrid_rule, self.delta, self.flip)
-            logger.info("training on %d paired patches (%s hybrids)", len(patches),
-                        self.hybrid_rule)
+            logger.info(
+                "training on %d paired patches (%s hybrids)", len(patches), self.hybrid_rule
+            )
 
 
 class UnpairedPatchDataModule(_PatchDataModule):
     """Unaligned batches ``{"real_a": styled, "real_b": plain}`` for the patch CycleGAN."""
 
-    def __init__(self, styled_path: str, plain_path: str, flip: bool = True,
-                 **kwargs: Any) -> None:
+    def __init__(
+        self, styled_path: str, plain_path: str, flip: bool = True, **kwargs: Any
+    ) -> None:
         super().__init__(**kwargs)
         self.styled_path, self.plain_path, self.flip = styled_path, plain_path, flip
 
     def setup(self, stage: str | None = None) -> None:
         if self.dataset is None:
-            self.dataset = UnpairedPatchDataset(load_patches(self.styled_path),
-                                                load_patches(self.plain_path), self.flip)
+            self.dataset = UnpairedPatchDataset(
+                load_patches(self.styled_path), load_patches(self.plain_path), self.flip
+            )
 
 
-__all__ = ["MiningConfig", "PairedPatchDataModule", "UnpairedPatchDataModule", "auto_workers",
-           "load_patches"]
+__all__ = [
+    "MiningConfig",
+    "PairedPatchDataModule",
+    "UnpairedPatchDataModule",
+    "auto_workers",
+    "load_patches",
+]

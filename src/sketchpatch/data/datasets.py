@@ -13,7 +13,13 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
-from sketchpatch.data.hybrid import apply_flip, extents_mask, make_hybrid, random_flip, sample_extents
+from sketchpatch.data.hybrid import (
+    apply_flip,
+    extents_mask,
+    make_hybrid,
+    random_flip,
+    sample_extents,
+)
 
 
 class SeededSampler(Sampler[tuple[int, int]]):
@@ -57,8 +63,9 @@ class HybridPatchDataset(Dataset):
     ``(1, p, p)`` with 1 where the hybrid is styled.
     """
 
-    def __init__(self, patches: np.ndarray, rule: str = "reference", delta: int = 8,
-                 flip: bool = True) -> None:
+    def __init__(
+        self, patches: np.ndarray, rule: str = "reference", delta: int = 8, flip: bool = True
+    ) -> None:
         if patches.ndim != 5 or patches.shape[1] != 2:
             raise ValueError(f"expected (N, 2, C, p, p) paired patches, got {patches.shape}")
         self.patches, self.rule, self.delta, self.flip = patches, rule, delta, flip
@@ -76,10 +83,16 @@ class HybridPatchDataset(Dataset):
         mask = extents_mask(extents, self.patch_size)
         hybrid = make_hybrid(styled, plain, mask)
         flip = random_flip(rng) if self.flip else "none"
-        out = {"hybrid": hybrid, "styled": styled, "plain": plain, "real": real,
-               "mask": mask[None].astype(np.uint8)}
-        return {k: torch.from_numpy(np.ascontiguousarray(apply_flip(v, flip)))
-                for k, v in out.items()}
+        out = {
+            "hybrid": hybrid,
+            "styled": styled,
+            "plain": plain,
+            "real": real,
+            "mask": mask[None].astype(np.uint8),
+        }
+        return {
+            k: torch.from_numpy(np.ascontiguousarray(apply_flip(v, flip))) for k, v in out.items()
+        }
 
 
 class UnpairedPatchDataset(Dataset):
@@ -106,5 +119,7 @@ class UnpairedPatchDataset(Dataset):
         b = np.array(self.b[int(rng.integers(len(self.b))), 0])
         if self.flip:
             a, b = apply_flip(a, random_flip(rng)), apply_flip(b, random_flip(rng))
-        return {"real_a": torch.from_numpy(np.ascontiguousarray(a)),
-                "real_b": torch.from_numpy(np.ascontiguousarray(b))}
+        return {
+            "real_a": torch.from_numpy(np.ascontiguousarray(a)),
+            "real_b": torch.from_numpy(np.ascontiguousarray(b)),
+        }

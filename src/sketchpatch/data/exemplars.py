@@ -42,12 +42,15 @@ class Exemplars:
 
 def _channels(images: list[np.ndarray], channels: int) -> list[np.ndarray]:
     """Repeat single-channel images to ``channels`` (procedural and glyph images are grey)."""
-    return [np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
-            for im in images]
+    return [
+        np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
+        for im in images
+    ]
 
 
-def load_exemplars(style: Mapping[str, Any], channels: int = 1,
-                   max_pixels: int = io.DEFAULT_MAX_PIXELS) -> Exemplars:
+def load_exemplars(
+    style: Mapping[str, Any], channels: int = 1, max_pixels: int = io.DEFAULT_MAX_PIXELS
+) -> Exemplars:
     """Load the exemplar images that a ``style`` config node describes.
 
     Raises:
@@ -59,14 +62,18 @@ def load_exemplars(style: Mapping[str, Any], channels: int = 1,
     if kind == "procedural":
         from sketchpatch.data.procedural import paired_exemplar
 
-        styled, plain = paired_exemplar(style["pattern"], size=int(style.get("size", 512)),
-                                        stroke_width=float(style.get("stroke_width", 6)),
-                                        seed=int(style.get("seed", 0)))
+        styled, plain = paired_exemplar(
+            style["pattern"],
+            size=int(style.get("size", 512)),
+            stroke_width=float(style.get("stroke_width", 6)),
+            seed=int(style.get("seed", 0)),
+        )
         return Exemplars(name, _channels([styled], channels), _channels([plain], channels))
     if kind == "paired":
         _require(style, "styled", "plain")
-        pairs = io.read_pairs(style["styled"], style["plain"], channels=channels,
-                              max_pixels=max_pixels)
+        pairs = io.read_pairs(
+            style["styled"], style["plain"], channels=channels, max_pixels=max_pixels
+        )
         logger.info("style %s: %d paired exemplar(s)", name, len(pairs))
         return Exemplars(name, [s for _, s, _ in pairs], [p for _, _, p in pairs])
     if kind == "unpaired":
@@ -79,10 +86,12 @@ def load_exemplars(style: Mapping[str, Any], channels: int = 1,
         from sketchpatch.data import typeface
 
         font = typeface.find_font(style["font"], style.get("fonts_dir"))
-        glyphs = typeface.render_glyphs(font, charset=style.get("charset",
-                                                                typeface.DEFAULT_CHARSET),
-                                        canvas=int(style.get("canvas", 400)),
-                                        cap_height=int(style.get("cap_height", 200)))
+        glyphs = typeface.render_glyphs(
+            font,
+            charset=style.get("charset", typeface.DEFAULT_CHARSET),
+            canvas=int(style.get("canvas", 400)),
+            cap_height=int(style.get("cap_height", 200)),
+        )
         return Exemplars(name, _channels(list(glyphs.values()), channels), None)
     raise ValueError(f"unknown style.kind {kind!r}: choose one of {STYLE_KINDS}")
 
@@ -92,4 +101,5 @@ def _require(style: Mapping[str, Any], *keys: str) -> None:
     if missing:
         raise io.InputError(
             f"style '{style.get('name', style.get('kind'))}' needs "
-            + ", ".join(f"style.{k}=PATH" for k in missing))
+            + ", ".join(f"style.{k}=PATH" for k in missing)
+        )

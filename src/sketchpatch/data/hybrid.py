@@ -17,8 +17,13 @@ import numpy as np
 HYBRID_RULES = ("paper", "reference", "none")
 
 
-def sample_extents(rng: np.random.Generator, patch_size: int = 64, rule: str = "reference",
-                   delta: int = 8, p_plain: float = 0.5) -> tuple[int, int, int, int]:
+def sample_extents(
+    rng: np.random.Generator,
+    patch_size: int = 64,
+    rule: str = "reference",
+    delta: int = 8,
+    p_plain: float = 0.5,
+) -> tuple[int, int, int, int]:
     """Draw the styled border extents ``(top, bottom, left, right)`` in px.
 
     Args:
@@ -56,11 +61,11 @@ def extents_mask(extents: tuple[int, int, int, int], patch_size: int = 64) -> np
     if t:
         mask[:t] = True
     if b:
-        mask[patch_size - b:] = True
+        mask[patch_size - b :] = True
     if left:
         mask[:, :left] = True
     if r:
-        mask[:, patch_size - r:] = True
+        mask[:, patch_size - r :] = True
     return mask
 
 

@@ -74,8 +74,12 @@ def _window_ink_fraction(mask: np.ndarray, patch: int, stride: int) -> np.ndarra
     ys = np.arange(0, h - patch + 1, stride)
     xs = np.arange(0, w - patch + 1, stride)
     y0, x0 = np.meshgrid(ys, xs, indexing="ij")
-    total = (integral[y0 + patch, x0 + patch] - integral[y0, x0 + patch]
-             - integral[y0 + patch, x0] + integral[y0, x0])
+    total = (
+        integral[y0 + patch, x0 + patch]
+        - integral[y0, x0 + patch]
+        - integral[y0 + patch, x0]
+        + integral[y0, x0]
+    )
     return total / float(patch * patch)
 
 
@@ -84,11 +88,18 @@ def rotate_ink(ink: np.ndarray, angle: float) -> np.ndarray:
     to fit, corners filled with paper (ink 0), values clipped to [0, 1]."""
     if angle % 360 == 0:
         return ink
-    return np.stack([
-        np.clip(rotate(ch, angle, resize=True, order=3, mode="constant", cval=0.0,
-                       preserve_range=True), 0.0, 1.0).astype(np.float32)
-        for ch in ink
-    ])
+    return np.stack(
+        [
+            np.clip(
+                rotate(
+                    ch, angle, resize=True, order=3, mode="constant", cval=0.0, preserve_range=True
+                ),
+                0.0,
+                1.0,
+            ).astype(np.float32)
+            for ch in ink
+        ]
+    )
 
 
 def rotations(step: float) -> np.ndarray:
@@ -96,8 +107,9 @@ def rotations(step: float) -> np.ndarray:
     return np.arange(0.0, 360.0 - 1e-9, step)
 
 
-def mine_patches(images: Sequence[np.ndarray], cfg: MiningConfig = MiningConfig(),
-                 test_index: int = -1) -> np.ndarray:
+def mine_patches(
+    images: Sequence[np.ndarray], cfg: MiningConfig = MiningConfig(), test_index: int = -1
+) -> np.ndarray:
     """Cut rotated, overlapping patches out of aligned images with identical transforms.
 
     Args:
@@ -119,8 +131,9 @@ def mine_patches(images: Sequence[np.ndarray], cfg: MiningConfig = MiningConfig(
     if box is None:
         raise ValueError("exemplar holds no ink")
     top, left, bottom, right = box
-    base = [np.pad(im[:, top:bottom, left:right], ((0, 0), (pad, pad), (pad, pad)))
-            for im in images]
+    base = [
+        np.pad(im[:, top:bottom, left:right], ((0, 0), (pad, pad), (pad, pad))) for im in images
+    ]
     chunks: list[np.ndarray] = []
     for angle in rotations(cfg.rotation_step):
         rotated = [rotate_ink(im, angle) for im in base]
@@ -131,8 +144,7 @@ def mine_patches(images: Sequence[np.ndarray], cfg: MiningConfig = MiningConfig(
         keep = (frac >= cfg.ink_min) & (frac <= cfg.ink_max)
         if not keep.any():
             continue
-        stacked = np.stack([_windows(to_uint8(r), p, cfg.stride)[keep] for r in rotated],
-                           axis=1)
+        stacked = np.stack([_windows(to_uint8(r), p, cfg.stride)[keep] for r in rotated], axis=1)
         chunks.append(stacked)
     if not chunks:
         return np.zeros((0, len(images), images[0].shape[0], p, p), dtype=np.uint8)
@@ -143,15 +155,17 @@ def mine_patches(images: Sequence[np.ndarray], cfg: MiningConfig = MiningConfig(
     return patches
 
 
-def mine_exemplars(exemplars: Sequence[Sequence[np.ndarray]],
-                   cfg: MiningConfig = MiningConfig()) -> np.ndarray:
-    """Mine several exemplars (each a tuple of aligned images) into one ``(N, K, C, p, p)`` stack."""
+def mine_exemplars(
+    exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig = MiningConfig()
+) -> np.ndarray:
+    """Mine several exemplars (tuples of aligned images) into one ``(N, K, C, p, p)`` stack."""
     stacks = [mine_patches(images, cfg) for images in exemplars]
     return np.concatenate(stacks) if stacks else np.zeros((0,), np.uint8)
 
 
-def cache_key(exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig,
-              extra: str = "") -> str:
+def cache_key(
+    exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig, extra: str = ""
+) -> str:
     """Hex digest of the exemplars' pixel bytes and shapes, the settings and ``extra``."""
     h = hashlib.sha256()
     for images in exemplars:
@@ -176,8 +190,12 @@ def save_atomic(array: np.ndarray, path: Path) -> None:
         raise
 
 
-def mine_cached(exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig, cache_dir: str | Path,
-                tag: str = "patches") -> Path:
+def mine_cached(
+    exemplars: Sequence[Sequence[np.ndarray]],
+    cfg: MiningConfig,
+    cache_dir: str | Path,
+    tag: str = "patches",
+) -> Path:
     """Mine with an on-disk cache; returns the path of the ``(N, K, C, p, p)`` uint8 ``.npy``.
 
     The file name is ``<tag>-<key>.npy`` with ``key`` = :func:`cache_key`; a rerun with the same
@@ -192,13 +210,28 @@ def mine_cached(exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig, ca
     if len(patches) == 0:
         raise ValueError(
             "no patch passed the ink test: the exemplar's strokes are too thin or too sparse "
-            f"for {cfg.patch_size} px patches with ink fraction in [{cfg.ink_min}, {cfg.ink_max}]")
+            f"for {cfg.patch_size} px patches with ink fraction in [{cfg.ink_min}, {cfg.ink_max}]"
+        )
     save_atomic(patches, path)
-    logger.info("mined %d patches of %d px from %d exemplar(s) in %.1f s -> %s (%.1f MB)",
-                len(patches), cfg.patch_size, len(exemplars), time.perf_counter() - start, path,
-                path.stat().st_size / 1e6)
+    logger.info(
+        "mined %d patches of %d px from %d exemplar(s) in %.1f s -> %s (%.1f MB)",
+        len(patches),
+        cfg.patch_size,
+        len(exemplars),
+        time.perf_counter() - start,
+        path,
+        path.stat().st_size / 1e6,
+    )
     return path
 
 
-__all__ = ["MiningConfig", "cache_key", "mine_cached", "mine_exemplars",
-           "mine_patches", "rotate_ink", "rotations", "save_atomic"]
+__all__ = [
+    "MiningConfig",
+    "cache_key",
+    "mine_cached",
+    "mine_exemplars",
+    "mine_patches",
+    "rotate_ink",
+    "rotations",
+    "save_atomic",
+]

@@ -40,8 +40,9 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     return ckpt
 
 
-def load_generator(path: str | Path, kind: str = "st",
-                   prefix: str | None = None) -> tuple[ResnetGenerator, dict[str, Any]]:
+def load_generator(
+    path: str | Path, kind: str = "st", prefix: str | None = None
+) -> tuple[ResnetGenerator, dict[str, Any]]:
     """Rebuild a trained generator from a checkpoint alone.
 
     Args:
@@ -58,7 +59,7 @@ def load_generator(path: str | Path, kind: str = "st",
     if meta.get("kind") != kind:
         raise CheckpointError(f"{path}: a {meta.get('kind')!r} checkpoint, expected {kind!r}")
     prefix = prefix or ("generator." if kind == "st" else "g_ba.")
-    state = {k[len(prefix):]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
+    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
     if not state:
         raise CheckpointError(f"{path}: no weights under '{prefix}'")
     generator = ResnetGenerator(**meta["generator"])

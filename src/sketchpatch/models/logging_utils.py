@@ -9,8 +9,9 @@ from sketchpatch.ink import from_net
 from sketchpatch.viz import make_grid
 
 
-def log_image_rows(module: L.LightningModule, tag: str, rows: list[torch.Tensor],
-                   max_items: int = 8) -> None:
+def log_image_rows(
+    module: L.LightningModule, tag: str, rows: list[torch.Tensor], max_items: int = 8
+) -> None:
     """Log a grid whose columns are ``rows`` (each ``(N, C, p, p)`` in [-1, 1], ink = +1).
 
     Column ``j`` of the picture is ``rows[j]``; each line is one sample; shown black on white.

@@ -39,11 +39,20 @@ class SeamlessTranslationGAN(L.LightningModule):
         channels_last: run convolutions in channels-last memory format (fast bf16 on CPU).
     """
 
-    def __init__(self, generator: dict[str, Any], discriminator: dict[str, Any],
-                 loss: dict[str, Any], optim: dict[str, Any], schedule: dict[str, Any],
-                 patch_size: int = 64, channels: int = 1, exemplar_stroke_width: float = 0.0,
-                 style: str = "", log_images_every_n_steps: int = 200,
-                 channels_last: bool = True) -> None:
+    def __init__(
+        self,
+        generator: dict[str, Any],
+        discriminator: dict[str, Any],
+        loss: dict[str, Any],
+        optim: dict[str, Any],
+        schedule: dict[str, Any],
+        patch_size: int = 64,
+        channels: int = 1,
+        exemplar_stroke_width: float = 0.0,
+        style: str = "",
+        log_images_every_n_steps: int = 200,
+        channels_last: bool = True,
+    ) -> None:
         super().__init__()
         self.save_hyperparameters()
         self.automatic_optimization = False
@@ -52,11 +61,13 @@ class SeamlessTranslationGAN(L.LightningModule):
         self.generator = ResnetGenerator(**gen_kwargs)
         self.use_disc = float(loss.get("w_disc", 0.0)) > 0
         self.use_blur = float(loss.get("w_blur", 0.0)) > 0
-        self.discriminator = (NLayerDiscriminator(in_channels=channels, **discriminator)
-                              if self.use_disc else None)
+        self.discriminator = (
+            NLayerDiscriminator(in_channels=channels, **discriminator) if self.use_disc else None
+        )
         self.gan_loss = GANLoss(loss.get("gan_mode", "lsgan"))
-        self.blur = GaussianBlur(channels, int(loss.get("blur_kernel", 10)),
-                                 float(loss.get("blur_sigma", 10.0)))
+        self.blur = GaussianBlur(
+            channels, int(loss.get("blur_kernel", 10)), float(loss.get("blur_sigma", 10.0))
+        )
 
     def forward(self, hybrid: torch.Tensor) -> torch.Tensor:
         """``(N, C, p, p)`` hybrid in [-1, 1] -> styled patch in [-1, 1] (ink = +1)."""
@@ -67,21 +78,26 @@ class SeamlessTranslationGAN(L.LightningModule):
         fmt = torch.channels_last if self.hparams.channels_last else torch.contiguous_format
         return {k: to_net(v).contiguous(memory_format=fmt) for k, v in batch.items()}
 
-    def generator_losses(self, fake: torch.Tensor, styled: torch.Tensor) -> dict[str, torch.Tensor]:
+    def generator_losses(
+        self, fake: torch.Tensor, styled: torch.Tensor
+    ) -> dict[str, torch.Tensor]:
         """Weighted loss terms of G for ``fake = G(h)`` against the styled target."""
         w = self.hparams.loss
         terms = {"recon": float(w.get("w_recon", 1.0)) * F.l1_loss(fake.float(), styled.float())}
         if self.use_blur:
-            terms["blur"] = float(w["w_blur"]) * F.l1_loss(self.blur(fake.float()),
-                                                          self.blur(styled.float()))
+            terms["blur"] = float(w["w_blur"]) * F.l1_loss(
+                self.blur(fake.float()), self.blur(styled.float())
+            )
         if self.use_disc:
             terms["disc"] = float(w["w_disc"]) * self.gan_loss(self.discriminator(fake), True)
         return terms
 
     def discriminator_loss(self, real: torch.Tensor, fake: torch.Tensor) -> torch.Tensor:
         """LSGAN D loss: mean of the real and (detached) fake terms."""
-        return 0.5 * (self.gan_loss(self.discriminator(real), True)
-                      + self.gan_loss(self.discriminator(fake.detach()), False))
+        return 0.5 * (
+            self.gan_loss(self.discriminator(real), True)
+            + self.gan_loss(self.discriminator(fake.detach()), False)
+        )
 
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         x = self._inputs(batch)
@@ -115,8 +131,11 @@ class SeamlessTranslationGAN(L.LightningModule):
 
         every = int(self.hparams.log_images_every_n_steps)
         if every > 0 and batch_idx % every == 0:
-            log_image_rows(self, "train/hybrid|generated|styled|mask",
-                           [x["hybrid"], fake, x["styled"], x["mask"]])
+            log_image_rows(
+                self,
+                "train/hybrid|generated|styled|mask",
+                [x["hybrid"], fake, x["styled"], x["mask"]],
+            )
 
     def on_train_epoch_end(self) -> None:
         if self.hparams.schedule.get("unit", "epoch") == "epoch":
@@ -134,8 +153,9 @@ class SeamlessTranslationGAN(L.LightningModule):
         opts = [torch.optim.Adam(self.generator.parameters(), lr=lr, betas=betas)]
         if self.use_disc:
             opts.append(torch.optim.Adam(self.discriminator.parameters(), lr=lr, betas=betas))
-        scheds = [linear_decay_scheduler(opt, int(s["n_constant"]), int(s["n_decay"]))
-                  for opt in opts]
+        scheds = [
+            linear_decay_scheduler(opt, int(s["n_constant"]), int(s["n_decay"])) for opt in opts
+        ]
         return opts, scheds
 
     def on_fit_start(self) -> None:
@@ -145,8 +165,10 @@ class SeamlessTranslationGAN(L.LightningModule):
     # -- checkpoint metadata ----------------------------------------------------------------
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
         checkpoint["sketchpatch"] = {
-            "kind": "st", "version": CHECKPOINT_VERSION,
-            "patch_size": int(self.hparams.patch_size), "channels": int(self.hparams.channels),
+            "kind": "st",
+            "version": CHECKPOINT_VERSION,
+            "patch_size": int(self.hparams.patch_size),
+            "channels": int(self.hparams.channels),
             "generator": dict(self.hparams.generator),
             "exemplar_stroke_width": float(self.hparams.exemplar_stroke_width),
             "style": str(self.hparams.style),

@@ -23,8 +23,11 @@ class ResnetBlock(nn.Module):
         ]
         if dropout > 0:
             layers.append(nn.Dropout(dropout))
-        layers += [nn.ReflectionPad2d(1), nn.Conv2d(channels, channels, 3, bias=use_bias),
-                   norm_fn(channels)]
+        layers += [
+            nn.ReflectionPad2d(1),
+            nn.Conv2d(channels, channels, 3, bias=use_bias),
+            norm_fn(channels),
+        ]
         self.block = nn.Sequential(*layers)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -40,9 +43,16 @@ class ResnetGenerator(nn.Module):
     Input and output: ``(N, in_channels, H, W)`` in [-1, 1] (ink = +1), H and W multiples of 4.
     """
 
-    def __init__(self, in_channels: int = 1, out_channels: int = 1, ngf: int = 64,
-                 n_blocks: int = 9, norm: str = "instance", dropout: float = 0.0,
-                 n_downsampling: int = 2) -> None:
+    def __init__(
+        self,
+        in_channels: int = 1,
+        out_channels: int = 1,
+        ngf: int = 64,
+        n_blocks: int = 9,
+        norm: str = "instance",
+        dropout: float = 0.0,
+        n_downsampling: int = 2,
+    ) -> None:
         super().__init__()
         norm_fn = norm_layer(norm)
         use_bias = norm == "instance"
@@ -54,15 +64,22 @@ class ResnetGenerator(nn.Module):
         ]
         for i in range(n_downsampling):
             c = ngf * 2**i
-            layers += [nn.Conv2d(c, c * 2, 3, stride=2, padding=1, bias=use_bias),
-                       norm_fn(c * 2), nn.ReLU(True)]
+            layers += [
+                nn.Conv2d(c, c * 2, 3, stride=2, padding=1, bias=use_bias),
+                norm_fn(c * 2),
+                nn.ReLU(True),
+            ]
         width = ngf * 2**n_downsampling
         layers += [ResnetBlock(width, norm, dropout) for _ in range(n_blocks)]
         for i in range(n_downsampling, 0, -1):
             c = ngf * 2**i
-            layers += [nn.ConvTranspose2d(c, c // 2, 3, stride=2, padding=1, output_padding=1,
-                                          bias=use_bias),
-                       norm_fn(c // 2), nn.ReLU(True)]
+            layers += [
+                nn.ConvTranspose2d(
+                    c, c // 2, 3, stride=2, padding=1, output_padding=1, bias=use_bias
+                ),
+                norm_fn(c // 2),
+                nn.ReLU(True),
+            ]
         layers += [nn.ReflectionPad2d(3), nn.Conv2d(ngf, out_channels, 7), nn.Tanh()]
         self.model = nn.Sequential(*layers)
         init_weights(self)

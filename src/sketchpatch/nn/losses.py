@@ -15,8 +15,9 @@ class GANLoss(nn.Module):
     Labels are buffers so they follow the module's device and dtype.
     """
 
-    def __init__(self, gan_mode: str = "lsgan", real_label: float = 1.0,
-                 fake_label: float = 0.0) -> None:
+    def __init__(
+        self, gan_mode: str = "lsgan", real_label: float = 1.0, fake_label: float = 0.0
+    ) -> None:
         super().__init__()
         if gan_mode not in ("lsgan", "vanilla"):
             raise ValueError(f"unknown gan_mode {gan_mode!r}: choose lsgan or vanilla")
@@ -34,7 +35,7 @@ class GANLoss(nn.Module):
 
 
 def gaussian_kernel(size: int, sigma: float) -> torch.Tensor:
-    """Normalised 2-D Gaussian ``(size, size)`` summing to 1 (even sizes are centred between px)."""
+    """Normalised 2-D Gaussian ``(size, size)`` summing to 1 (even sizes centred between px)."""
     coords = torch.arange(size, dtype=torch.float64) - (size - 1) / 2.0
     g = torch.exp(-(coords**2) / (2.0 * sigma**2))
     kernel = torch.outer(g, g)
@@ -53,7 +54,9 @@ class GaussianBlur(nn.Module):
         self.channels = channels
         self.kernel_size = kernel_size
         kernel = gaussian_kernel(kernel_size, sigma)
-        self.register_buffer("weight", kernel.expand(channels, 1, kernel_size, kernel_size).clone())
+        self.register_buffer(
+            "weight", kernel.expand(channels, 1, kernel_size, kernel_size).clone()
+        )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """``(N, C, H, W)`` -> blurred ``(N, C, H, W)``."""
@@ -61,4 +64,3 @@ class GaussianBlur(nn.Module):
         hi = self.kernel_size - 1 - lo
         x = F.pad(x, (lo, hi, lo, hi), mode="reflect")
         return F.conv2d(x, self.weight.to(x.dtype), groups=self.channels)
-

@@ -1,0 +1,124 @@
+"""Training speed of the ST GAN at the paper's size, fp32 vs bf16 autocast, side by side.
+
+    .venv/bin/python experiments/bench_train.py [--steps 6] [--warmup 2] [--batch 64]
+
+Runs the real Lightning training step (G step then D step, loss=full) on mined patches of a
+built-in style, timing every batch with a callback; reports the median of the timed steps
+in s/step and patches/s, next to the reference (the authors' code at the same size on this
+CPU: 7.29 s/step, 8.8 patches/s). Writes ``experiments/results/bench_train.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from lightning.pytorch.callbacks import Callback
+
+from sketchpatch.data.datamodule import PairedPatchDataModule
+from sketchpatch.data.mining import save_atomic
+from sketchpatch.models.st_gan import SeamlessTranslationGAN
+
+REFERENCE_S_PER_STEP = 7.29
+PAPER_MODEL = {
+    "generator": {"ngf": 64, "n_blocks": 9, "norm": "instance"},
+    "discriminator": {"ndf": 64, "n_layers": 3, "norm": "instance"},
+    "loss": {"w_recon": 1.0, "w_disc": 1.0, "w_blur": 1.0},
+    "optim": {"lr": 2e-4, "beta1": 0.5, "beta2": 0.999},
+    "schedule": {"n_constant": 100, "n_decay": 100},
+}
+
+
+class StepTimer(Callback):
+    def __init__(self) -> None:
+        self.times: list[float] = []
+        self._t = 0.0
+
+    def on_train_batch_start(self, *args) -> None:
+        self._t = time.perf_counter()
+
+    def on_train_batch_end(self, *args) -> None:
+        self.times.append(time.perf_counter() - self._t)
+
+
+def synthetic_pairs(path: Path, n: int, seed: int = 0) -> Path:
+    """Random paired uint8 patches: step time does not depend on patch content."""
+    rng = np.random.default_rng(seed)
+    save_atomic(rng.integers(0, 256, size=(n, 2, 1, 64, 64), dtype=np.uint8), path)
+    return path
+
+
+def run(
+    precision: str, channels_last: bool, steps: int, warmup: int, batch: int, pairs: Path
+) -> dict:
+    torch.manual_seed(0)
+    model = SeamlessTranslationGAN(
+        **PAPER_MODEL, log_images_every_n_steps=0, channels_last=channels_last
+    )
+    dm = PairedPatchDataModule(str(pairs), batch_size=batch, num_workers=0)
+    timer = StepTimer()
+    trainer = L.Trainer(
+        accelerator="cpu",
+        precision=precision,
+        max_steps=2 * (steps + warmup),
+        logger=False,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        callbacks=[timer],
+    )
+    trainer.fit(model, datamodule=dm)
+    timed = timer.times[warmup:]
+    s_per_step = statistics.median(timed)
+    return {
+        "precision": precision,
+        "channels_last": channels_last,
+        "batch": batch,
+        "steps_timed": len(timed),
+        "s_per_step": s_per_step,
+        "patches_per_s": batch / s_per_step,
+        "speedup_vs_reference": REFERENCE_S_PER_STEP / s_per_step,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=6)
+    parser.add_argument("--warmup", type=int, default=2)
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--out", default="experiments/results/bench_train.json")
+    args = parser.parse_args()
+    out = Path(args.out)
+    pairs = synthetic_pairs(out.parent / "bench_pairs.npy", 4096)
+    configs = [("32-true", False), ("32-true", True), ("bf16-mixed", True), ("bf16-mixed", False)]
+    results = []
+    for precision, cl in configs:
+        r = run(precision, cl, args.steps, args.warmup, args.batch, pairs)
+        print(
+            f"{precision:>10} channels_last={cl!s:5} {r['s_per_step']:.3f} s/step "
+            f"{r['patches_per_s']:.1f} patches/s  x{r['speedup_vs_reference']:.2f} vs reference"
+        )
+        results.append(r)
+    pairs.unlink(missing_ok=True)
+    report = {
+        "machine": {
+            "cpus": torch.get_num_threads(),
+            "torch": torch.__version__,
+            "processor": platform.processor() or platform.machine(),
+        },
+        "reference_s_per_step": REFERENCE_S_PER_STEP,
+        "results": results,
+    }
+    out.write_text(json.dumps(report, indent=2))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Classical baselines that SketchPatch is compared against (e.g. Image Analogies)."""

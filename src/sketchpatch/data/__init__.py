@@ -1,0 +1,1 @@
+"""Data preparation: image and typeface input, patch mining, hybrid training patches."""

@@ -1,0 +1,458 @@
+"""Image file input and output with one-line, self-explanatory errors.
+
+Everything returned is the package's internal ink image: ``float32`` ``(C, H, W)`` in
+``[0, 1]`` with ink = 1 and white paper = 0 (RGB: each channel is ``1 - rgb``). Files on disk
+are black strokes on white paper; the conversion happens only here.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import os
+import re
+import secrets
+import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from sketchpatch.ink import ink_mask, to_paper
+
+logger = logging.getLogger(__name__)
+
+IMAGE_SUFFIXES: tuple[str, ...] = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+SKETCH_SUFFIXES: tuple[str, ...] = (*IMAGE_SUFFIXES, ".svg")
+DEFAULT_MAX_PIXELS = 40_000_000
+
+# ITU-R BT.601 luma weights, the ones Pillow uses for RGB -> L.
+_LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)
+
+_SVG_EXTRA_HINT = "SVG input needs the optional 'svg' extra: pip install 'sketchpatch[svg]'"
+
+# CSS absolute length units in px (96 px per inch), used to size an SVG before rendering it.
+_CSS_UNITS = {
+    "": 1.0,
+    "px": 1.0,
+    "in": 96.0,
+    "cm": 96.0 / 2.54,
+    "mm": 96.0 / 25.4,
+    "pt": 96.0 / 72.0,
+    "pc": 16.0,
+    "q": 96.0 / 101.6,
+}
+
+
+class InputError(ValueError):
+    """A bad input file or folder; ``str(err)`` is one line naming the file and the problem.
+
+    Command-line tools print the message alone, without a traceback, so it must stand alone.
+    Any line breaks in the message are folded into spaces.
+    """
+
+    def __init__(self, message: str) -> None:
+        super().__init__(_one_line(message))
+
+
+def _one_line(text: object) -> str:
+    """Collapse all whitespace runs (newlines included) of ``str(text)`` into single spaces."""
+    return " ".join(str(text).split())
+
+
+def _suffix_list(suffixes: Iterable[str]) -> str:
+    return ", ".join(suffixes)
+
+
+def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> list[Path]:
+    """Image files named by ``path``.
+
+    Args:
+        path: one image file, or a folder whose image files are listed (not recursively;
+            hidden files starting with ``.`` are skipped).
+        suffixes: accepted file suffixes, lower case with the dot; matched case-insensitively.
+
+    Returns:
+        ``[path]`` for a file, or the folder's matching files sorted by name.
+
+    Raises:
+        InputError: the path does not exist, a file has a wrong suffix, or a folder holds no
+            matching file.
+    """
+    path = Path(path)
+    suffixes = tuple(s.lower() for s in suffixes)
+    if not path.exists():
+        raise InputError(f"{path}: no such file or folder")
+    if path.is_dir():
+        files = sorted(
+            p
+            for p in path.iterdir()
+            if p.is_file() and not p.name.startswith(".") and p.suffix.lower() in suffixes
+        )
+        if not files:
+            raise InputError(f"{path}: folder holds no image files ({_suffix_list(suffixes)})")
+        return files
+    if path.suffix.lower() not in suffixes:
+        shown = path.suffix or "(none)"
+        raise InputError(
+            f"{path}: unsupported file type {shown} (expected one of {_suffix_list(suffixes)})"
+        )
+    return [path]
+
+
+def _check_pixels(name: str, width: int, height: int, max_pixels: int) -> None:
+    if width * height > max_pixels:
+        raise InputError(
+            f"{name}: image is {width}x{height} = {width * height / 1e6:.1f} megapixels, more "
+            f"than the limit of {max_pixels / 1e6:.1f} megapixels (raise max_pixels to allow it)"
+        )
+
+
+def _open_image(source: Path | bytes, name: str, max_pixels: int) -> Image.Image:
+    """Open and decode an image, checking its size before the pixels are decoded."""
+    stream = io.BytesIO(source) if isinstance(source, bytes) else source
+    try:
+        with warnings.catch_warnings():
+            # The size is checked below against max_pixels; Pillow's own warning is noise.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            im = Image.open(stream)
+    except UnidentifiedImageError as err:
+        raise InputError(f"{name}: not an image file (cannot identify image format)") from err
+    except Image.DecompressionBombError as err:
+        raise InputError(f"{name}: image is too large to open ({_one_line(err)})") from err
+    except (OSError, SyntaxError, ValueError) as err:
+        raise InputError(f"{name}: cannot read image file ({_one_line(err)})") from err
+    try:
+        _check_pixels(name, im.width, im.height, max_pixels)
+        im.load()
+    except InputError:
+        im.close()
+        raise
+    except Exception as err:  # Pillow raises OSError, SyntaxError, ValueError, struct.error...
+        im.close()
+        raise InputError(
+            f"{name}: cannot decode image, the file is corrupt or truncated ({_one_line(err)})"
+        ) from err
+    return im
+
+
+def _scale_to_unit(arr: np.ndarray) -> np.ndarray:
+    """Integer or float pixel values of unknown depth -> float32 in [0, 1]."""
+    arr = arr.astype(np.float32)
+    top = float(arr.max()) if arr.size else 0.0
+    if top <= 1.0 and arr.dtype.kind == "f":
+        scale = 1.0
+    elif top <= 255.0:
+        scale = 255.0
+    else:
+        scale = 65535.0
+    return np.clip(arr / scale, 0.0, 1.0)
+
+
+def _paper_array(im: Image.Image, channels: int) -> np.ndarray:
+    """Decoded image -> ``(channels, H, W)`` float32 paper values (white = 1), alpha on white."""
+    mode = im.mode
+    if mode in ("1", "L"):
+        planes = np.asarray(im.convert("L"), dtype=np.float32)[None] / 255.0
+    elif mode.startswith("I;16"):
+        planes = np.asarray(im, dtype=np.float32)[None] / 65535.0
+    elif mode in ("I", "F"):
+        planes = _scale_to_unit(np.asarray(im))[None]
+    else:
+        if mode in ("LA", "La"):
+            target = "LA"
+        elif "A" in mode or "a" in mode or "transparency" in im.info:
+            target = "RGBA"
+        else:
+            target = "RGB"
+        arr = np.moveaxis(np.asarray(im.convert(target), dtype=np.float32) / 255.0, -1, 0)
+        if target == "RGB":
+            planes = arr
+        else:
+            colour, alpha = arr[:-1], arr[-1:]
+            planes = colour * alpha + (1.0 - alpha)
+    if channels == 1 and planes.shape[0] == 3:
+        planes = np.tensordot(_LUMA, planes, axes=1)[None]
+    elif channels == 3 and planes.shape[0] == 1:
+        planes = np.repeat(planes, 3, axis=0)
+    return np.ascontiguousarray(planes, dtype=np.float32)
+
+
+def _looks_inverted(ink: np.ndarray) -> bool:
+    """True for white-on-black input: dark border (median) and more than half the pixels dark.
+
+    Requiring both keeps black-on-white sketches with a drawn frame or a dark scan margin
+    (dark border, mostly white inside) from being flipped.
+    """
+    lum = ink.mean(axis=0)
+    if min(lum.shape) < 3:
+        border = lum.ravel()
+    else:
+        border = np.concatenate([lum[0], lum[-1], lum[1:-1, 0], lum[1:-1, -1]])
+    return bool(np.median(border) > 0.5 and np.mean(lum > 0.5) > 0.5)
+
+
+def _finish(paper: np.ndarray, name: str, auto_invert: bool, require_ink: bool) -> np.ndarray:
+    ink = 1.0 - paper
+    if auto_invert and _looks_inverted(ink):
+        logger.info("%s: looks like white strokes on black; inverting it", name)
+        ink = 1.0 - ink
+    if require_ink and not ink_mask(ink).any():
+        raise InputError(f"{name}: image has no ink (all background)")
+    return np.ascontiguousarray(ink, dtype=np.float32)
+
+
+def _check_channels(channels: int) -> None:
+    if channels not in (1, 3):
+        raise ValueError(f"channels must be 1 or 3, not {channels}")
+
+
+def read_ink(
+    path: str | Path,
+    channels: int = 1,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+    require_ink: bool = True,
+    auto_invert: bool = True,
+) -> np.ndarray:
+    """Read a black-on-white image file as an ink image.
+
+    Accepts what Pillow decodes (1-bit, L, LA, P, RGB, RGBA, 16-bit grey, ...); the first
+    frame of a multi-frame file is used. Transparent pixels are composited on white paper.
+    The pixel count is checked before the pixels are decoded.
+
+    Args:
+        path: the image file.
+        channels: 1 for luminance, 3 to keep colour (grey input is replicated).
+        max_pixels: largest allowed ``width * height``.
+        require_ink: raise when no pixel is above the ink threshold (``sketchpatch.ink``).
+        auto_invert: flip white-on-black input (dark border and more than half the pixels
+            dark), logging it at INFO level.
+
+    Returns:
+        ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
+
+    Raises:
+        InputError: missing, non-image, corrupt, truncated or too large file, or no ink.
+    """
+    _check_channels(channels)
+    path = Path(path)
+    name = str(path)
+    if not path.is_file():
+        problem = "is a folder, not an image file" if path.is_dir() else "no such file"
+        raise InputError(f"{name}: {problem}")
+    im = _open_image(path, name, max_pixels)
+    try:
+        paper = _paper_array(im, channels)
+    finally:
+        im.close()
+    return _finish(paper, name, auto_invert, require_ink)
+
+
+def read_pairs(
+    styled: str | Path,
+    plain: str | Path,
+    channels: int = 1,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Read aligned styled / plain exemplar pairs.
+
+    Args:
+        styled: a styled exemplar image, or a folder of them.
+        plain: the matching plain image, or a folder; folders are matched by file stem.
+        channels: channels of the returned ink images (1 or 3).
+        max_pixels: largest allowed ``width * height`` of any file.
+
+    Returns:
+        ``(name, styled_ink, plain_ink)`` sorted by name (the file stem), each ink image
+        ``(channels, H, W)`` float32 in [0, 1] with ink = 1; both images of a pair share H, W.
+
+    Raises:
+        InputError: one side is a file and the other a folder, names do not match (all
+            unmatched names of both sides are listed), a pair differs in size, or any file is
+            unreadable or has no ink.
+    """
+    styled, plain = Path(styled), Path(plain)
+    for side in (styled, plain):
+        if not side.exists():
+            raise InputError(f"{side}: no such file or folder")
+    if styled.is_dir() != plain.is_dir():
+        kinds = {True: "a folder", False: "a file"}
+        raise InputError(
+            f"{styled} is {kinds[styled.is_dir()]} but {plain} is {kinds[plain.is_dir()]}: "
+            "styled and plain exemplars must both be files or both be folders"
+        )
+    if styled.is_dir():
+        styled_by_stem = _by_stem(list_images(styled), styled)
+        plain_by_stem = _by_stem(list_images(plain), plain)
+        only_styled = sorted(set(styled_by_stem) - set(plain_by_stem))
+        only_plain = sorted(set(plain_by_stem) - set(styled_by_stem))
+        if only_styled or only_plain:
+            parts = []
+            if only_styled:
+                parts.append(f"only in {styled}: {', '.join(map(repr, only_styled))}")
+            if only_plain:
+                parts.append(f"only in {plain}: {', '.join(map(repr, only_plain))}")
+            raise InputError("styled and plain exemplar names do not match: " + "; ".join(parts))
+        jobs = [
+            (stem, styled_by_stem[stem], plain_by_stem[stem]) for stem in sorted(styled_by_stem)
+        ]
+    else:
+        list_images(styled)
+        list_images(plain)
+        jobs = [(styled.stem, styled, plain)]
+    pairs = []
+    for stem, styled_path, plain_path in jobs:
+        s = read_ink(styled_path, channels=channels, max_pixels=max_pixels)
+        p = read_ink(plain_path, channels=channels, max_pixels=max_pixels)
+        if s.shape[1:] != p.shape[1:]:
+            raise InputError(
+                f"{styled_path.name}: styled is {s.shape[2]}x{s.shape[1]} but plain is "
+                f"{p.shape[2]}x{p.shape[1]} ({plain_path})"
+            )
+        pairs.append((stem, s, p))
+    return pairs
+
+
+def _by_stem(files: list[Path], folder: Path) -> dict[str, Path]:
+    by_stem: dict[str, Path] = {}
+    for f in files:
+        if f.stem in by_stem:
+            raise InputError(
+                f"{folder}: two files share the name {f.stem!r} ({by_stem[f.stem].name}, "
+                f"{f.name}); keep one"
+            )
+        by_stem[f.stem] = f
+    return by_stem
+
+
+def write_ink(path: str | Path, ink: np.ndarray) -> None:
+    """Write an ink image as an 8-bit black-on-white PNG, atomically.
+
+    The image is written to a temporary file in the target folder and moved into place with
+    ``os.replace``, so readers never see a half-written file. Parent folders are created.
+
+    Args:
+        path: the output file (PNG data is written whatever its suffix).
+        ink: ``(1, H, W)`` (grayscale PNG) or ``(3, H, W)`` (RGB PNG), values in [0, 1],
+            ink = 1; values outside [0, 1] are clipped.
+
+    Raises:
+        ValueError: wrong shape or non-finite values.
+    """
+    ink = np.asarray(ink)
+    if ink.ndim != 3 or ink.shape[0] not in (1, 3) or min(ink.shape[1:]) < 1:
+        raise ValueError(f"ink must have shape (1, H, W) or (3, H, W), not {ink.shape}")
+    if not np.isfinite(ink).all():
+        raise ValueError("ink holds NaN or infinite values")
+    image = Image.fromarray(to_paper(ink.astype(np.float32)))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
+    try:
+        with open(tmp, "xb") as f:
+            image.save(f, format="PNG")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def read_sketch(
+    path: str | Path,
+    channels: int = 1,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+) -> np.ndarray:
+    """Read an input sketch (raster or ``.svg``) as an ink image; an empty sketch is allowed.
+
+    Raster files are read like :func:`read_ink` with ``require_ink=False``. SVG files are
+    rendered on white at their own size (CSS px, 96 per inch) with the optional ``resvg-py``
+    package (extra ``svg``); relative references resolve against the SVG's folder.
+
+    Args:
+        path: the sketch file (one of ``SKETCH_SUFFIXES``).
+        channels: 1 for luminance, 3 to keep colour.
+        max_pixels: largest allowed ``width * height`` (for SVG, of the rendering).
+
+    Returns:
+        ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
+
+    Raises:
+        InputError: unreadable file, too many pixels, or SVG input without ``resvg-py``.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".svg":
+        return read_ink(path, channels=channels, max_pixels=max_pixels, require_ink=False)
+    _check_channels(channels)
+    name = str(path)
+    if not path.is_file():
+        raise InputError(f"{name}: no such file")
+    try:
+        import resvg_py
+    except ImportError as err:
+        raise InputError(f"{name}: {_SVG_EXTRA_HINT}") from err
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"{name}: cannot read SVG file ({_one_line(err)})") from err
+    size = _svg_size(text)
+    if size is not None:
+        _check_pixels(name, size[0], size[1], max_pixels)
+    try:
+        png = resvg_py.svg_to_bytes(
+            svg_string=text, background="white", resources_dir=str(path.parent.resolve())
+        )
+    except Exception as err:  # resvg reports parse errors as ValueError, others as RuntimeError
+        raise InputError(f"{name}: cannot render SVG ({_one_line(err)})") from err
+    im = _open_image(bytes(png), name, max_pixels)
+    try:
+        paper = _paper_array(im, channels)
+    finally:
+        im.close()
+    return _finish(paper, name, auto_invert=True, require_ink=False)
+
+
+def _svg_length(value: str | None) -> float | None:
+    if value is None:
+        return None
+    match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([a-zA-Z]*)\s*", value)
+    if match is None or match.group(2).lower() not in _CSS_UNITS:
+        return None
+    return float(match.group(1)) * _CSS_UNITS[match.group(2).lower()]
+
+
+def _svg_size(text: str) -> tuple[int, int] | None:
+    """Pixel size an SVG's root element asks for (width/height, else viewBox), or None.
+
+    Only the root start tag is parsed, so a huge document is not read into a tree.
+    """
+    try:
+        parser = ET.XMLPullParser(events=("start",))
+        for start in range(0, len(text), 65536):
+            parser.feed(text[start : start + 65536])
+            for _, element in parser.read_events():
+                return _root_size(element.attrib)
+    except ET.ParseError:
+        return None
+    return None
+
+
+def _root_size(attrib: dict[str, str]) -> tuple[int, int] | None:
+    width, height = _svg_length(attrib.get("width")), _svg_length(attrib.get("height"))
+    try:
+        box = [float(v) for v in re.split(r"[\s,]+", attrib.get("viewBox", "").strip()) if v]
+    except ValueError:
+        box = []
+    if len(box) == 4 and box[2] > 0 and box[3] > 0:
+        if width is None and height is None:
+            width, height = box[2], box[3]
+        elif width is None:
+            width = height * box[2] / box[3]
+        elif height is None:
+            height = width * box[3] / box[2]
+    if width is None or height is None:
+        return None
+    return max(1, round(width)), max(1, round(height))

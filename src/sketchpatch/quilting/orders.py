@@ -1,0 +1,224 @@
+"""Traversal orders: in which order the non-empty patches are translated.
+
+- ``raster``: row-major (paper, Fig. 4 a-c).
+- ``bfs``: breadth-first search of the overlap graph from a random root in each connected
+  component, components visited in a random order (paper, Sec. 3.3 "Inference time").
+- ``bfs_mst``: breadth-first search of a maximum-ink-overlap spanning tree, from a random root
+  whose ink fraction is moderate (reference behaviour, "Inference (full sketch)").
+
+Every random choice comes from a seeded ``numpy.random.Generator``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import minimum_spanning_tree
+
+from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.quilting.graph import (
+    components,
+    node,
+    overlap_graph,
+    patch_ink,
+    patch_of,
+    strip_area,
+)
+from sketchpatch.quilting.grid import Patch, PatchGrid
+
+# Reference behaviour ("Inference (full sketch)"): the BFS root of the spanning-tree order is
+# drawn among patches whose ink fraction lies in [0.1, 0.67] (any patch when none does).
+ROOT_INK = (0.1, 0.67)
+
+ORDERS = ("raster", "bfs", "bfs_mst")
+
+
+@dataclass
+class Traversal:
+    """An order over the non-empty patches.
+
+    Attributes:
+        order: every non-empty patch ``(r, c)`` exactly once, in translation order.
+        roots: patches with no overlap-graph neighbour earlier in ``order``, i.e. translated
+            with no styled guidance from their own stroke (one per connected component for
+            ``bfs`` / ``bfs_mst``; possibly many per component for ``raster``).
+        parents: BFS tree parent of each non-root patch (empty for ``raster``).
+        name: the order's name.
+    """
+
+    order: list[Patch]
+    roots: list[Patch]
+    parents: dict[Patch, Patch] = field(default_factory=dict)
+    name: str = ""
+
+
+def _roots(order: list[Patch], graph: sp.csr_matrix, grid: PatchGrid) -> list[Patch]:
+    """Patches of ``order`` that have no graph neighbour earlier in ``order``."""
+    position = {node(rc, grid): i for i, rc in enumerate(order)}
+    roots = []
+    for i, rc in enumerate(order):
+        nbrs = graph.indices[graph.indptr[node(rc, grid)] : graph.indptr[node(rc, grid) + 1]]
+        if not any(position.get(int(j), i) < i for j in nbrs):
+            roots.append(rc)
+    return roots
+
+
+def _bfs(adjacency: sp.csr_matrix, root: int, grid: PatchGrid) -> tuple[list[Patch], dict]:
+    """BFS from ``root``; neighbours are visited in increasing node index (raster) order."""
+    seen = {root}
+    queue = deque([root])
+    order: list[Patch] = []
+    parents: dict[Patch, Patch] = {}
+    while queue:
+        u = queue.popleft()
+        order.append(patch_of(u, grid))
+        for v in sorted(
+            int(j) for j in adjacency.indices[adjacency.indptr[u] : adjacency.indptr[u + 1]]
+        ):
+            if v not in seen:
+                seen.add(v)
+                parents[patch_of(v, grid)] = patch_of(u, grid)
+                queue.append(v)
+    return order, parents
+
+
+def _nonempty(canvas: np.ndarray, grid: PatchGrid, threshold: float) -> np.ndarray:
+    return patch_ink(canvas, grid, threshold) > 0
+
+
+def raster_order(
+    canvas: np.ndarray, grid: PatchGrid, threshold: float = INK_THRESHOLD
+) -> Traversal:
+    """Row-major order over the non-empty patches.
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+    """
+    nonempty = _nonempty(canvas, grid, threshold)
+    order = [rc for rc in grid.positions() if nonempty[rc]]
+    graph = overlap_graph(canvas, grid, threshold)
+    return Traversal(order=order, roots=_roots(order, graph, grid), name="raster")
+
+
+def _tree_order(
+    adjacency: sp.csr_matrix,
+    comps: list[list[Patch]],
+    candidates: list[list[Patch]],
+    grid: PatchGrid,
+    rng: np.random.Generator,
+    name: str,
+) -> Traversal:
+    """BFS of ``adjacency`` per component, components in random order, random roots."""
+    order: list[Patch] = []
+    roots: list[Patch] = []
+    parents: dict[Patch, Patch] = {}
+    for k in rng.permutation(len(comps)):
+        pool = candidates[k]
+        root = pool[int(rng.integers(len(pool)))]
+        part, part_parents = _bfs(adjacency, node(root, grid), grid)
+        order.extend(part)
+        roots.append(root)
+        parents.update(part_parents)
+    return Traversal(order=order, roots=roots, parents=parents, name=name)
+
+
+def bfs_order(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    rng: np.random.Generator | int | None = None,
+    threshold: float = INK_THRESHOLD,
+) -> Traversal:
+    """BFS of the overlap graph from a uniformly random root in each connected component.
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        rng: generator (or seed) for the component order and the roots.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+    """
+    rng = np.random.default_rng(rng)
+    graph = overlap_graph(canvas, grid, threshold)
+    comps = components(graph, _nonempty(canvas, grid, threshold), grid)
+    return _tree_order(graph, comps, comps, grid, rng, "bfs")
+
+
+def max_overlap_forest(graph: sp.csr_matrix, grid: PatchGrid) -> sp.csr_matrix:
+    """Spanning forest of the overlap graph that maximises the total ink in the shared strips.
+
+    Minimum spanning tree on ``strip_area - ink + 1`` (the reference minimises
+    ``strip_area - ink``; the ``+ 1`` keeps fully inked strips as stored, non-zero edges,
+    without changing which tree is minimal).
+
+    Returns:
+        Symmetric CSR adjacency of the forest, same nodes as ``graph``.
+    """
+    cost = graph.copy().tocsr()
+    cost.data = strip_area(grid) + 1.0 - cost.data
+    tree = minimum_spanning_tree(cost)
+    return ((tree + tree.T) > 0).astype(np.float64).tocsr()
+
+
+def bfs_mst_order(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    rng: np.random.Generator | int | None = None,
+    root_ink: tuple[float, float] = ROOT_INK,
+    threshold: float = INK_THRESHOLD,
+) -> Traversal:
+    """BFS of the maximum-ink-overlap spanning forest (the reference implementation's order).
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        rng: generator (or seed) for the component order and the roots.
+        root_ink: ``(low, high)``; a component's root is drawn among its patches whose ink
+            fraction is in ``[low, high]``, or among all its patches when none is.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+    """
+    rng = np.random.default_rng(rng)
+    fraction = patch_ink(canvas, grid, threshold)
+    graph = overlap_graph(canvas, grid, threshold)
+    comps = components(graph, fraction > 0, grid)
+    low, high = root_ink
+    candidates = []
+    for comp in comps:
+        good = [rc for rc in comp if low <= fraction[rc] <= high]
+        candidates.append(good or comp)
+    forest = max_overlap_forest(graph, grid)
+    return _tree_order(forest, comps, candidates, grid, rng, "bfs_mst")
+
+
+def make_traversal(
+    name: str,
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    seed: int | None = 0,
+    *,
+    root_ink: tuple[float, float] = ROOT_INK,
+    threshold: float = INK_THRESHOLD,
+) -> Traversal:
+    """Build the traversal called ``name`` (one of :data:`ORDERS`).
+
+    Args:
+        name: ``"raster"``, ``"bfs"`` or ``"bfs_mst"``.
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        seed: seed of the random choices (unused by ``raster``).
+        root_ink: root ink-fraction range of ``bfs_mst``.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+
+    Raises:
+        ValueError: for an unknown name.
+    """
+    if name == "raster":
+        return raster_order(canvas, grid, threshold)
+    if name == "bfs":
+        return bfs_order(canvas, grid, np.random.default_rng(seed), threshold)
+    if name == "bfs_mst":
+        return bfs_mst_order(canvas, grid, np.random.default_rng(seed), root_ink, threshold)
+    raise ValueError(f"unknown order {name!r}; expected one of {', '.join(ORDERS)}")

@@ -1,0 +1,334 @@
+"""Hybrid stitching: translate the patches of a canvas in a traversal order.
+
+Each patch is translated as a *hybrid* (paper, Sec. 3.3 "Inference time", Figs. 4-5): its own plain
+content, except in the ``overlap``-wide strips it shares with 4-neighbours translated before it,
+where it takes the current styled canvas. The output is pasted into the styled canvas, except
+that on every side whose 4-neighbour was translated before it the outer
+``round(paste_keep * overlap)`` px keep the canvas (reference behaviour: 8 of 16 px). At a
+corner with two finished sides the two kept bands simply add up (their union is kept);
+a corner shared only with a finished *diagonal* neighbour is overwritten.
+
+Images are ``float32`` ``(C, H, W)`` arrays in ``[0, 1]``, ink = 1, paper = 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from sketchpatch.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.quilting.grid import Patch, PatchGrid
+from sketchpatch.quilting.orders import Traversal
+
+# Maps a batch of hybrid patches (N, C, p, p) float32 ink in [0, 1] to styled patches of the
+# same shape (ink = 1). Must treat every sample independently.
+Translator = Callable[[np.ndarray], np.ndarray]
+# Called with a copy of the styled canvas (C, H, W) and the number of patches translated so far.
+StepCallback = Callable[[np.ndarray, int], None]
+
+# Reference behaviour ("Inference (full sketch)"): about half the overlap (8 of 16 px) of a
+# side whose neighbour was styled first keeps the neighbour's pixels.
+PASTE_KEEP = 0.5
+# Most hybrids per translate call; the reference batch size (REFERENCE.md, "Networks and
+# losses": 64), chosen here to bound memory, it never changes the result.
+MAX_BATCH = 64
+# Orientation seeding (paper, Sec. 5, future work; no value given there): the exemplar sub-patch
+# is pasted only on root-patch pixels farther than this many px from the plain stroke.
+SEED_CLEARANCE = 8
+
+
+@dataclass
+class QuiltInfo:
+    """What a :func:`quilt` run did.
+
+    Attributes:
+        translated: patches translated (traversal plus margins).
+        levels: wavefronts run (one per patch when sequential).
+        calls: ``translate`` calls made.
+        margin_patches: empty patches translated by margin completion, in order.
+        seeded: root patches that received the orientation seed.
+        level_map: ``(rows, cols)`` int wavefront level of each patch, -1 if not translated.
+    """
+
+    translated: int = 0
+    levels: int = 0
+    calls: int = 0
+    margin_patches: list[Patch] = field(default_factory=list)
+    seeded: list[Patch] = field(default_factory=list)
+    level_map: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=np.int64))
+
+
+def wavefront_levels(order: Sequence[Patch], grid: PatchGrid, base: int = 0) -> list[int]:
+    """Wavefront level of each patch of ``order``.
+
+    ``level = base + 1 + max(level of the 8-neighbours earlier in order)``, or ``base`` when no
+    8-neighbour comes earlier (diagonals count: they share an ``overlap x overlap`` corner).
+    """
+    level: dict[Patch, int] = {}
+    out = []
+    for rc in order:
+        earlier = [level[nb] for nb in grid.neighbours8(rc) if nb in level]
+        level[rc] = max(earlier) + 1 if earlier else base
+        out.append(level[rc])
+    return out
+
+
+def _strip(side: str, width: int, p: int) -> tuple[slice, slice]:
+    """Patch-local ``(rows, cols)`` slices of the ``width`` px band along ``side``."""
+    full = slice(0, p)
+    if side == "top":
+        return slice(0, width), full
+    if side == "bottom":
+        return slice(p - width, p), full
+    if side == "left":
+        return full, slice(0, width)
+    return full, slice(p - width, p)
+
+
+def seed_area(
+    plain: np.ndarray,
+    styled_strips: np.ndarray,
+    clearance: int = SEED_CLEARANCE,
+    threshold: float = INK_THRESHOLD,
+) -> np.ndarray:
+    """Pixels of a root hybrid that receive the orientation seed.
+
+    Args:
+        plain: ``(C, p, p)`` plain patch, ink = 1.
+        styled_strips: ``(p, p)`` bool, True in strips taken from the styled canvas.
+        clearance: the seed stays more than this many px (Euclidean) away from plain ink.
+        threshold: a pixel is ink above this.
+
+    Returns:
+        ``(p, p)`` bool mask: far from the stroke and outside the styled strips.
+    """
+    ink = ink_mask(plain, threshold)
+    far = distance_transform_edt(~ink) > clearance if ink.any() else np.ones_like(ink)
+    return far & ~styled_strips
+
+
+class _Quilter:
+    """Mutable state of one :func:`quilt` run (plain canvas is read-only)."""
+
+    def __init__(
+        self,
+        plain: np.ndarray,
+        grid: PatchGrid,
+        translate: Translator,
+        paste_keep: float,
+        max_batch: int,
+        seed_patch: np.ndarray | None,
+        seed_clearance: int,
+        threshold: float,
+        on_step: StepCallback | None,
+    ) -> None:
+        self.plain = plain
+        self.grid = grid
+        self.translate = translate
+        self.keep = int(round(paste_keep * grid.overlap))
+        self.max_batch = max_batch
+        self.seed_patch = seed_patch
+        self.seed_clearance = seed_clearance
+        self.threshold = threshold
+        self.on_step = on_step
+        self.styled = np.zeros_like(plain)
+        self.done = np.zeros((grid.rows, grid.cols), dtype=bool)
+        self.info = QuiltInfo(level_map=np.full((grid.rows, grid.cols), -1, dtype=np.int64))
+
+    def finished_sides(self, rc: Patch) -> list[str]:
+        return [side for side, nb in self.grid.neighbours4(rc) if self.done[nb]]
+
+    def hybrid(self, rc: Patch, seed: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """Hybrid ``(C, p, p)`` of ``rc`` and, when seeded, the seeded pixel mask."""
+        win = (slice(None), *self.grid.window(*rc))
+        p, o = self.grid.patch, self.grid.overlap
+        out = self.plain[win].copy()
+        styled = self.styled[win]
+        strips = np.zeros((p, p), dtype=bool)
+        for side in self.finished_sides(rc):
+            sl = _strip(side, o, p)
+            out[(slice(None), *sl)] = styled[(slice(None), *sl)]
+            strips[sl] = True
+        mask = None
+        if seed:
+            mask = seed_area(self.plain[win], strips, self.seed_clearance, self.threshold)
+            out[:, mask] = self.seed_patch[:, mask]
+        return out, mask
+
+    def paste(self, rc: Patch, result: np.ndarray, mask: np.ndarray | None) -> None:
+        """Paste a translated ``(C, p, p)`` patch, keeping the outer bands of finished sides."""
+        win = (slice(None), *self.grid.window(*rc))
+        p = self.grid.patch
+        if mask is not None:
+            # Remove the orientation seed: seeded pixels go back to the plain content (paper),
+            # so only the styled stroke, grown under the seed's guidance, remains.
+            result[:, mask] = self.plain[win][:, mask]
+        write = np.ones((p, p), dtype=bool)
+        for side in self.finished_sides(rc):
+            write[_strip(side, self.keep, p)] = False
+        target = self.styled[win]
+        target[:, write] = result[:, write]
+
+    def run(self, groups: list[list[Patch]], levels: dict[Patch, int], seeds: set[Patch]) -> None:
+        """Translate ``groups`` one after the other; patches of one group must be disjoint."""
+        for group in groups:
+            hybrids, masks = [], []
+            for rc in group:
+                h, m = self.hybrid(rc, rc in seeds)
+                hybrids.append(h)
+                masks.append(m)
+                if m is not None:
+                    self.info.seeded.append(rc)
+            results = []
+            for start in range(0, len(group), self.max_batch):
+                batch = np.stack(hybrids[start : start + self.max_batch]).astype(np.float32)
+                out = np.asarray(self.translate(batch))
+                self.info.calls += 1
+                if out.shape != batch.shape:
+                    raise ValueError(f"translator returned {out.shape}, expected {batch.shape}")
+                results.extend(np.clip(out.astype(np.float32), 0.0, 1.0))
+            for rc, res, m in zip(group, results, masks, strict=True):
+                self.paste(rc, res, m)
+            for rc in group:
+                self.done[rc] = True
+                self.info.level_map[rc] = levels[rc]
+            self.info.translated += len(group)
+            self.info.levels += 1
+            if self.on_step is not None:
+                self.on_step(self.styled.copy(), self.info.translated)
+
+
+def _groups(order: Sequence[Patch], levels: list[int], wavefront: bool) -> list[list[Patch]]:
+    """One group per level (traversal order inside) or one group per patch."""
+    if not wavefront:
+        return [[rc] for rc in order]
+    by_level: dict[int, list[Patch]] = {}
+    for rc, lvl in zip(order, levels, strict=True):
+        by_level.setdefault(lvl, []).append(rc)
+    return [by_level[k] for k in sorted(by_level)]
+
+
+def margin_candidates(
+    styled: np.ndarray, done: np.ndarray, grid: PatchGrid, threshold: float = INK_THRESHOLD
+) -> list[Patch]:
+    """Untranslated patches 4-adjacent to translated ones whose styled window holds ink.
+
+    Args:
+        styled: ``(C, *grid.canvas_shape)`` styled canvas, ink = 1.
+        done: ``(rows, cols)`` bool, True for translated patches.
+        grid: the patch grid.
+        threshold: a pixel is ink above this.
+
+    Returns:
+        The candidates in raster order.
+    """
+    out = []
+    for rc in grid.positions():
+        if done[rc] or not any(done[nb] for _, nb in grid.neighbours4(rc)):
+            continue
+        if ink_mask(styled[(slice(None), *grid.window(*rc))], threshold).any():
+            out.append(rc)
+    return out
+
+
+def quilt(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    traversal: Traversal,
+    translate: Translator,
+    *,
+    paste_keep: float = PASTE_KEEP,
+    wavefront: bool = True,
+    max_batch: int = MAX_BATCH,
+    margins: bool = False,
+    seed_patch: np.ndarray | None = None,
+    seed_clearance: int = SEED_CLEARANCE,
+    threshold: float = INK_THRESHOLD,
+    on_step: StepCallback | None = None,
+) -> tuple[np.ndarray, QuiltInfo]:
+    """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
+
+    Wavefront batching (``wavefront=True``) translates all patches of one level (see
+    :func:`wavefront_levels`) in one call and is bit-identical to one patch per call in
+    traversal order for any translator that treats samples independently and
+    deterministically, because:
+
+    * patches of one level are never 8-neighbours (of two 8-neighbours the later one has a
+      higher level), so their windows are disjoint (``2 * stride >= patch``) and their reads
+      and pastes cannot interfere;
+    * a patch reads (hybrid) and writes (paste) only inside its own window; the patches that
+      wrote into that window before it in sequential order are exactly its earlier
+      8-neighbours, all of lower level, hence all pasted before its wavefront; later
+      8-neighbours have higher levels, hence are not pasted yet: it reads the same pixels;
+    * "finished 4-neighbour" (strips, kept bands) means lower level, which is the same as
+      earlier in the traversal, so hybrids and paste masks are the same;
+    * two patches whose pastes overlap are 8-neighbours, so the earlier one has the lower
+      level and is pasted first: every pixel receives the same pastes in the same order.
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` plain canvas in ``[0, 1]``, ink = 1; not modified.
+        grid: its patch grid.
+        traversal: the order (see :mod:`sketchpatch.quilting.orders`); patches not in it stay
+            paper unless margin completion translates them.
+        translate: batch of hybrids ``(N, C, p, p)`` -> styled ``(N, C, p, p)``, ink = 1.
+        paste_keep: fraction of the overlap, on sides whose 4-neighbour was done first, that
+            keeps the canvas pixels (outer band); the inner rest takes the new output.
+        wavefront: batch patches by wavefront level instead of one patch per call.
+        max_batch: most hybrids per ``translate`` call.
+        margins: afterwards translate, in wavefronts of their own, the untranslated patches
+            4-adjacent to translated ones whose styled window holds ink (decorations that
+            spilled out), as hybrids of their plain content and the styled strips.
+        seed_patch: ``(C, p, p)`` styled exemplar patch, ink = 1, or None. Orientation
+            seeding (paper, Sec. 5, future work): in the hybrid of every root patch of the
+            traversal, pixels farther than ``seed_clearance`` px from the plain stroke and
+            outside styled strips take the seed; after translation those same pixels are
+            reset to the plain content before pasting, so the seed itself never reaches the
+            canvas, only its influence on the root's stroke does. Non-root patches and the
+            None case are untouched.
+        seed_clearance: see ``seed_patch``.
+        threshold: a pixel is ink above this (margin test, seed clearance).
+        on_step: called with a copy of the styled canvas and the number of translated patches
+            after every wavefront (every patch when sequential), e.g. to record GIF frames.
+
+    Returns:
+        ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
+        a :class:`QuiltInfo`.
+    """
+    plain = np.asarray(canvas, dtype=np.float32)
+    if plain.ndim != 3 or plain.shape[1:] != grid.canvas_shape:
+        raise ValueError(f"canvas shape {plain.shape} does not match grid {grid.canvas_shape}")
+    if not 0.0 <= paste_keep <= 1.0:
+        raise ValueError(f"paste_keep must be in [0, 1], got {paste_keep}")
+    if max_batch < 1:
+        raise ValueError(f"max_batch must be >= 1, got {max_batch}")
+    order = list(traversal.order)
+    if len(set(order)) != len(order) or not all(grid.contains(rc) for rc in order):
+        raise ValueError("traversal must list distinct patches of the grid")
+    if seed_patch is not None:
+        seed_patch = np.asarray(seed_patch, dtype=np.float32)
+        expected = (plain.shape[0], grid.patch, grid.patch)
+        if seed_patch.shape != expected:
+            raise ValueError(f"seed_patch shape {seed_patch.shape}, expected {expected}")
+
+    q = _Quilter(
+        plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
+        on_step,
+    )  # fmt: skip
+    seeds = set(traversal.roots) if seed_patch is not None else set()
+    levels = wavefront_levels(order, grid)
+    q.run(_groups(order, levels, wavefront), dict(zip(order, levels, strict=True)), seeds)
+
+    if margins:
+        extra = margin_candidates(q.styled, q.done, grid, threshold)
+        base = max(levels) + 1 if levels else 0
+        extra_levels = wavefront_levels(extra, grid, base=base)
+        q.info.margin_patches = list(extra)
+        q.run(
+            _groups(extra, extra_levels, wavefront),
+            dict(zip(extra, extra_levels, strict=True)),
+            set(),
+        )
+    return q.styled, q.info

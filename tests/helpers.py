@@ -1,0 +1,31 @@
+"""Test helpers: compose the package's Hydra configs in-process, write synthetic exemplars."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
+from PIL import Image
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def compose_cfg(name: str, overrides: list[str], output_dir: Path, cache_dir: Path) -> DictConfig:
+    """Compose ``conf/<name>.yaml`` with overrides, outputs and cache under tmp folders."""
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(
+            name,
+            overrides=[
+                *overrides,
+                f"paths.output_dir={output_dir}",
+                f"paths.cache_dir={cache_dir}",
+            ],
+        )
+
+
+def write_paper_png(path: Path, ink: np.ndarray) -> Path:
+    """Write a ``(1, H, W)`` ink array (ink = 1) as a black-on-white PNG."""
+    Image.fromarray((255 - np.rint(ink[0] * 255)).astype(np.uint8)).save(path)
+    return path
