@@ -14,12 +14,13 @@ from typing import Any
 import hydra
 import lightning as L
 import numpy as np
+import torch
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.cli import exit_on_user_error
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.exemplars import Exemplars, load_exemplars
-from sketchpatch.data.mining import MiningConfig, mine_cached
+from sketchpatch.data.mining import MiningConfig, mine_cached, pick_seed_patch
 from sketchpatch.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)
@@ -92,9 +93,12 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         num_workers=cfg.data.num_workers,
         seed=int(cfg.seed),
     )
+    style_info = {"kind": str(cfg.style.kind), "pattern": cfg.style.get("pattern")}
     model = hydra.utils.instantiate(
-        cfg.model, exemplar_stroke_width=stroke_width, style=exemplars.name
+        cfg.model, exemplar_stroke_width=stroke_width, style=exemplars.name, style_info=style_info
     )
+    seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.data.mining.patch_size))
+    model.seed_patch.copy_(torch.from_numpy(seed_patch))
     trainer = build_trainer(cfg, output_dir=str(output_dir))
     trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.get("ckpt_path"))
 

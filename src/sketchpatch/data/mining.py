@@ -155,6 +155,28 @@ def mine_patches(
     return patches
 
 
+def pick_seed_patch(
+    styled: np.ndarray, patch_size: int = 64, target_ink: float = 0.35, stride: int = 8
+) -> np.ndarray:
+    """The unrotated exemplar window whose ink fraction is closest to ``target_ink``.
+
+    Used for orientation seeding at inference (paper Sec. 5).
+
+    Args:
+        styled: ``(C, H, W)`` styled exemplar, ink = 1 (at least ``patch_size`` on each side).
+
+    Returns:
+        ``(C, p, p)`` uint8 patch, ink = 255.
+    """
+    mask = styled.max(axis=0) > INK_THRESHOLD
+    if min(mask.shape) < patch_size:
+        return np.zeros((styled.shape[0], patch_size, patch_size), np.uint8)
+    frac = _window_ink_fraction(mask, patch_size, stride)
+    r, c = np.unravel_index(np.argmin(np.abs(frac - target_ink)), frac.shape)
+    y, x = r * stride, c * stride
+    return to_uint8(styled[:, y : y + patch_size, x : x + patch_size])
+
+
 def mine_exemplars(
     exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig = MiningConfig()
 ) -> np.ndarray:

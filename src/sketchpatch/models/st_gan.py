@@ -9,6 +9,7 @@ ablation (Fig. 5); without ``w_disc`` there is no discriminator at all.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import lightning as L
@@ -16,10 +17,11 @@ import torch
 import torch.nn.functional as F
 
 from sketchpatch.ink import to_net
-from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
+from sketchpatch.models.checkpoint import CHECKPOINT_VERSION, CheckpointError, read_checkpoint
 from sketchpatch.models.logging_utils import log_image_rows
 from sketchpatch.models.schedule import linear_decay_scheduler
 from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
+from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
 
 
 class SeamlessTranslationGAN(L.LightningModule):
@@ -35,6 +37,7 @@ class SeamlessTranslationGAN(L.LightningModule):
         patch_size, channels: patch geometry (stored for the stylization step).
         exemplar_stroke_width: median stroke width of the plain training domain (px).
         style: style name, for the record.
+        style_info: primitives describing the style (kind, pattern) for ground truth.
         log_images_every_n_steps: TensorBoard grid period in batches (0: never).
         channels_last: run convolutions in channels-last memory format (fast bf16 on CPU).
     """
@@ -50,6 +53,7 @@ class SeamlessTranslationGAN(L.LightningModule):
         channels: int = 1,
         exemplar_stroke_width: float = 0.0,
         style: str = "",
+        style_info: dict[str, Any] | None = None,
         log_images_every_n_steps: int = 200,
         channels_last: bool = True,
     ) -> None:
@@ -68,6 +72,13 @@ class SeamlessTranslationGAN(L.LightningModule):
         self.blur = GaussianBlur(
             channels, int(loss.get("blur_kernel", 10)), float(loss.get("blur_sigma", 10.0))
         )
+        # a styled exemplar patch (uint8, ink = 255) for orientation seeding at inference
+        self.register_buffer(
+            "seed_patch", torch.zeros(channels, patch_size, patch_size, dtype=torch.uint8)
+        )
+        self.quilt_settings: QuiltSettings = QuiltSettings()
+        self.predict_truth = False
+        self.inference_meta: dict[str, Any] = {}
 
     def forward(self, hybrid: torch.Tensor) -> torch.Tensor:
         """``(N, C, p, p)`` hybrid in [-1, 1] -> styled patch in [-1, 1] (ink = +1)."""
@@ -172,4 +183,90 @@ class SeamlessTranslationGAN(L.LightningModule):
             "generator": dict(self.hparams.generator),
             "exemplar_stroke_width": float(self.hparams.exemplar_stroke_width),
             "style": str(self.hparams.style),
+            "style_info": dict(self.hparams.style_info or {}),
         }
+
+    # -- inference ------------------------------------------------------------------------------
+    @classmethod
+    def from_checkpoint(cls, path: str | Path) -> SeamlessTranslationGAN:
+        """Rebuild a generator-only module (no discriminator) from a checkpoint alone."""
+        ckpt = read_checkpoint(path)
+        meta = ckpt["sketchpatch"]
+        if meta.get("kind") != "st":
+            raise CheckpointError(
+                f"{path}: a {meta.get('kind')!r} checkpoint, not an ST "
+                "generator (train one with python -m sketchpatch.train)"
+            )
+        generator = {
+            k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
+        }
+        module = cls(
+            generator=generator,
+            discriminator={},
+            loss={"w_disc": 0.0},
+            optim={},
+            schedule={"n_constant": 1, "n_decay": 1},
+            patch_size=int(meta["patch_size"]),
+            channels=int(meta["channels"]),
+            exemplar_stroke_width=float(meta.get("exemplar_stroke_width", 0.0)),
+            style=str(meta.get("style", "")),
+            style_info=meta.get("style_info") or {},
+            log_images_every_n_steps=0,
+            channels_last=False,
+        )
+        state = {
+            k: v
+            for k, v in ckpt["state_dict"].items()
+            if k.startswith("generator.") or k == "seed_patch"
+        }
+        try:
+            module.load_state_dict(state, strict=False)
+        except RuntimeError as err:
+            raise CheckpointError(
+                f"{path}: weights do not fit the stored network ({str(err).splitlines()[0][:160]})"
+            ) from None
+        module.inference_meta = dict(meta)
+        return module.eval()
+
+    def predict_step(self, batch: list[dict[str, Any]], batch_idx: int) -> list[dict[str, Any]]:
+        """Quilt every sketch of ``batch`` (items ``{"stem", "path", "ink" (C, H, W)}``).
+
+        Returns one dict per item: ``{"result": StylizeResult, "cropped": bool}`` (plus
+        ``"truth"``, the procedural style applied to the sketch, when asked and available),
+        or ``{"error": message}``; errors never stop the other sketches.
+        """
+        settings = self.quilt_settings
+        translate = torch_translator(
+            self.generator, self.device, channels_last=bool(self.hparams.channels_last)
+        )
+        seed = self.seed_patch.float().div(255).cpu().numpy()
+        outputs: list[dict[str, Any]] = []
+        for item in batch:
+            if "error" in item:
+                outputs.append({"error": item["error"]})
+                continue
+            ink = item["ink"]
+            if ink.shape[0] != self.hparams.channels:
+                outputs.append(
+                    {
+                        "error": f"{item['path']}: has {ink.shape[0]} channel(s), the "
+                        f"checkpoint expects {self.hparams.channels}"
+                    }
+                )
+                continue
+            result = stylize_array(
+                ink,
+                translate,
+                settings,
+                int(self.hparams.patch_size),
+                float(self.hparams.exemplar_stroke_width),
+                seed_patch=seed if seed.any() else None,
+            )
+            out: dict[str, Any] = {"result": result, "cropped": settings.crop}
+            info = self.hparams.style_info or {}
+            if self.predict_truth and info.get("kind") == "procedural" and not settings.crop:
+                from sketchpatch.data.procedural import apply_style
+
+                out["truth"] = apply_style(ink[:1], info["pattern"])
+            outputs.append(out)
+        return outputs

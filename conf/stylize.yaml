@@ -1,0 +1,37 @@
+# python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR [order=bfs|raster|bfs_mst]
+defaults:
+  - order: bfs
+  - _self_
+
+task: stylize
+ckpt: ???              # an ST checkpoint (last.ckpt of a training run)
+input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a folder of them
+output: stylized       # output folder (never the input files)
+exemplar: null         # optional styled exemplar image, recorded for the evaluation step
+device: auto           # auto | cpu | gpu
+precision: bf16        # bf16 (autocast; fast on AMX CPUs and GPUs) | 32
+batch: 64              # most patches per forward pass (wavefront batches are split)
+wavefront: true        # exact wavefront batching (false: one patch per forward pass)
+grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding
+  overlap: 16
+  pad: 40
+paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
+margins: true          # complete empty patches that ornaments spilled into
+stroke:
+  adjust: 0            # auto | N (N > 0 dilates, N < 0 erodes, binary morphology)
+seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)
+crop:
+  enabled: false       # false: the input's own canvas, pixel aligned
+  margin: 4
+gif: false             # <stem>.gif: the canvas after each wavefront
+order_png: false       # <stem>_order.png: traversal order, blue (first) to red (last)
+truth: false           # built-in procedural styles: also write <stem>_truth.png
+max_pixels: 40000000
+progress: true
+
+hydra:
+  run:
+    dir: ${output}
+  output_subdir: .hydra
+  job:
+    chdir: false

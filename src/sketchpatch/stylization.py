@@ -1,0 +1,220 @@
+"""Restyle one whole sketch with a patch translator: stroke weight, grid, order, quilting.
+
+Pure orchestration over :mod:`sketchpatch.quilting` (numpy) plus a small wrapper that turns a
+generator ``nn.Module`` into a batch translator. Images are ``(C, H, W)`` float32 ink (ink = 1).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from sketchpatch.ink import from_net, to_net
+from sketchpatch.quilting.grid import PatchGrid, build_canvas, place_back
+from sketchpatch.quilting.orders import Traversal, make_traversal
+from sketchpatch.quilting.quilt import QuiltInfo, Translator, quilt
+from sketchpatch.strokes import adjust_stroke_weight, estimate_stroke_width, iterations_to_match
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class QuiltSettings:
+    """How a sketch is cut, ordered and stitched (paper Sec. 3.3; REFERENCE.md "Inference").
+
+    Attributes:
+        order: ``"raster"``, ``"bfs"`` or ``"bfs_mst"``.
+        seed: seed of the traversal's random root choices.
+        overlap: strip shared by neighbouring patches (paper: o = 16, so stride 48).
+        pad: paper px around the ink box (reference: 40).
+        paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5).
+        wavefront: batch all patches whose earlier neighbours are done (exact).
+        max_batch: cap of patches per forward pass (memory).
+        margins: afterwards complete empty patches that ornaments spilled into.
+        stroke_adjust: "auto" (match the training plain stroke width), or an int of
+            dilation (> 0) / erosion (< 0) iterations, 0 for none.
+        seed_orientation: paste an exemplar sub-patch into each root's empty area.
+        crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.
+        crop_margin: see ``crop`` (reference: 4).
+        record_frames: keep the canvas after each wavefront / patch (for the GIF).
+    """
+
+    order: str = "bfs"
+    seed: int = 0
+    overlap: int = 16
+    pad: int = 40
+    paste_keep: float = 0.5
+    wavefront: bool = True
+    max_batch: int = 64
+    margins: bool = True
+    stroke_adjust: int | str = 0
+    seed_orientation: bool = False
+    crop: bool = False
+    crop_margin: int = 4
+    record_frames: bool = False
+
+
+@dataclass
+class StylizeResult:
+    """Output of :func:`stylize_array`: the styled image and what happened on the way."""
+
+    styled: np.ndarray
+    grid: PatchGrid | None = None
+    traversal: Traversal | None = None
+    info: QuiltInfo | None = None
+    canvas: np.ndarray | None = None
+    frames: list[np.ndarray] = field(default_factory=list)
+    stroke_iterations: int = 0
+    widths: dict[str, float] = field(default_factory=dict)
+
+
+def torch_translator(
+    generator: nn.Module,
+    device: torch.device | str = "cpu",
+    autocast_dtype: torch.dtype | None = None,
+    channels_last: bool = False,
+) -> Translator:
+    """Wrap a generator ([-1, 1] in and out) as a batch translator of ``[0, 1]`` ink patches.
+
+    Args:
+        generator: maps ``(N, C, p, p)`` in [-1, 1] (ink = +1) to the same shape.
+        device: where to run it.
+        autocast_dtype: e.g. ``torch.bfloat16`` to autocast (fast on AMX CPUs and GPUs).
+        channels_last: feed channels-last tensors (pair with bf16 on CPU).
+
+    Returns:
+        ``translate(hybrids (N, C, p, p) float32 ink) -> (N, C, p, p) float32 ink``.
+    """
+    device = torch.device(device)
+    fmt = torch.channels_last if channels_last else torch.contiguous_format
+    generator = generator.to(device).eval()
+    if channels_last:
+        generator = generator.to(memory_format=torch.channels_last)
+
+    @torch.inference_mode()
+    def translate(hybrids: np.ndarray) -> np.ndarray:
+        x = to_net(torch.from_numpy(np.ascontiguousarray(hybrids, dtype=np.float32)))
+        x = x.to(device).contiguous(memory_format=fmt)
+        # no context at all without a dtype: an outer autocast (Trainer precision) stays on
+        ctx = (
+            torch.autocast(device.type, dtype=autocast_dtype)
+            if autocast_dtype is not None
+            else contextlib.nullcontext()
+        )
+        with ctx:
+            y = generator(x)
+        return from_net(y.float()).cpu().numpy()
+
+    return translate
+
+
+def stroke_iterations(
+    sketch: np.ndarray, adjust: int | str, exemplar_width: float
+) -> tuple[int, dict[str, float]]:
+    """Iterations of dilation (> 0) / erosion (< 0) for ``stroke_adjust`` and the widths used."""
+    if adjust in (0, "0", None):
+        return 0, {}
+    if adjust != "auto":
+        return int(adjust), {}
+    if exemplar_width <= 0:
+        logger.warning("stroke.adjust=auto: the checkpoint has no exemplar stroke width; skipped")
+        return 0, {}
+    width = estimate_stroke_width(sketch)
+    n = iterations_to_match(width, exemplar_width)
+    logger.info(
+        "stroke width: sketch %.1f px, exemplar %.1f px -> %+d iteration(s)",
+        width,
+        exemplar_width,
+        n,
+    )
+    return n, {"sketch": width, "exemplar": exemplar_width}
+
+
+def stylize_array(
+    sketch: np.ndarray,
+    translate: Translator,
+    settings: QuiltSettings,
+    patch_size: int = 64,
+    exemplar_width: float = 0.0,
+    seed_patch: np.ndarray | None = None,
+    on_step: Callable[[np.ndarray, int], None] | None = None,
+) -> StylizeResult:
+    """Restyle a whole sketch.
+
+    Args:
+        sketch: ``(C, H, W)`` float32 plain sketch in [0, 1], ink = 1.
+        translate: batch translator of hybrid patches (see :func:`torch_translator`).
+        settings: cutting, ordering and stitching settings.
+        patch_size: the translator's patch side (from the checkpoint).
+        exemplar_width: the training plain stroke width (for ``stroke_adjust="auto"``).
+        seed_patch: ``(C, p, p)`` styled exemplar patch for orientation seeding, or None.
+        on_step: extra progress callback ``(canvas, patches_done)``.
+
+    Returns:
+        A :class:`StylizeResult`; ``styled`` has the input's shape unless ``settings.crop``.
+        A sketch without ink comes back unchanged (``grid`` is None).
+    """
+    n_iter, widths = stroke_iterations(sketch, settings.stroke_adjust, exemplar_width)
+    plain = adjust_stroke_weight(sketch, n_iter) if n_iter else sketch
+    try:
+        canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
+    except ValueError:  # no ink: nothing to translate
+        return StylizeResult(styled=sketch.copy(), stroke_iterations=n_iter, widths=widths)
+    traversal = make_traversal(settings.order, canvas, grid, settings.seed)
+    frames: list[np.ndarray] = []
+
+    def step(snapshot: np.ndarray, done: int) -> None:
+        if settings.record_frames:
+            frames.append(snapshot)
+        if on_step is not None:
+            on_step(snapshot, done)
+
+    styled_canvas, info = quilt(
+        canvas,
+        grid,
+        traversal,
+        translate,
+        paste_keep=settings.paste_keep,
+        wavefront=settings.wavefront,
+        max_batch=settings.max_batch,
+        margins=settings.margins,
+        seed_patch=seed_patch if settings.seed_orientation else None,
+        on_step=step,
+    )
+    styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)
+    return StylizeResult(
+        styled=styled,
+        grid=grid,
+        traversal=traversal,
+        info=info,
+        canvas=canvas,
+        frames=frames,
+        stroke_iterations=n_iter,
+        widths=widths,
+    )
+
+
+def settings_from_config(cfg: Any) -> QuiltSettings:
+    """Build :class:`QuiltSettings` from a ``stylize.yaml``-shaped config node."""
+    return QuiltSettings(
+        order=str(cfg.order.name),
+        seed=int(cfg.order.get("seed", 0)),
+        overlap=int(cfg.grid.overlap),
+        pad=int(cfg.grid.pad),
+        paste_keep=float(cfg.paste_keep),
+        wavefront=bool(cfg.wavefront),
+        max_batch=int(cfg.batch),
+        margins=bool(cfg.margins),
+        stroke_adjust=cfg.stroke.adjust if cfg.stroke.adjust == "auto" else int(cfg.stroke.adjust),
+        seed_orientation=bool(cfg.seed_orientation),
+        crop=bool(cfg.crop.enabled),
+        crop_margin=int(cfg.crop.margin),
+        record_frames=bool(cfg.gif),
+    )
