@@ -1,0 +1,132 @@
+"""Stylization end to end: Trainer.predict over files with a tiny trained checkpoint."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+from helpers import compose_cfg, write_paper_png
+from PIL import Image
+
+from sketchpatch.data import io
+from sketchpatch.models.checkpoint import CheckpointError
+from sketchpatch.models.st_gan import SeamlessTranslationGAN
+from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
+from sketchpatch.stylize import run_stylize
+from sketchpatch.train import train
+
+
+@pytest.fixture(scope="session")
+def smoke_ckpt(tmp_path_factory):
+    root = tmp_path_factory.mktemp("smoke")
+    cfg = compose_cfg("train", ["style=double", "style.size=256", "experiment=smoke",
+                                "preview.enabled=false", "trainer.max_epochs=1"],
+                      root / "run", root / "cache")
+    return train(cfg)["checkpoint"]
+
+
+@pytest.fixture()
+def sketches(tmp_path, paired_images):
+    _, plain = paired_images
+    folder = tmp_path / "in"
+    folder.mkdir()
+    write_paper_png(folder / "a.png", plain)
+    write_paper_png(folder / "b.png", np.ascontiguousarray(plain[:, :101, :133]))
+    return folder
+
+
+def test_predict_writes_aligned_outputs_gif_order_manifest(tmp_path, smoke_ckpt, sketches):
+    out = tmp_path / "out"
+    manifest = run_stylize(smoke_ckpt, sorted(sketches.glob("*.png")), out,
+                           QuiltSettings(order="bfs", record_frames=True), precision="32",
+                           gif=True, order_png=True, truth=True, progress=False)
+    assert [i["stem"] for i in manifest["items"]] == ["a", "b"] and not manifest["failures"]
+    for stem in "ab":
+        assert Image.open(out / f"{stem}.png").size == Image.open(sketches / f"{stem}.png").size
+        assert Image.open(out / f"{stem}.gif").n_frames > 1
+        assert Image.open(out / f"{stem}_order.png").mode == "RGB"
+        assert (out / f"{stem}_truth.png").exists()
+    saved = json.loads((out / "manifest.json").read_text())
+    assert saved["items"][0]["grid"]["overlap"] == 16 and saved["style"] == "double"
+
+
+def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketches, caplog):
+    (sketches / "c.png").write_bytes(b"garbage")
+    Image.new("L", (80, 60), 255).save(sketches / "d.png")
+    manifest = run_stylize(smoke_ckpt, sorted(sketches.glob("*.png")), tmp_path / "out",
+                           QuiltSettings(), precision="32", progress=False)
+    assert len(manifest["failures"]) == 1 and "c.png" in manifest["failures"][0]
+    assert {i["stem"] for i in manifest["items"]} == {"a", "b", "d"}
+    blank = io.read_sketch(tmp_path / "out" / "d.png")
+    assert blank.max() == 0 and "no ink" in caplog.text
+
+
+def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
+    before = (sketches / "a.png").read_bytes()
+    manifest = run_stylize(smoke_ckpt, [sketches / "a.png"], sketches, QuiltSettings(),
+                           precision="32", progress=False)
+    assert manifest["items"] == [] and (sketches / "a.png").read_bytes() == before
+
+
+def test_wrong_or_corrupt_checkpoints_give_clear_errors(tmp_path, smoke_ckpt):
+    bad = tmp_path / "bad.ckpt"
+    bad.write_bytes(b"nope")
+    with pytest.raises(CheckpointError, match="not a readable checkpoint"):
+        SeamlessTranslationGAN.from_checkpoint(bad)
+    with pytest.raises(CheckpointError, match="not found"):
+        SeamlessTranslationGAN.from_checkpoint(tmp_path / "missing.ckpt")
+    ckpt = torch.load(smoke_ckpt, weights_only=True)
+    ckpt["sketchpatch"]["kind"] = "cyclegan"
+    torch.save(ckpt, tmp_path / "cg.ckpt")
+    with pytest.raises(CheckpointError, match="not an ST generator"):
+        SeamlessTranslationGAN.from_checkpoint(tmp_path / "cg.ckpt")
+
+
+def test_channel_mismatch_is_reported(tmp_path, smoke_ckpt, paired_images):
+    rgb = np.repeat(paired_images[1], 3, axis=0)
+    Image.fromarray((255 - rgb.transpose(1, 2, 0) * 255).astype(np.uint8)).save(tmp_path / "c.png")
+    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
+    item = {"stem": "c", "path": "c.png", "ink": io.read_sketch(tmp_path / "c.png", channels=3)}
+    out = module.predict_step([item], 0)
+    assert "expects 1" in out[0]["error"]
+
+
+@pytest.mark.parametrize("order", ["raster", "bfs"])
+def test_torch_wavefront_matches_one_at_a_time(smoke_ckpt, paired_images, order):
+    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
+    translate = torch_translator(module.generator)
+    sketch = paired_images[1]
+    a = stylize_array(sketch, translate, QuiltSettings(order=order, wavefront=True))
+    b = stylize_array(sketch, translate, QuiltSettings(order=order, wavefront=False))
+    assert a.info.calls < b.info.calls
+    assert np.abs(a.styled - b.styled).max() <= 1e-5
+
+
+def test_stroke_adjust_auto_uses_checkpoint_width(smoke_ckpt, paired_images):
+    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
+    translate = torch_translator(module.generator)
+    from scipy.ndimage import grey_dilation
+
+    thick = grey_dilation(paired_images[1], size=(1, 7, 7))
+    result = stylize_array(thick, translate, QuiltSettings(stroke_adjust="auto"),
+                           exemplar_width=6.0)
+    assert result.stroke_iterations < 0 and result.widths["sketch"] > 8
+
+
+@pytest.mark.slow
+def test_cli_stylize(tmp_path, smoke_ckpt, sketches):
+    proc = subprocess.run(
+        [sys.executable, "-m", "sketchpatch.stylize", f"ckpt={smoke_ckpt}", f"input={sketches}",
+         f"output={tmp_path / 'o'}", "order=raster", "precision=32", "progress=false"],
+        capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert (tmp_path / "o" / "a.png").exists() and (tmp_path / "o" / "b.png").exists()
+    proc = subprocess.run(
+        [sys.executable, "-m", "sketchpatch.stylize", f"ckpt={tmp_path / 'x.ckpt'}",
+         f"input={sketches}", f"output={tmp_path / 'o2'}"],
+        capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1].startswith("error: ")
