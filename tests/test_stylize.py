@@ -9,9 +9,9 @@ import sys
 import numpy as np
 import pytest
 import torch
-from helpers import compose_cfg, write_paper_png
 from PIL import Image
 
+from helpers import compose_cfg, write_paper_png
 from sketchpatch.data import io
 from sketchpatch.models.checkpoint import CheckpointError
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
@@ -23,9 +23,18 @@ from sketchpatch.train import train
 @pytest.fixture(scope="session")
 def smoke_ckpt(tmp_path_factory):
     root = tmp_path_factory.mktemp("smoke")
-    cfg = compose_cfg("train", ["style=double", "style.size=256", "experiment=smoke",
-                                "preview.enabled=false", "trainer.max_epochs=1"],
-                      root / "run", root / "cache")
+    cfg = compose_cfg(
+        "train",
+        [
+            "style=double",
+            "style.size=256",
+            "experiment=smoke",
+            "preview.enabled=false",
+            "trainer.max_epochs=1",
+        ],
+        root / "run",
+        root / "cache",
+    )
     return train(cfg)["checkpoint"]
 
 
@@ -41,9 +50,17 @@ def sketches(tmp_path, paired_images):
 
 def test_predict_writes_aligned_outputs_gif_order_manifest(tmp_path, smoke_ckpt, sketches):
     out = tmp_path / "out"
-    manifest = run_stylize(smoke_ckpt, sorted(sketches.glob("*.png")), out,
-                           QuiltSettings(order="bfs", record_frames=True), precision="32",
-                           gif=True, order_png=True, truth=True, progress=False)
+    manifest = run_stylize(
+        smoke_ckpt,
+        sorted(sketches.glob("*.png")),
+        out,
+        QuiltSettings(order="bfs", record_frames=True),
+        precision="32",
+        gif=True,
+        order_png=True,
+        truth=True,
+        progress=False,
+    )
     assert [i["stem"] for i in manifest["items"]] == ["a", "b"] and not manifest["failures"]
     for stem in "ab":
         assert Image.open(out / f"{stem}.png").size == Image.open(sketches / f"{stem}.png").size
@@ -57,8 +74,14 @@ def test_predict_writes_aligned_outputs_gif_order_manifest(tmp_path, smoke_ckpt,
 def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketches, caplog):
     (sketches / "c.png").write_bytes(b"garbage")
     Image.new("L", (80, 60), 255).save(sketches / "d.png")
-    manifest = run_stylize(smoke_ckpt, sorted(sketches.glob("*.png")), tmp_path / "out",
-                           QuiltSettings(), precision="32", progress=False)
+    manifest = run_stylize(
+        smoke_ckpt,
+        sorted(sketches.glob("*.png")),
+        tmp_path / "out",
+        QuiltSettings(),
+        precision="32",
+        progress=False,
+    )
     assert len(manifest["failures"]) == 1 and "c.png" in manifest["failures"][0]
     assert {i["stem"] for i in manifest["items"]} == {"a", "b", "d"}
     blank = io.read_sketch(tmp_path / "out" / "d.png")
@@ -67,8 +90,9 @@ def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketch
 
 def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
     before = (sketches / "a.png").read_bytes()
-    manifest = run_stylize(smoke_ckpt, [sketches / "a.png"], sketches, QuiltSettings(),
-                           precision="32", progress=False)
+    manifest = run_stylize(
+        smoke_ckpt, [sketches / "a.png"], sketches, QuiltSettings(), precision="32", progress=False
+    )
     assert manifest["items"] == [] and (sketches / "a.png").read_bytes() == before
 
 
@@ -112,21 +136,43 @@ def test_stroke_adjust_auto_uses_checkpoint_width(smoke_ckpt, paired_images):
     from scipy.ndimage import grey_dilation
 
     thick = grey_dilation(paired_images[1], size=(1, 7, 7))
-    result = stylize_array(thick, translate, QuiltSettings(stroke_adjust="auto"),
-                           exemplar_width=6.0)
+    result = stylize_array(
+        thick, translate, QuiltSettings(stroke_adjust="auto"), exemplar_width=6.0
+    )
     assert result.stroke_iterations < 0 and result.widths["sketch"] > 8
 
 
 @pytest.mark.slow
 def test_cli_stylize(tmp_path, smoke_ckpt, sketches):
     proc = subprocess.run(
-        [sys.executable, "-m", "sketchpatch.stylize", f"ckpt={smoke_ckpt}", f"input={sketches}",
-         f"output={tmp_path / 'o'}", "order=raster", "precision=32", "progress=false"],
-        capture_output=True, text=True, timeout=120)
+        [
+            sys.executable,
+            "-m",
+            "sketchpatch.stylize",
+            f"ckpt={smoke_ckpt}",
+            f"input={sketches}",
+            f"output={tmp_path / 'o'}",
+            "order=raster",
+            "precision=32",
+            "progress=false",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert (tmp_path / "o" / "a.png").exists() and (tmp_path / "o" / "b.png").exists()
     proc = subprocess.run(
-        [sys.executable, "-m", "sketchpatch.stylize", f"ckpt={tmp_path / 'x.ckpt'}",
-         f"input={sketches}", f"output={tmp_path / 'o2'}"],
-        capture_output=True, text=True, timeout=120)
+        [
+            sys.executable,
+            "-m",
+            "sketchpatch.stylize",
+            f"ckpt={tmp_path / 'x.ckpt'}",
+            f"input={sketches}",
+            f"output={tmp_path / 'o2'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1].startswith("error: ")

@@ -27,6 +27,8 @@ from sketchpatch.quilting.render import order_image, save_gif
 from sketchpatch.stylization import QuiltSettings, settings_from_config
 
 logger = logging.getLogger(__name__)
+# absolute, so console scripts and in-process calls find it too (conf/ is no module)
+CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
 
 
 class SketchFiles(Dataset):
@@ -264,7 +266,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
     return manifest
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="stylize")
+@hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="stylize")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:
     """Hydra entry point; see :func:`stylize`. Exit code 1 when some file failed."""

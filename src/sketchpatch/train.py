@@ -24,6 +24,8 @@ from sketchpatch.data.mining import MiningConfig, mine_cached, pick_seed_patch
 from sketchpatch.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)
+# absolute, so console scripts and in-process calls find it too (conf/ is no module)
+CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
 
 
 def _container(node: Any) -> Any:
@@ -119,7 +121,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     return result
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="train")
+@hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:
     """Hydra entry point; see :func:`train`."""

@@ -1,0 +1,37 @@
+"""Weight-free quality metrics of stylized sketches and reports on stylization runs."""
+
+from sketchpatch.evaluation.metrics import (
+    content_preservation,
+    ground_truth_similarity,
+    orientation_consistency,
+    score_all,
+    seam_visibility,
+    stroke_width,
+    style_distance,
+)
+from sketchpatch.evaluation.report import (
+    contact_sheet,
+    evaluate_run,
+    load_run,
+    read_image,
+    score_run,
+    write_json,
+    write_markdown_table,
+)
+
+__all__ = [
+    "contact_sheet",
+    "content_preservation",
+    "evaluate_run",
+    "ground_truth_similarity",
+    "load_run",
+    "orientation_consistency",
+    "read_image",
+    "score_all",
+    "score_run",
+    "seam_visibility",
+    "stroke_width",
+    "style_distance",
+    "write_json",
+    "write_markdown_table",
+]
