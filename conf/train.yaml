@@ -2,6 +2,7 @@
 defaults:
   - style: hatched
   - plain: strokes
+  - pairing: default
   - loss: full
   - order: bfs
   - model: st

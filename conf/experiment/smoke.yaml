@@ -16,3 +16,16 @@ trainer:
   enable_model_summary: false
 callbacks:
   periodic_checkpoint: {every_n_epochs: 1}
+pairing:
+  batch_size: 8
+  model:
+    generator: {ngf: 8, n_blocks: 1}
+    discriminator: {ndf: 8, n_layers: 2}
+    schedule: {n_constant: 1, n_decay: 1, unit: epoch}
+    log_images_every_n_steps: 2
+    channels_last: false
+  trainer: {max_epochs: 2}
+  infer: {batch_size: 64}
+plain:
+  size: 256
+  n_images: 2

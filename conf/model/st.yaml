@@ -23,3 +23,4 @@ patch_size: ${data.mining.patch_size}
 channels: ${data.channels}
 log_images_every_n_steps: 200
 channels_last: true
+compile: false   # true: torch.compile the networks (about 1.5x faster bf16 steps after 1-2 min)

@@ -9,22 +9,25 @@ ablation (Fig. 5); without ``w_disc`` there is no discriminator at all.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import lightning as L
 import torch
 import torch.nn.functional as F
+from torch import nn
 
 from sketchpatch.ink import to_net
+from sketchpatch.models.base import PatchGANModule
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION, CheckpointError, read_checkpoint
 from sketchpatch.models.logging_utils import log_image_rows
+from sketchpatch.models.optim import make_adam
 from sketchpatch.models.schedule import linear_decay_scheduler
 from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
 from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
 
 
-class SeamlessTranslationGAN(L.LightningModule):
+class SeamlessTranslationGAN(PatchGANModule):
     """ST generator (+ optional PatchGAN) trained with manual optimisation: G step, then D step.
 
     Args:
@@ -40,6 +43,7 @@ class SeamlessTranslationGAN(L.LightningModule):
         style_info: primitives describing the style (kind, pattern) for ground truth.
         log_images_every_n_steps: TensorBoard grid period in batches (0: never).
         channels_last: run convolutions in channels-last memory format (fast bf16 on CPU).
+        compile: ``torch.compile`` the networks at fit start (see :class:`PatchGANModule`).
     """
 
     def __init__(
@@ -56,6 +60,7 @@ class SeamlessTranslationGAN(L.LightningModule):
         style_info: dict[str, Any] | None = None,
         log_images_every_n_steps: int = 200,
         channels_last: bool = True,
+        compile: bool = False,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
@@ -79,6 +84,11 @@ class SeamlessTranslationGAN(L.LightningModule):
         self.quilt_settings: QuiltSettings = QuiltSettings()
         self.predict_truth = False
         self.inference_meta: dict[str, Any] = {}
+
+    def networks(self) -> Iterator[nn.Module]:
+        yield self.generator
+        if self.discriminator is not None:
+            yield self.discriminator
 
     def forward(self, hybrid: torch.Tensor) -> torch.Tensor:
         """``(N, C, p, p)`` hybrid in [-1, 1] -> styled patch in [-1, 1] (ink = +1)."""
@@ -134,8 +144,7 @@ class SeamlessTranslationGAN(L.LightningModule):
                 opt_d.step()
             logs["loss/d"] = loss_d.detach()
 
-        if self.hparams.schedule.get("unit", "epoch") == "step":
-            self._step_schedulers()
+        self.step_schedulers_if_per_step()
         logs["lr"] = torch.tensor(opt_g.param_groups[0]["lr"])
         self.log_dict(logs, prog_bar=False, on_step=True, on_epoch=False)
         self.log("g", loss_g.detach(), prog_bar=True, on_step=True, on_epoch=False, logger=False)
@@ -148,30 +157,15 @@ class SeamlessTranslationGAN(L.LightningModule):
                 [x["hybrid"], fake, x["styled"], x["mask"]],
             )
 
-    def on_train_epoch_end(self) -> None:
-        if self.hparams.schedule.get("unit", "epoch") == "epoch":
-            self._step_schedulers()
-
-    def _step_schedulers(self) -> None:
-        schedulers = self.lr_schedulers()
-        for s in schedulers if isinstance(schedulers, list) else [schedulers]:
-            s.step()
-
     def configure_optimizers(self) -> Any:
         o, s = self.hparams.optim, self.hparams.schedule
-        betas = (float(o.get("beta1", 0.5)), float(o.get("beta2", 0.999)))
-        lr = float(o.get("lr", 2e-4))
-        opts = [torch.optim.Adam(self.generator.parameters(), lr=lr, betas=betas)]
+        opts = [make_adam(self.generator.parameters(), o)]
         if self.use_disc:
-            opts.append(torch.optim.Adam(self.discriminator.parameters(), lr=lr, betas=betas))
+            opts.append(make_adam(self.discriminator.parameters(), o))
         scheds = [
             linear_decay_scheduler(opt, int(s["n_constant"]), int(s["n_decay"])) for opt in opts
         ]
         return opts, scheds
-
-    def on_fit_start(self) -> None:
-        if self.hparams.channels_last:
-            self.to(memory_format=torch.channels_last)
 
     # -- checkpoint metadata ----------------------------------------------------------------
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:

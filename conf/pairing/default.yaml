@@ -1,0 +1,28 @@
+# Pairing stage for unpaired styles (paper Sec. 3.6): a patch CycleGAN between the styled
+# patches (domain A) and the plain domain (B), then every styled patch through G_ab.
+# Paper recipe: 50 epochs constant + 50 linear decay at batch 32 (hours on a GPU; on a CPU
+# use fewer epochs or pairing.trainer.max_steps). Each stage is cached in paths.cache_dir.
+force: false             # true: rerun width, mining, CycleGAN and pairing stages
+batch_size: 32
+flip: true               # random flips of both domains' patches
+num_workers: ${data.num_workers}
+model:
+  _target_: sketchpatch.models.cyclegan.PatchCycleGAN
+  _convert_: all
+  generator: {ngf: 64, n_blocks: 9, norm: instance, dropout: 0.0}
+  discriminator: {ndf: 64, n_layers: 3, norm: instance}
+  loss: {lambda_a: 10.0, lambda_b: 10.0, lambda_identity: 0.5, gan_mode: lsgan}
+  optim: {lr: 2.0e-4, beta1: 0.5, beta2: 0.999}
+  schedule: {n_constant: 50, n_decay: 50, unit: epoch}   # unit: step to count in batches
+  pool_size: 50
+  patch_size: ${data.mining.patch_size}
+  channels: ${data.channels}
+  log_images_every_n_steps: 200
+  channels_last: true
+  compile: false
+# merged over the top-level trainer (accelerator, precision, ... are shared)
+trainer:
+  max_epochs: 100
+infer:                   # styled -> plain translation of every styled patch
+  batch_size: 256
+  bf16: false
