@@ -5,14 +5,14 @@ style:
 model:
   generator: {ngf: 16, n_blocks: 3}
   discriminator: {ndf: 16, n_layers: 3}
-  schedule: {n_constant: 300, n_decay: 100, unit: step}
+  schedule: {n_constant: 3000, n_decay: 1000, unit: step}
   log_images_every_n_steps: 50
 data:
   batch_size: 32
   mining: {rotation_step: 15.0, stride: 12}
 trainer:
   max_epochs: 1000
-  max_steps: 800          # optimiser steps: G and D each count, so 400 batches
+  max_steps: 4000         # optimiser steps: G and D each count, so 2000 batches
   precision: bf16-mixed
   log_every_n_steps: 10
 callbacks:

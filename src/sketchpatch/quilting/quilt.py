@@ -20,6 +20,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from sketchpatch.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.quilting.cleanup import drop_islands
 from sketchpatch.quilting.grid import Patch, PatchGrid
 from sketchpatch.quilting.orders import Traversal
 
@@ -322,6 +323,7 @@ def quilt(
     q.run(_groups(order, levels, wavefront), dict(zip(order, levels, strict=True)), seeds)
 
     if margins:
+        before = q.styled.copy()
         extra = margin_candidates(q.styled, q.done, grid, threshold)
         base = max(levels) + 1 if levels else 0
         extra_levels = wavefront_levels(extra, grid, base=base)
@@ -331,4 +333,5 @@ def quilt(
             dict(zip(extra, extra_levels, strict=True)),
             set(),
         )
+        q.styled = drop_islands(q.styled, before, threshold)
     return q.styled, q.info

@@ -1,0 +1,61 @@
+"""Clean-up of a quilted canvas: faint grey on the paper, and islands left by margin patches.
+
+Images are ``(C, H, W)`` float32 ink in [0, 1] (ink = 1, paper = 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage as ndi
+
+from sketchpatch.ink import INK_THRESHOLD
+
+
+def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarray:
+    """Set to paper every pixel that is paper in the plain input and fainter than ``level``
+    in the output (the faint grey a generator leaves in empty parts of a patch).
+
+    Args:
+        styled: ``(C, H, W)`` output ink.
+        plain: ``(C, H, W)`` plain input ink on the same canvas.
+        level: ink below this becomes 0 (0 turns the clean-up off).
+
+    Returns:
+        A cleaned copy; pixels with ink in the input are never changed.
+    """
+    if level <= 0:
+        return styled
+    faint = (styled.max(axis=0) < level) & (plain.max(axis=0) <= 0)
+    out = styled.copy()
+    out[:, faint] = 0.0
+    return out
+
+
+def drop_islands(
+    after: np.ndarray, before: np.ndarray, threshold: float = INK_THRESHOLD
+) -> np.ndarray:
+    """Undo ink that a completion pass drew unconnected to any ink that was already there.
+
+    Margin patches should only finish ornaments that spill out of a stroke; strokes they
+    invent from nothing (8-connected ink components of ``after`` that touch no ink of
+    ``before``) are reset to ``before``.
+
+    Args:
+        after: ``(C, H, W)`` canvas after the pass.
+        before: ``(C, H, W)`` canvas before it.
+        threshold: a pixel is ink above this.
+
+    Returns:
+        ``after`` with the invented islands replaced by ``before``'s pixels.
+    """
+    ink_after = after.max(axis=0) > threshold
+    labels, n = ndi.label(ink_after, structure=np.ones((3, 3), bool))
+    if n == 0:
+        return after
+    touching = np.unique(labels[ink_after & (before.max(axis=0) > threshold)])
+    island = ink_after & ~np.isin(labels, touching)
+    if not island.any():
+        return after
+    out = after.copy()
+    out[:, island] = before[:, island]
+    return out
