@@ -1,5 +1,6 @@
 """``make demo``: train a small ST model on a built-in style on the CPU, then stylize the
-bundled sample sketches in raster and BFS order (PNG, GIF, order picture).
+bundled sample sketches in raster and BFS order (PNG, GIF, order picture), and score them
+(contact sheet input | output | ground truth, metrics table).
 
     .venv/bin/python experiments/demo.py [--style double] [--out outputs/demo]
 
@@ -70,6 +71,7 @@ def main() -> None:
                     "progress=false",
                 ]
             )
+            run([py, "-m", "sketchpatch.evaluate", f"run={target}"])
             results[f"{label}/{order}"] = target
 
     print(f"\ndemo finished in {time.perf_counter() - start:.0f} s")
@@ -77,6 +79,7 @@ def main() -> None:
     print(f"TensorBoard:  {py} -m tensorboard.main --logdir {train_dir}")
     for label, target in results.items():
         print(f"stylized ({label}): {target}/*.png  (+ .gif, _order.png)")
+        print(f"  contact sheet and metrics: {target}/contact_sheet.png, {target}/metrics.md")
 
 
 if __name__ == "__main__":

@@ -9,3 +9,4 @@ periodic_checkpoint:
 last_checkpoint:         # last.ckpt after every epoch, at the end, and on interruption
   _target_: sketchpatch.callbacks.LastCheckpoint
   dirpath: ${paths.output_dir}/checkpoints
+  every_n_steps: 1000    # also every 1000 optimiser steps (a killed run loses at most that)

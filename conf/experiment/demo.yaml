@@ -19,3 +19,11 @@ callbacks:
   periodic_checkpoint: {every_n_epochs: 1000}
 preview:
   enabled: false
+# unpaired styles (style=unpaired / typeface): a CPU-sized patch CycleGAN as well
+pairing:
+  model:
+    generator: {ngf: 16, n_blocks: 3}
+    discriminator: {ndf: 16, n_layers: 3}
+    schedule: {n_constant: 1200, n_decay: 400, unit: step}
+    log_images_every_n_steps: 100
+  trainer: {max_epochs: 1000, max_steps: 1600}

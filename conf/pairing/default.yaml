@@ -5,6 +5,7 @@
 force: false             # true: rerun width, mining, CycleGAN and pairing stages
 batch_size: 32
 flip: true               # random flips of both domains' patches
+checkpoint_every_n_steps: 1000  # last.ckpt of the stage also every N optimiser steps
 num_workers: ${data.num_workers}
 model:
   _target_: sketchpatch.models.cyclegan.PatchCycleGAN

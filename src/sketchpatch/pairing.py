@@ -279,6 +279,7 @@ def train_cyclegan(
                 "last_checkpoint": {
                     "_target_": "sketchpatch.callbacks.LastCheckpoint",
                     "dirpath": str(stage),
+                    "every_n_steps": int(cfg.pairing.get("checkpoint_every_n_steps", 1000)),
                 }
             },
             "logger": _stage_logger_cfg(cfg, output_dir),
