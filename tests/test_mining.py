@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -55,3 +57,15 @@ def test_empty_mining_raises_and_leaves_no_file(tmp_path):
     with pytest.raises(ValueError, match="no patch"):
         mine_cached([(tiny,)], FAST, tmp_path)
     assert not list(tmp_path.iterdir()) if tmp_path.exists() else True
+
+
+def test_max_patches_caps_the_total_over_exemplars(paired_images):
+    from sketchpatch.data.mining import mine_exemplars
+
+    styled, plain = paired_images
+    cfg = MiningConfig(rotation_step=90.0, stride=16)
+    full = mine_exemplars([[styled, plain], [styled, plain]], cfg)
+    capped = mine_exemplars([[styled, plain], [styled, plain]], replace(cfg, max_patches=10))
+    assert len(full) > 10 and len(capped) == 10
+    again = mine_exemplars([[styled, plain], [styled, plain]], replace(cfg, max_patches=10))
+    assert np.array_equal(capped, again)

@@ -27,3 +27,4 @@ trainer:
 infer:                   # styled -> plain translation of every styled patch
   batch_size: 256
   bf16: false
+  clean: 0.3             # generated plain ink below this becomes paper (faint smudges)

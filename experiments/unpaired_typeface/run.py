@@ -98,6 +98,7 @@ def main() -> None:
             f"input={sketches}",
             f"output={stylized}",
             "order=bfs",
+            "stroke.adjust=auto",
             "gif=true",
             "progress=false",
         ]

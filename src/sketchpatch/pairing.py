@@ -325,6 +325,7 @@ def generate_plain(
     bf16: bool = False,
     device: torch.device | str = "cpu",
     progress: bool = True,
+    clean: float = 0.0,
 ) -> np.ndarray:
     """Map styled patches through the CycleGAN's ``g_ab`` (styled -> plain).
 
@@ -335,6 +336,7 @@ def generate_plain(
         bf16: run the generator under bfloat16 autocast.
         device: where to run it.
         progress: show a progress bar.
+        clean: generated plain ink below this becomes paper (0: keep as generated).
 
     Returns:
         ``(N, 2, C, p, p)`` uint8 (styled, generated plain), ink = 255.
@@ -354,7 +356,10 @@ def generate_plain(
         for i in tqdm(range(0, n, batch_size), desc="pairing", unit="batch", disable=not progress):
             x = to_net(torch.from_numpy(np.ascontiguousarray(out[i : i + batch_size, 0])))
             y = g_ab(x.to(device)).float().cpu()
-            out[i : i + batch_size, 1] = to_uint8(from_net(y).numpy())
+            plain = from_net(y).numpy()
+            if clean > 0:  # faint smudges would teach ST to draw strokes from nothing
+                plain[plain < clean] = 0.0
+            out[i : i + batch_size, 1] = to_uint8(plain)
     return out
 
 
@@ -369,7 +374,10 @@ def pair_patches(
     """Stage 4: the paired stack ``pairs-<style>-<key>.npy`` (styled, generated plain)."""
     infer = cfg.pairing.get("infer") or {}
     bf16 = bool(infer.get("bf16", False))
-    key = _digest({"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16})
+    clean = float(infer.get("clean", 0.0))
+    key = _digest(
+        {"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16, "clean": clean}
+    )
     path = Path(cfg.paths.cache_dir) / f"pairs-{_tag(style)}-{key}.npy"
     if path.exists() and not force:
         logger.info("reusing %d paired patches from %s", len(load_patches(path)), path)
@@ -383,6 +391,7 @@ def pair_patches(
         bf16=bf16,
         device=_device(cfg),
         progress=bool(cfg.trainer.get("enable_progress_bar", True)),
+        clean=clean,
     )
     save_atomic(pairs, path)
     logger.info(
@@ -438,7 +447,9 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
         cfg: the training config (``plain``, ``pairing``, ``data``, ``trainer``, ``paths``).
 
     Returns:
-        ``(path of the (N, 2, C, p, p) uint8 pairs, plain-domain stroke width in px)``.
+        ``(path of the (N, 2, C, p, p) uint8 pairs, stroke width in px of the generated plain
+        patches)``: what the ST network is trained on, so what ``stroke.adjust=auto``
+        matches a sketch to (the plain domain's width when it cannot be measured).
     """
     cache_dir = Path(cfg.paths.cache_dir)
     output_dir = Path(cfg.paths.output_dir)
@@ -494,7 +505,7 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
         },
         output_dir / "cyclegan" / "pairing.json",
     )
-    return pairs_path, domain.stroke_width
+    return pairs_path, stats["width_plain"] or domain.stroke_width
 
 
 __all__ = [

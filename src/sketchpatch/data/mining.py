@@ -180,9 +180,19 @@ def pick_seed_patch(
 def mine_exemplars(
     exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig = MiningConfig()
 ) -> np.ndarray:
-    """Mine several exemplars (tuples of aligned images) into one ``(N, K, C, p, p)`` stack."""
+    """Mine several exemplars (tuples of aligned images) into one ``(N, K, C, p, p)`` stack.
+
+    ``cfg.max_patches`` caps each exemplar's patches and then the total (a seeded random
+    subset, in mining order).
+    """
     stacks = [mine_patches(images, cfg) for images in exemplars]
-    return np.concatenate(stacks) if stacks else np.zeros((0,), np.uint8)
+    if not stacks:
+        return np.zeros((0,), np.uint8)
+    patches = np.concatenate(stacks)
+    if 0 < cfg.max_patches < len(patches):
+        rng = np.random.default_rng([cfg.seed, len(patches)])
+        patches = patches[np.sort(rng.choice(len(patches), cfg.max_patches, replace=False))]
+    return patches
 
 
 def cache_key(
