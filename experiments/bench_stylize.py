@@ -6,8 +6,9 @@ Each configuration runs in a fresh child process (so its peak memory is its own)
 sketches: a built-in sample sketch drawn at ~512 px and a ~1024 px one. Timings exclude
 start-up (imports, model build) and are the best of ``--repeats`` runs of the whole quilting.
 The reference (the authors' code, one fp32 forward per patch, on this CPU): 512 px, ~90
-patches, 38.7 ms/patch; 1024 px, ~272 patches, 36.3 ms/patch (about 12 s of translation).
-Writes ``experiments/results/bench_stylize.json`` and prints a markdown table.
+patches, 38.7 ms/patch; 1024 px, ~272 patches, 36.3 ms/patch (about 12 s of translation);
+whole runs of 5.4 s and 13.6 s. Writes ``experiments/results/bench_stylize.json`` and prints a
+markdown table. :func:`benchmark` is the importable entry point (``experiments/bench.py``).
 """
 
 from __future__ import annotations
@@ -19,20 +20,29 @@ import platform
 import resource
 import time
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 REFERENCE_MS_PER_PATCH = {512: 38.7, 1024: 36.3}
+# The reference's whole stylization run (s) and its patch count at each size.
+REFERENCE_RUN = {512: {"seconds": 5.4, "patches": 90}, 1024: {"seconds": 13.6, "patches": 272}}
 MODES = [
     ("sequential", "fp32"),
     ("wavefront", "fp32"),
     ("sequential", "bf16"),
     ("wavefront", "bf16"),
 ]
+# The paper's generator (REFERENCE.md "Networks and losses").
+PAPER_NGF, PAPER_BLOCKS = 64, 9
 
 
-def sketch_of_size(size: int):
-    """A plain test sketch about ``size`` px on its long side (house + flower side by side)."""
-    import numpy as np
+def sketch_of_size(size: int) -> np.ndarray:
+    """A plain test sketch about ``size`` px on its long side (house + flower side by side).
 
+    Returns:
+        ``(1, H, W)`` float32 ink in [0, 1], ink = 1.
+    """
     from sketchpatch.data.procedural import sample_sketches
 
     parts = sample_sketches(size=size // 2 if size > 600 else size, stroke_width=6)
@@ -49,7 +59,45 @@ def sketch_of_size(size: int):
     return np.concatenate([top, bottom], axis=1)
 
 
-def _child(size: int, mode: str, precision: str, repeats: int, threads: int, queue) -> None:
+def _reset_peak_rss() -> bool:
+    """Reset this process's peak RSS (Linux ``clear_refs`` 5); False where not possible."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+        return True
+    except OSError:
+        return False
+
+
+def _peak_rss_mb() -> float:
+    """Peak resident memory of this process in MB (``VmHWM``, else ``ru_maxrss``)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def measure(
+    size: int,
+    mode: str,
+    precision: str,
+    repeats: int,
+    threads: int,
+    ngf: int = PAPER_NGF,
+    n_blocks: int = PAPER_BLOCKS,
+) -> dict[str, Any]:
+    """Best-of-``repeats`` wall time of one whole stylization, in this process.
+
+    Args:
+        size: nominal sketch size (px), see :func:`sketch_of_size`.
+        mode: ``"sequential"`` (one patch per forward) or ``"wavefront"``.
+        precision: ``"fp32"`` or ``"bf16"`` (autocast + channels-last).
+        repeats: runs of the whole quilting; the fastest counts.
+        threads: torch intra-op threads.
+        ngf, n_blocks: generator size (random weights: speed does not depend on them).
+    """
     import torch
 
     from sketchpatch.nn import ResnetGenerator
@@ -58,60 +106,123 @@ def _child(size: int, mode: str, precision: str, repeats: int, threads: int, que
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     sketch = sketch_of_size(size)
-    generator = ResnetGenerator(1, 1, ngf=64, n_blocks=9)
+    generator = ResnetGenerator(1, 1, ngf=ngf, n_blocks=n_blocks)
     bf16 = precision == "bf16"
     translate = torch_translator(
         generator, autocast_dtype=torch.bfloat16 if bf16 else None, channels_last=bf16
     )
     settings = QuiltSettings(order="bfs", wavefront=mode == "wavefront")
+    reset = _reset_peak_rss()
     best, result = float("inf"), None
     for _ in range(repeats):
         t = time.perf_counter()
         result = stylize_array(sketch, translate, settings)
         best = min(best, time.perf_counter() - t)
-    queue.put(
-        {
-            "size": size,
-            "shape": list(sketch.shape[1:]),
-            "mode": mode,
-            "precision": precision,
-            "patches": result.info.translated,
-            "forward_calls": result.info.calls,
-            "seconds": best,
-            "ms_per_patch": 1000 * best / result.info.translated,
-            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-            "styled_sum": float(result.styled.sum()),
-        }
-    )
+    return {
+        "size": size,
+        "shape": list(sketch.shape[1:]),
+        "mode": mode,
+        "precision": precision,
+        "patches": result.info.translated,
+        "forward_calls": result.info.calls,
+        "seconds": best,
+        "ms_per_patch": 1000 * best / result.info.translated,
+        "patches_per_s": result.info.translated / best,
+        "peak_rss_mb": _peak_rss_mb(),
+        "peak_rss_scope": "since model build" if reset else "whole process",
+        "styled_sum": float(result.styled.sum()),
+    }
+
+
+def _child(
+    size: int,
+    mode: str,
+    precision: str,
+    repeats: int,
+    threads: int,
+    queue: Any,
+    ngf: int = PAPER_NGF,
+    n_blocks: int = PAPER_BLOCKS,
+) -> None:
+    # the measurement's own VmHWM: ru_maxrss would carry the parent's peak across exec
+    queue.put(measure(size, mode, precision, repeats, threads, ngf, n_blocks))
+
+
+def benchmark(
+    sizes: list[int] | tuple[int, ...] = (512, 1024),
+    repeats: int = 2,
+    threads: int | None = None,
+    isolate: bool = True,
+    ngf: int = PAPER_NGF,
+    n_blocks: int = PAPER_BLOCKS,
+    modes: list[tuple[str, str]] | None = None,
+    verbose: bool = True,
+) -> dict[str, Any]:
+    """Time every (mode, precision) at every size.
+
+    Args:
+        sizes: nominal sketch sizes in px.
+        repeats: whole runs per configuration, the fastest counts.
+        threads: torch threads (default: all CPUs).
+        isolate: one spawned child process per configuration (own peak memory); False runs
+            them in this process (faster start, peak memory since the model build).
+        ngf, n_blocks: generator size; the paper's by default.
+        modes: ``(mode, precision)`` pairs, default :data:`MODES`.
+        verbose: print one line per configuration.
+
+    Returns:
+        ``{"reference": {...}, "model": {...}, "threads", "results": [per-config dicts]}``;
+        each result has ``speedup_vs_reference`` (reference ms/patch over ours, or None).
+    """
+    threads = threads or mp.cpu_count()
+    ctx = mp.get_context("spawn")
+    rows = []
+    for size in sizes:
+        for mode, precision in modes or MODES:
+            if isolate:
+                queue = ctx.Queue()
+                proc = ctx.Process(
+                    target=_child,
+                    args=(size, mode, precision, repeats, threads, queue, ngf, n_blocks),
+                )
+                proc.start()
+                row = queue.get()
+                proc.join()
+            else:
+                row = measure(size, mode, precision, repeats, threads, ngf, n_blocks)
+            ref = REFERENCE_MS_PER_PATCH.get(size)
+            row["speedup_vs_reference"] = ref / row["ms_per_patch"] if ref else None
+            rows.append(row)
+            if verbose:
+                print(
+                    f"{size:5d} px {mode:>10} {precision}: {row['patches']} patches "
+                    f"{row['seconds']:.2f} s  {row['ms_per_patch']:.1f} ms/patch  "
+                    f"peak {row['peak_rss_mb']:.0f} MB",
+                    flush=True,
+                )
+    return {
+        "reference": {
+            "ms_per_patch": {str(k): v for k, v in REFERENCE_MS_PER_PATCH.items()},
+            "run": {str(k): v for k, v in REFERENCE_RUN.items()},
+        },
+        "model": {"ngf": ngf, "n_blocks": n_blocks},
+        "paper_size": (ngf, n_blocks) == (PAPER_NGF, PAPER_BLOCKS),
+        "threads": threads,
+        "isolated": isolate,
+        "results": rows,
+    }
 
 
 def main() -> None:
+    """CLI: see the module docstring."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024])
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--threads", type=int, default=mp.cpu_count())
     parser.add_argument("--out", default="experiments/results/bench_stylize.json")
     args = parser.parse_args()
-    ctx = mp.get_context("spawn")
-    rows = []
-    for size in args.sizes:
-        for mode, precision in MODES:
-            queue = ctx.Queue()
-            proc = ctx.Process(
-                target=_child, args=(size, mode, precision, args.repeats, args.threads, queue)
-            )
-            proc.start()
-            row = queue.get()
-            proc.join()
-            ref = REFERENCE_MS_PER_PATCH.get(size)
-            row["speedup_vs_reference"] = ref / row["ms_per_patch"] if ref else None
-            rows.append(row)
-            print(
-                f"{size:5d} px {mode:>10} {precision}: {row['patches']} patches "
-                f"{row['seconds']:.2f} s  {row['ms_per_patch']:.1f} ms/patch  "
-                f"peak {row['peak_rss_mb']:.0f} MB",
-                flush=True,
-            )
+    bench = benchmark(args.sizes, args.repeats, args.threads)
+    rows = bench["results"]
     import torch
 
     report = {

@@ -6,6 +6,7 @@ Runs the real Lightning training step (G step then D step, loss=full) on mined p
 built-in style, timing every batch with a callback; reports the median of the timed steps
 in s/step and patches/s, next to the reference (the authors' code at the same size on this
 CPU: 7.29 s/step, 8.8 patches/s). Writes ``experiments/results/bench_train.json``.
+:func:`benchmark` is the importable entry point (used by ``experiments/bench.py``).
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ import argparse
 import json
 import platform
 import statistics
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import lightning as L
 import numpy as np
@@ -27,6 +30,8 @@ from sketchpatch.data.mining import save_atomic
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 
 REFERENCE_S_PER_STEP = 7.29
+REFERENCE_PATCHES_PER_S = 8.8
+REFERENCE_BATCH = 64
 PAPER_MODEL = {
     "generator": {"ngf": 64, "n_blocks": 9, "norm": "instance"},
     "discriminator": {"ndf": 64, "n_layers": 3, "norm": "instance"},
@@ -34,9 +39,20 @@ PAPER_MODEL = {
     "optim": {"lr": 2e-4, "beta1": 0.5, "beta2": 0.999},
     "schedule": {"n_constant": 100, "n_decay": 100},
 }
+# (precision, channels_last[, compile]) timed by default: both layouts for both precisions,
+# and bf16 with the networks compiled (model.compile=true).
+CONFIGS: tuple[tuple, ...] = (
+    ("32-true", False),
+    ("32-true", True),
+    ("bf16-mixed", True),
+    ("bf16-mixed", False),
+    ("bf16-mixed", True, True),
+)
 
 
 class StepTimer(Callback):
+    """Wall time of every training batch (G step + D step), in seconds."""
+
     def __init__(self) -> None:
         self.times: list[float] = []
         self._t = 0.0
@@ -56,11 +72,27 @@ def synthetic_pairs(path: Path, n: int, seed: int = 0) -> Path:
 
 
 def run(
-    precision: str, channels_last: bool, steps: int, warmup: int, batch: int, pairs: Path
-) -> dict:
+    precision: str,
+    channels_last: bool,
+    steps: int,
+    warmup: int,
+    batch: int,
+    pairs: Path,
+    model: dict[str, Any] | None = None,
+    compile: bool = False,
+) -> dict[str, Any]:
+    """Time ``steps`` training batches after ``warmup`` untimed ones; median s/step.
+
+    With ``compile`` the first 3 batches at least are untimed (they build the kernels);
+    their total time is reported as ``warmup_s``.
+    """
     torch.manual_seed(0)
-    model = SeamlessTranslationGAN(
-        **PAPER_MODEL, log_images_every_n_steps=0, channels_last=channels_last
+    warmup = max(warmup, 3) if compile else warmup
+    module = SeamlessTranslationGAN(
+        **(model or PAPER_MODEL),
+        log_images_every_n_steps=0,
+        channels_last=channels_last,
+        compile=compile,
     )
     dm = PairedPatchDataModule(str(pairs), batch_size=batch, num_workers=0)
     timer = StepTimer()
@@ -74,12 +106,14 @@ def run(
         enable_model_summary=False,
         callbacks=[timer],
     )
-    trainer.fit(model, datamodule=dm)
+    trainer.fit(module, datamodule=dm)
     timed = timer.times[warmup:]
     s_per_step = statistics.median(timed)
     return {
         "precision": precision,
         "channels_last": channels_last,
+        "compile": compile,
+        "warmup_s": sum(timer.times[:warmup]),
         "batch": batch,
         "steps_timed": len(timed),
         "s_per_step": s_per_step,
@@ -88,7 +122,56 @@ def run(
     }
 
 
+def benchmark(
+    steps: int = 6,
+    warmup: int = 2,
+    batch: int = 64,
+    model: dict[str, Any] | None = None,
+    n_pairs: int = 4096,
+    configs: tuple[tuple, ...] = CONFIGS,
+    verbose: bool = True,
+) -> dict[str, Any]:
+    """Time every ``(precision, channels_last)`` config on synthetic pairs.
+
+    Args:
+        steps, warmup, batch: timed batches, untimed first batches, patches per batch.
+        model: ``SeamlessTranslationGAN`` kwargs; default the paper's size.
+        n_pairs: synthetic patch pairs written to a temporary file (at least ``batch``).
+        configs: the ``(precision, channels_last[, compile])`` tuples to run.
+        verbose: print one line per config.
+
+    Returns:
+        ``{"reference": {...}, "model": ..., "results": [per-config dicts]}``.
+    """
+    results = []
+    with tempfile.TemporaryDirectory(prefix="bench_train_") as tmp:
+        pairs = synthetic_pairs(Path(tmp) / "pairs.npy", max(n_pairs, batch))
+        for precision, cl, *rest in configs:
+            compiled = bool(rest and rest[0])
+            r = run(precision, cl, steps, warmup, batch, pairs, model, compile=compiled)
+            if verbose:
+                print(
+                    f"{precision:>10} channels_last={cl!s:5} compile={compiled!s:5} "
+                    f"{r['s_per_step']:.3f} s/step "
+                    f"{r['patches_per_s']:.1f} patches/s  "
+                    f"x{r['speedup_vs_reference']:.2f} vs reference",
+                    flush=True,
+                )
+            results.append(r)
+    return {
+        "reference": {
+            "s_per_step": REFERENCE_S_PER_STEP,
+            "patches_per_s": REFERENCE_PATCHES_PER_S,
+            "batch": REFERENCE_BATCH,
+        },
+        "model": model or PAPER_MODEL,
+        "paper_size": model is None or model == PAPER_MODEL,
+        "results": results,
+    }
+
+
 def main() -> None:
+    """CLI: see the module docstring."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=6)
     parser.add_argument("--warmup", type=int, default=2)
@@ -96,17 +179,7 @@ def main() -> None:
     parser.add_argument("--out", default="experiments/results/bench_train.json")
     args = parser.parse_args()
     out = Path(args.out)
-    pairs = synthetic_pairs(out.parent / "bench_pairs.npy", 4096)
-    configs = [("32-true", False), ("32-true", True), ("bf16-mixed", True), ("bf16-mixed", False)]
-    results = []
-    for precision, cl in configs:
-        r = run(precision, cl, args.steps, args.warmup, args.batch, pairs)
-        print(
-            f"{precision:>10} channels_last={cl!s:5} {r['s_per_step']:.3f} s/step "
-            f"{r['patches_per_s']:.1f} patches/s  x{r['speedup_vs_reference']:.2f} vs reference"
-        )
-        results.append(r)
-    pairs.unlink(missing_ok=True)
+    bench = benchmark(args.steps, args.warmup, args.batch)
     report = {
         "machine": {
             "cpus": torch.get_num_threads(),
@@ -114,8 +187,9 @@ def main() -> None:
             "processor": platform.processor() or platform.machine(),
         },
         "reference_s_per_step": REFERENCE_S_PER_STEP,
-        "results": results,
+        "results": bench["results"],
     }
+    out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2))
     print(f"wrote {out}")
 

@@ -1,0 +1,68 @@
+"""``experiments/bench.py --quick``: both benchmarks run and one JSON + one Markdown report."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+BENCH = Path(__file__).resolve().parents[1] / "experiments" / "bench.py"
+
+
+@pytest.mark.slow
+def test_quick_bench_writes_json_and_markdown(tmp_path):
+    start = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, str(BENCH), "--quick", "--out-dir", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    elapsed = time.perf_counter() - start
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert elapsed < 30, f"--quick took {elapsed:.0f} s"
+    report = json.loads((tmp_path / "bench.json").read_text())
+    assert report["quick"] is True
+    machine = report["machine"]
+    for key in ("cpu_count", "cpu_model", "torch", "torch_threads", "device", "date", "commit"):
+        assert key in machine
+    assert machine["cpu_count"] >= 1 and machine["torch_threads"] == 1
+
+    train = report["train"]
+    assert train["reference"] == {"s_per_step": 7.29, "patches_per_s": 8.8, "batch": 64}
+    layouts = {(r["precision"], r["channels_last"]) for r in train["results"]}
+    assert layouts == {(p, cl) for p in ("32-true", "bf16-mixed") for cl in (False, True)}
+    for r in train["results"]:
+        assert r["s_per_step"] > 0
+        assert r["patches_per_s"] == pytest.approx(r["batch"] / r["s_per_step"])
+
+    stylize = report["stylize"]
+    assert stylize["reference"]["run"]["512"] == {"seconds": 5.4, "patches": 90}
+    assert stylize["reference"]["run"]["1024"] == {"seconds": 13.6, "patches": 272}
+    rows = stylize["results"]
+    assert {(r["mode"], r["precision"]) for r in rows} == {
+        (m, p) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")
+    }
+    for size in {r["size"] for r in rows}:
+        same = [r for r in rows if r["size"] == size]
+        # every mode translates the same patches; wavefront batches need fewer forwards
+        assert len({r["patches"] for r in same}) == 1
+        for r in same:
+            assert r["seconds"] > 0 and r["peak_rss_mb"] > 0
+            assert r["ms_per_patch"] == pytest.approx(1000 * r["seconds"] / r["patches"])
+            if r["mode"] == "sequential":
+                assert r["forward_calls"] == r["patches"]
+            else:
+                assert r["forward_calls"] < r["patches"]
+        # fp32 wavefront batching is exact: the same output as one patch at a time
+        fp32 = {r["mode"]: r["styled_sum"] for r in same if r["precision"] == "fp32"}
+        assert fp32["wavefront"] == pytest.approx(fp32["sequential"], rel=1e-5)
+
+    text = (tmp_path / "bench.md").read_text()
+    assert "## Training" in text and "## Stylization" in text
+    assert "7.29" in text and "5.4" in text and "13.6" in text
+    assert machine["cpu_model"] in text
