@@ -1,10 +1,12 @@
 # python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR [order=bfs|raster|bfs_mst]
+#   [method=st|pbcg|pix2pix|fscg|image_analogies|nst]   (conf/method/: the paper's baselines)
 defaults:
   - order: bfs
   - _self_
+  - method: st
 
 task: stylize
-ckpt: ???              # an ST checkpoint (last.ckpt of a training run)
+ckpt: ???              # the method's checkpoint (ST: last.ckpt of a training run)
 input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a folder of them
 output: stylized       # output folder (never the input files)
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step
@@ -17,6 +19,7 @@ grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 
   pad: 40
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
 margins: true          # complete empty patches that ornaments spilled into
+clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
 stroke:
   adjust: 0            # auto | N (N > 0 dilates, N < 0 erodes, binary morphology)
 seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)

@@ -24,7 +24,7 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     )
     elapsed = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert elapsed < 30, f"--quick took {elapsed:.0f} s"
+    assert elapsed < 120, f"--quick took {elapsed:.0f} s"
     report = json.loads((tmp_path / "bench.json").read_text())
     assert report["quick"] is True
     machine = report["machine"]

@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from sketchpatch.ink import from_net, to_net
+from sketchpatch.quilting.cleanup import clean_paper
 from sketchpatch.quilting.grid import PatchGrid, build_canvas, place_back
 from sketchpatch.quilting.orders import Traversal, make_traversal
 from sketchpatch.quilting.quilt import QuiltInfo, Translator, quilt
@@ -37,7 +38,9 @@ class QuiltSettings:
         paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
-        margins: afterwards complete empty patches that ornaments spilled into.
+        margins: afterwards complete empty patches that ornaments spilled into (ink they
+            draw unconnected to the strokes is dropped).
+        clean_paper: output ink fainter than this, where the input is paper, becomes paper.
         stroke_adjust: "auto" (match the training plain stroke width), or an int of
             dilation (> 0) / erosion (< 0) iterations, 0 for none.
         seed_orientation: paste an exemplar sub-patch into each root's empty area.
@@ -54,6 +57,7 @@ class QuiltSettings:
     wavefront: bool = True
     max_batch: int = 64
     margins: bool = True
+    clean_paper: float = 0.15
     stroke_adjust: int | str = 0
     seed_orientation: bool = False
     crop: bool = False
@@ -63,7 +67,9 @@ class QuiltSettings:
 
 @dataclass
 class StylizeResult:
-    """Output of :func:`stylize_array`: the styled image and what happened on the way."""
+    """Output of :func:`stylize_array` (or of a baseline method): the styled image and what
+    happened on the way. ``grid`` is None for methods without patches; ``empty`` marks a
+    sketch without ink, returned unchanged."""
 
     styled: np.ndarray
     grid: PatchGrid | None = None
@@ -73,6 +79,7 @@ class StylizeResult:
     frames: list[np.ndarray] = field(default_factory=list)
     stroke_iterations: int = 0
     widths: dict[str, float] = field(default_factory=dict)
+    empty: bool = False
 
 
 def torch_translator(
@@ -166,7 +173,9 @@ def stylize_array(
     try:
         canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
     except ValueError:  # no ink: nothing to translate
-        return StylizeResult(styled=sketch.copy(), stroke_iterations=n_iter, widths=widths)
+        return StylizeResult(
+            styled=sketch.copy(), stroke_iterations=n_iter, widths=widths, empty=True
+        )
     traversal = make_traversal(settings.order, canvas, grid, settings.seed)
     frames: list[np.ndarray] = []
 
@@ -188,6 +197,7 @@ def stylize_array(
         seed_patch=seed_patch if settings.seed_orientation else None,
         on_step=step,
     )
+    styled_canvas = clean_paper(styled_canvas, canvas, settings.clean_paper)
     styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)
     return StylizeResult(
         styled=styled,
@@ -212,6 +222,7 @@ def settings_from_config(cfg: Any) -> QuiltSettings:
         wavefront=bool(cfg.wavefront),
         max_batch=int(cfg.batch),
         margins=bool(cfg.margins),
+        clean_paper=float(cfg.get("clean_paper", 0.15)),
         stroke_adjust=cfg.stroke.adjust if cfg.stroke.adjust == "auto" else int(cfg.stroke.adjust),
         seed_orientation=bool(cfg.seed_orientation),
         crop=bool(cfg.crop.enabled),

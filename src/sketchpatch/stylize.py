@@ -1,9 +1,11 @@
-"""``python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR order=bfs``.
+"""``python -m sketchpatch.stylize [method=st] ckpt=PATH input=FILE_OR_DIR output=DIR``.
 
 Loads an ST checkpoint, and runs ``Trainer.predict`` over the sketches: the ST module's
 ``predict_step`` quilts each sketch; a prediction writer saves ``<stem>.png`` (black on white,
 the input's size unless cropping is asked), optionally ``<stem>.gif`` and ``<stem>_order.png``,
-and ``manifest.json`` for ``python -m sketchpatch.evaluate``.
+and ``manifest.json`` for ``python -m sketchpatch.evaluate``. The baselines (``method=pbcg``,
+``pix2pix``, ``fscg``, ``image_analogies``, ``nst``; see :mod:`sketchpatch.methods`) run the
+same way through a :class:`~sketchpatch.methods.MethodModule` and write the same files.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from torch.utils.data import DataLoader, Dataset
 
 from sketchpatch.cli import exit_on_user_error
 from sketchpatch.data import io
+from sketchpatch.methods import MethodModule, build_method
 from sketchpatch.quilting.render import order_image, save_gif
 from sketchpatch.stylization import QuiltSettings, settings_from_config
 
@@ -104,26 +107,29 @@ class StylizedWriter(BasePredictionWriter):
             "truth": None,
             "stroke_iterations": result.stroke_iterations,
         }
-        if result.grid is None:
+        if result.empty:
             logger.warning("%s: no ink; copied through unchanged", item["path"])
             return entry
         grid = result.grid
-        entry["grid"] = {
-            "patch": grid.patch,
-            "overlap": grid.overlap,
-            "origin": [0, 0] if out["cropped"] else list(grid.origin),
-        }
-        entry["patches"] = result.info.translated
+        if grid is not None:  # methods without patches (fscg, image_analogies, nst) have none
+            entry["grid"] = {
+                "patch": grid.patch,
+                "overlap": grid.overlap,
+                "origin": [0, 0] if out["cropped"] else list(grid.origin),
+            }
+        if result.info is not None:
+            entry["patches"] = result.info.translated
         if self.gif and result.frames:
             save_gif([result.canvas, *result.frames], self.output_dir / f"{stem}.gif")
-        if self.order_png:
+        if self.order_png and grid is not None and result.traversal is not None:
             picture = order_image(result.canvas, grid, result.traversal)
             _write_rgb(self.output_dir / f"{stem}_order.png", picture)
         truth = out.get("truth")
         if truth is not None:
             io.write_ink(self.output_dir / f"{stem}_truth.png", truth)
             entry["truth"] = str(self.output_dir / f"{stem}_truth.png")
-        logger.info("%s -> %s (%d patches)", item["path"], target, result.info.translated)
+        patches = f" ({result.info.translated} patches)" if result.info is not None else ""
+        logger.info("%s -> %s%s", item["path"], target, patches)
         return entry
 
     def on_predict_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
@@ -173,21 +179,42 @@ def run_stylize(
     module = SeamlessTranslationGAN.from_checkpoint(ckpt)
     module.quilt_settings = settings
     module.predict_truth = truth
+    meta = module.inference_meta
+    manifest = {
+        "style": meta.get("style", ""),
+        "method": "st",
+        "order": settings.order,
+        "checkpoint": str(ckpt),
+        "exemplar": exemplar,
+    }
+    return _predict(
+        module,
+        int(module.hparams.channels),
+        inputs,
+        output_dir,
+        StylizedWriter(output_dir, gif=gif, order_png=order_png, manifest=manifest),
+        device,
+        precision,
+        max_pixels,
+        progress,
+    )
+
+
+def _predict(
+    module: L.LightningModule,
+    channels: int,
+    inputs: list[Path],
+    output_dir: Path,
+    writer: StylizedWriter,
+    device: str,
+    precision: str,
+    max_pixels: int,
+    progress: bool,
+    inference_mode: bool = True,
+) -> dict[str, Any]:
+    """``Trainer.predict`` of ``module`` over the sketch files, written by ``writer``."""
     output_dir.mkdir(parents=True, exist_ok=True)
     inputs = _check_outputs(inputs, output_dir)
-    meta = module.inference_meta
-    writer = StylizedWriter(
-        output_dir,
-        gif=gif,
-        order_png=order_png,
-        manifest={
-            "style": meta.get("style", ""),
-            "method": "st",
-            "order": settings.order,
-            "checkpoint": str(ckpt),
-            "exemplar": exemplar,
-        },
-    )
     accelerator = (
         "gpu"
         if device == "auto" and torch.cuda.is_available()
@@ -202,9 +229,10 @@ def run_stylize(
         enable_progress_bar=progress,
         enable_model_summary=False,
         enable_checkpointing=False,
+        inference_mode=inference_mode,
     )
     loader = DataLoader(
-        SketchFiles(inputs, module.hparams.channels, max_pixels),
+        SketchFiles(inputs, channels, max_pixels),
         batch_size=1,
         collate_fn=_as_list,
         num_workers=0,
@@ -212,6 +240,48 @@ def run_stylize(
     trainer.predict(module, loader, return_predictions=False)
     writer.manifest["failures"] = writer.failures
     return writer.manifest
+
+
+def run_method(
+    module: MethodModule,
+    inputs: list[Path],
+    output_dir: Path,
+    device: str = "auto",
+    precision: str = "bf16",
+    truth: bool = False,
+    exemplar: str | None = None,
+    max_pixels: int = io.DEFAULT_MAX_PIXELS,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Stylize sketch files with a baseline method (:mod:`sketchpatch.methods`).
+
+    Same outputs as :func:`run_stylize`: ``<stem>.png`` of the input's size, optional
+    ``<stem>_truth.png`` and ``manifest.json`` (method-specific entries under ``settings``).
+
+    Returns:
+        The manifest dict plus ``failures``.
+    """
+    module.predict_truth = truth
+    manifest = {
+        "style": module.meta.get("style", ""),
+        "method": module.name,
+        "checkpoint": module.meta.get("checkpoint"),
+        "exemplar": exemplar,
+        "settings": {k: v for k, v in module.meta.items() if k not in ("style", "checkpoint")},
+    }
+    return _predict(
+        module,
+        module.channels,
+        inputs,
+        output_dir,
+        StylizedWriter(output_dir, manifest=manifest),
+        device,
+        precision,
+        max_pixels,
+        progress,
+        # NST optimises pixels: it needs autograd, which inference mode would forbid
+        inference_mode=module.name != "nst",
+    )
 
 
 def preview_samples(checkpoint: str | Path, output_dir: Path, cfg: DictConfig) -> dict[str, Any]:
@@ -243,22 +313,39 @@ def preview_samples(checkpoint: str | Path, output_dir: Path, cfg: DictConfig) -
 
 
 def stylize(cfg: DictConfig) -> dict[str, Any]:
-    """Stylize ``cfg.input`` (file or folder) into ``cfg.output`` with ``cfg.ckpt``."""
+    """Stylize ``cfg.input`` (file or folder) into ``cfg.output`` with ``cfg.method``
+    (default ``st``: quilting with the ST checkpoint ``cfg.ckpt``)."""
     inputs = io.list_images(cfg.input, io.SKETCH_SUFFIXES)
-    manifest = run_stylize(
-        cfg.ckpt,
-        inputs,
-        Path(cfg.output),
-        settings_from_config(cfg),
-        device=str(cfg.device),
-        precision=str(cfg.precision),
-        gif=bool(cfg.gif),
-        order_png=bool(cfg.order_png),
-        truth=bool(cfg.truth),
-        exemplar=cfg.get("exemplar"),
-        max_pixels=int(cfg.max_pixels),
-        progress=bool(cfg.progress),
-    )
+    method = str(cfg.get("method", "st"))
+    if method == "st":
+        if cfg.get("ckpt") in (None, "", "???"):
+            raise io.InputError("method st needs ckpt=PATH (an 'st' checkpoint)")
+        manifest = run_stylize(
+            cfg.ckpt,
+            inputs,
+            Path(cfg.output),
+            settings_from_config(cfg),
+            device=str(cfg.device),
+            precision=str(cfg.precision),
+            gif=bool(cfg.gif),
+            order_png=bool(cfg.order_png),
+            truth=bool(cfg.truth),
+            exemplar=cfg.get("exemplar"),
+            max_pixels=int(cfg.max_pixels),
+            progress=bool(cfg.progress),
+        )
+    else:
+        manifest = run_method(
+            build_method(cfg),
+            inputs,
+            Path(cfg.output),
+            device=str(cfg.device),
+            precision=str(cfg.precision),
+            truth=bool(cfg.truth),
+            exemplar=cfg.get("exemplar"),
+            max_pixels=int(cfg.max_pixels),
+            progress=bool(cfg.progress),
+        )
     done = len(manifest["items"])
     logger.info("stylized %d of %d sketch(es) into %s", done, len(inputs), cfg.output)
     for item in manifest["items"]:

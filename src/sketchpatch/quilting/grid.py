@@ -63,9 +63,10 @@ class PatchGrid:
     input_shape: tuple[int, int] = (0, 0)
 
     def __post_init__(self) -> None:
-        if self.patch <= 0 or self.overlap <= 0:
+        # overlap 0 is a plain tiling (the PBCG / pix2pix baselines); quilting needs > 0
+        if self.patch <= 0 or self.overlap < 0:
             raise ValueError(
-                f"patch and overlap must be positive, got {self.patch}, {self.overlap}"
+                f"patch must be positive and overlap >= 0, got {self.patch}, {self.overlap}"
             )
         # Two patches that are not 8-neighbours must never overlap (wavefront batching relies
         # on it), i.e. 2 * stride >= patch.

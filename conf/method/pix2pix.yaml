@@ -1,0 +1,8 @@
+# @package _global_
+# Patch pix2pix baseline (paper supplementary): ckpt=PATH of an ST checkpoint, typically
+# trained without hybrids (python -m sketchpatch.train data.hybrid.rule=none), applied to
+# independent non-overlapping patches (no hybrid stitching).
+method: pix2pix
+pix2pix:
+  pad: ${grid.pad}
+  translate_empty: false
