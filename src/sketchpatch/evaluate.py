@@ -14,6 +14,7 @@ import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.cli import exit_on_user_error
+from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluation.report import (
     load_run,
@@ -71,7 +72,6 @@ def evaluate(cfg: DictConfig) -> dict[str, Any]:
 # An absolute path: Hydra then reads the folder as files, whichever way the module was started
 # (``python -m``, a console script, an import); a module-relative "conf" would be looked up as
 # the package ``sketchpatch.conf``, which needs an ``__init__.py`` there.
-CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
 
 
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="evaluate")

@@ -38,6 +38,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from PIL import Image
 
+from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule, load_patches
 from sketchpatch.data.exemplars import Exemplars
 from sketchpatch.data.mining import MiningConfig, cache_key, mine_exemplars, save_atomic
@@ -65,10 +66,6 @@ _TRAINER_KEYS = ("limit_train_batches", "accumulate_grad_batches", "gradient_cli
 _COSMETIC_MODEL_KEYS = ("log_images_every_n_steps", "channels_last")
 
 
-def _container(node: Any) -> Any:
-    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
-
-
 def _digest(payload: Any) -> str:
     """Short hex digest of a JSON-serialisable payload."""
     text = json.dumps(payload, sort_keys=True, default=str)
@@ -86,11 +83,6 @@ def _write_json_atomic(data: dict[str, Any], path: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-
-def _tag(text: str) -> str:
-    """A file-name-safe tag."""
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text) or "style"
 
 
 # -- stage 1: stroke widths -------------------------------------------------------------------
@@ -177,9 +169,9 @@ def cyclegan_stage_key(
 ) -> str:
     """Key of the CycleGAN stage: data files, model settings, batching, seed (not length)."""
     model = {
-        k: v for k, v in _container(cfg.pairing.model).items() if k not in _COSMETIC_MODEL_KEYS
+        k: v for k, v in to_container(cfg.pairing.model).items() if k not in _COSMETIC_MODEL_KEYS
     }
-    trainer = {k: _container(trainer_cfg.get(k)) for k in _TRAINER_KEYS}
+    trainer = {k: to_container(trainer_cfg.get(k)) for k in _TRAINER_KEYS}
     return _digest(
         {
             "styled": styled_path.name,
@@ -231,9 +223,9 @@ def train_cyclegan(
 
     trainer_cfg = cyclegan_trainer_cfg(cfg)
     key = cyclegan_stage_key(styled_path, plain_path, cfg, trainer_cfg)
-    stage = Path(cfg.paths.cache_dir) / f"cyclegan-{_tag(style)}-{key}"
+    stage = Path(cfg.paths.cache_dir) / f"cyclegan-{file_tag(style)}-{key}"
     last, done = stage / "last.ckpt", stage / "done.json"
-    length = {k: _container(trainer_cfg.get(k)) for k in _LENGTH_KEYS}
+    length = {k: to_container(trainer_cfg.get(k)) for k in _LENGTH_KEYS}
     if force and stage.exists():
         logger.info("pairing.force: training the CycleGAN again in %s", stage)
         shutil.rmtree(stage)
@@ -378,7 +370,7 @@ def pair_patches(
     key = _digest(
         {"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16, "clean": clean}
     )
-    path = Path(cfg.paths.cache_dir) / f"pairs-{_tag(style)}-{key}.npy"
+    path = Path(cfg.paths.cache_dir) / f"pairs-{file_tag(style)}-{key}.npy"
     if path.exists() and not force:
         logger.info("reusing %d paired patches from %s", len(load_patches(path)), path)
         return path
@@ -454,8 +446,8 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
     cache_dir = Path(cfg.paths.cache_dir)
     output_dir = Path(cfg.paths.output_dir)
     force = bool(cfg.pairing.get("force", False))
-    plain_cfg, style_cfg = _container(cfg.plain), _container(cfg.style)
-    mining = MiningConfig(**_container(cfg.data.mining))
+    plain_cfg, style_cfg = to_container(cfg.plain), to_container(cfg.style)
+    mining = MiningConfig(**to_container(cfg.data.mining))
     style = exemplars.name
 
     measure = str(plain_cfg.get("width_measure", "body"))
@@ -467,8 +459,12 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
     )
     check_widths(target, domain.stroke_width, float(plain_cfg.get("max_width_ratio", 1.5)))
 
-    styled_path = mine_domain(exemplars.styled, mining, cache_dir, f"styled-{_tag(style)}", force)
-    plain_path = mine_domain(domain.images, mining, cache_dir, f"plain-{_tag(domain.name)}", force)
+    styled_path = mine_domain(
+        exemplars.styled, mining, cache_dir, f"styled-{file_tag(style)}", force
+    )
+    plain_path = mine_domain(
+        domain.images, mining, cache_dir, f"plain-{file_tag(domain.name)}", force
+    )
     ckpt, info = train_cyclegan(styled_path, plain_path, cfg, domain.stroke_width, style, force)
     stage_key = f"{ckpt.parent.name}:{info['global_step']}"
     pairs_path = pair_patches(ckpt, styled_path, cfg, stage_key, style, force)

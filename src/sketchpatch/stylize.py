@@ -24,14 +24,13 @@ from omegaconf import DictConfig
 from torch.utils.data import DataLoader, Dataset
 
 from sketchpatch.cli import exit_on_user_error
+from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.methods import MethodModule, build_method
 from sketchpatch.quilting.render import order_image, save_gif
 from sketchpatch.stylization import QuiltSettings, settings_from_config
 
 logger = logging.getLogger(__name__)
-# absolute, so console scripts and in-process calls find it too (conf/ is no module)
-CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
 
 
 class SketchFiles(Dataset):

@@ -15,21 +15,16 @@ import hydra
 import lightning as L
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from sketchpatch.cli import exit_on_user_error
+from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.exemplars import Exemplars, load_exemplars
 from sketchpatch.data.mining import MiningConfig, mine_cached, pick_seed_patch
 from sketchpatch.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)
-# absolute, so console scripts and in-process calls find it too (conf/ is no module)
-CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
-
-
-def _container(node: Any) -> Any:
-    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
 
 
 def build_trainer(
@@ -53,7 +48,7 @@ def build_trainer(
 def mine_paired(exemplars: Exemplars, cfg: DictConfig) -> Path:
     """Mine (styled, plain) patch pairs with identical transforms; cached."""
     assert exemplars.plain is not None
-    mining = MiningConfig(**_container(cfg.data.mining))
+    mining = MiningConfig(**to_container(cfg.data.mining))
     pairs = list(zip(exemplars.styled, exemplars.plain, strict=True))
     return mine_cached(pairs, mining, cfg.paths.cache_dir, tag=f"pairs-{exemplars.name}")
 
@@ -75,7 +70,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     exemplars = load_exemplars(
-        _container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
+        to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
     )
     if exemplars.paired:
         pairs_path = mine_paired(exemplars, cfg)

@@ -25,20 +25,10 @@ import lightning as L
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.cli import exit_on_user_error
+from sketchpatch.config_utils import CONFIG_DIR, file_tag, to_container
 
 logger = logging.getLogger(__name__)
-# absolute, so console scripts and in-process calls find it too (conf/ is no module)
-CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
 BASELINES = ("fscg", "pbcg")
-
-
-def _tag(text: str) -> str:
-    """A file-name-safe tag."""
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text) or "style"
-
-
-def _container(node: Any) -> Any:
-    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
 
 
 def train_fscg(cfg: DictConfig) -> dict[str, Any]:
@@ -57,8 +47,8 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     images = whole_images(
-        _container(cfg.style),
-        _container(cfg.get("plain")),
+        to_container(cfg.style),
+        to_container(cfg.get("plain")),
         int(cfg.data.channels),
         int(cfg.data.max_pixels),
         glyph_canvas=f.get("glyph_canvas"),
@@ -66,9 +56,11 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
     cache = Path(cfg.paths.cache_dir)
     args = (float(f.rotation_step), int(f.resolution), float(f.fill), cache)
     styled_path = rotated_stack_cached(
-        images.styled, *args, tag=f"fscg-styled-{_tag(images.name)}"
+        images.styled, *args, tag=f"fscg-styled-{file_tag(images.name)}"
     )
-    plain_path = rotated_stack_cached(images.plain, *args, tag=f"fscg-plain-{_tag(images.name)}")
+    plain_path = rotated_stack_cached(
+        images.plain, *args, tag=f"fscg-plain-{file_tag(images.name)}"
+    )
     datamodule = UnpairedPatchDataModule(
         str(styled_path),
         str(plain_path),
@@ -107,13 +99,13 @@ def train_pbcg(cfg: DictConfig) -> dict[str, Any]:
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     exemplars = load_exemplars(
-        _container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
+        to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
     )
     if exemplars.paired:
         assert exemplars.plain is not None
-        mining = MiningConfig(**_container(cfg.data.mining))
+        mining = MiningConfig(**to_container(cfg.data.mining))
         cache = Path(cfg.paths.cache_dir)
-        tag = _tag(exemplars.name)
+        tag = file_tag(exemplars.name)
         styled_path = mine_domain(exemplars.styled, mining, cache, f"styled-{tag}")
         plain_path = mine_domain(exemplars.plain, mining, cache, f"plain-{tag}")
         width = plain_stroke_width(exemplars)

@@ -11,7 +11,7 @@ Kinds of style (``style.kind``):
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +40,7 @@ class Exemplars:
         return self.plain is not None
 
 
-def _channels(images: list[np.ndarray], channels: int) -> list[np.ndarray]:
+def repeat_channels(images: Sequence[np.ndarray], channels: int) -> list[np.ndarray]:
     """Repeat single-channel images to ``channels`` (procedural and glyph images are grey)."""
     return [
         np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
@@ -68,7 +68,9 @@ def load_exemplars(
             stroke_width=float(style.get("stroke_width", 6)),
             seed=int(style.get("seed", 0)),
         )
-        return Exemplars(name, _channels([styled], channels), _channels([plain], channels))
+        return Exemplars(
+            name, repeat_channels([styled], channels), repeat_channels([plain], channels)
+        )
     if kind == "paired":
         _require(style, "styled", "plain")
         pairs = io.read_pairs(
@@ -92,7 +94,7 @@ def load_exemplars(
             canvas=int(style.get("canvas", 400)),
             cap_height=int(style.get("cap_height", 200)),
         )
-        return Exemplars(name, _channels(list(glyphs.values()), channels), None)
+        return Exemplars(name, repeat_channels(list(glyphs.values()), channels), None)
     raise ValueError(f"unknown style.kind {kind!r}: choose one of {STYLE_KINDS}")
 
 

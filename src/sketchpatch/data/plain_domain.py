@@ -28,6 +28,7 @@ from scipy import ndimage as ndi
 from skimage.morphology import disk
 
 from sketchpatch.data import io
+from sketchpatch.data.exemplars import repeat_channels
 from sketchpatch.ink import crop_to_ink
 from sketchpatch.strokes import estimate_stroke_width
 
@@ -101,13 +102,6 @@ def styled_stroke_width(
 def domain_stroke_width(images: Sequence[np.ndarray]) -> float:
     """Median :func:`estimate_stroke_width` of plain images (px)."""
     return float(np.median([estimate_stroke_width(im) for im in images]))
-
-
-def _channels(images: list[np.ndarray], channels: int) -> list[np.ndarray]:
-    return [
-        np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
-        for im in images
-    ]
 
 
 def _auto(value: Any) -> bool:
@@ -193,7 +187,7 @@ def build_plain_domain(
         name = "folder-" + Path(str(plain["images"])).stem
     else:
         raise ValueError(f"unknown plain.kind {kind!r}: choose one of {PLAIN_KINDS}")
-    images = _channels(images, channels)
+    images = repeat_channels(images, channels)
     width = domain_stroke_width(images)
     logger.info("plain domain %s: %d image(s), stroke width %.1f px", name, len(images), width)
     return PlainDomain(name, images, width)

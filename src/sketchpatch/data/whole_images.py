@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from sketchpatch.data import io
+from sketchpatch.data.exemplars import repeat_channels
 from sketchpatch.ink import INK_THRESHOLD, ink_bbox
 
 # The paper's glyph set: 26 capital letters and 10 digits.
@@ -79,13 +80,6 @@ def procedural_glyphs(
     return styled, plain
 
 
-def _repeat(images: Sequence[np.ndarray], channels: int) -> list[np.ndarray]:
-    return [
-        np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
-        for im in images
-    ]
-
-
 def whole_images(
     style: Mapping[str, Any],
     plain: Mapping[str, Any] | None = None,
@@ -118,7 +112,11 @@ def whole_images(
         )
         info = {"kind": "procedural", "pattern": str(style["pattern"])}
         return WholeImages(
-            name, _repeat(styled, channels), _repeat(plain_images, channels), True, info
+            name,
+            repeat_channels(styled, channels),
+            repeat_channels(plain_images, channels),
+            True,
+            info,
         )
     exemplars = load_exemplars(style, channels, max_pixels)
     info = {"kind": str(kind), "pattern": None}
