@@ -50,7 +50,7 @@ QUICK = {
     "stylize": {"sizes": [128, 160], "repeats": 1, "ngf": 8, "n_blocks": 1, "isolate": False},
 }
 FULL = {
-    "train": {"steps": 6, "warmup": 2, "batch": 64, "n_pairs": 4096, "model": None},
+    "train": {"steps": 5, "warmup": 2, "batch": 64, "n_pairs": 4096, "model": None, "rounds": 2},
     "stylize": {"sizes": [512, 1024], "repeats": 2, "ngf": 64, "n_blocks": 9, "isolate": True},
 }
 
@@ -146,14 +146,15 @@ def markdown(report: dict[str, Any]) -> str:
         f"## Training (ST GAN step: G then D, loss=full; ResNet ngf {g['ngf']} x "
         f"{g['n_blocks']} blocks, PatchGAN ndf {d['ndf']}, batch {train['results'][0]['batch']})",
         "",
-        "| precision | channels_last | compile | s/step | patches/s | x reference |",
-        "|---|---|---|---|---|---|",
-        f"| reference (authors' code, batch {ref['batch']}) | - | - | {ref['s_per_step']:.2f} | "
-        f"{ref['patches_per_s']:.1f} | 1.00 |",
+        "| layers | precision | channels_last | compile | s/step | patches/s | x reference |",
+        "|---|---|---|---|---|---|---|",
+        f"| reference (authors' code, batch {ref['batch']}) | - | - | - | "
+        f"{ref['s_per_step']:.2f} | {ref['patches_per_s']:.1f} | 1.00 |",
     ]
     for r in train["results"]:
+        layers = "stock" if r.get("stock_layers") else "ours"
         lines.append(
-            f"| {r['precision']} | {r['channels_last']} | {r.get('compile', False)} | "
+            f"| {layers} | {r['precision']} | {r['channels_last']} | {r.get('compile', False)} | "
             f"{r['s_per_step']:.3f} | "
             f"{r['patches_per_s']:.1f} | {r['speedup_vs_reference']:.2f} |"
         )
@@ -186,6 +187,9 @@ def markdown(report: dict[str, Any]) -> str:
     lines += [
         "",
         "x reference: the reference's s/step (training) or ms/patch (stylization) over ours;",
+        "layers: stock = the same networks built from stock PyTorch layers (nn.InstanceNorm2d,",
+        "NCHW output convolution), ours = sketchpatch's (group-norm kernel, channels-last output",
+        "convolution); training s/step: median of all timed steps over the rounds;",
         f"peak MB: {sty['results'][0]['peak_rss_scope']} (resident set high-water mark).",
         "",
     ]

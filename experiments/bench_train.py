@@ -28,6 +28,8 @@ from lightning.pytorch.callbacks import Callback
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import save_atomic
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
+from sketchpatch.nn.generators import ChannelsLastReflectionPad2d
+from sketchpatch.nn.norms import InstanceNorm2d
 
 REFERENCE_S_PER_STEP = 7.29
 REFERENCE_PATCHES_PER_S = 8.8
@@ -39,15 +41,33 @@ PAPER_MODEL = {
     "optim": {"lr": 2e-4, "beta1": 0.5, "beta2": 0.999},
     "schedule": {"n_constant": 100, "n_decay": 100},
 }
-# (precision, channels_last[, compile]) timed by default: both layouts for both precisions,
-# and bf16 with the networks compiled (model.compile=true).
+# (precision, channels_last[, compile[, stock]]) timed by default: fp32 with the networks built
+# from stock PyTorch layers (the authors' layer choices: nn.InstanceNorm2d, NCHW output
+# convolution) next to ours, both layouts for both precisions, and bf16 compiled.
 CONFIGS: tuple[tuple, ...] = (
+    ("32-true", False, False, True),
     ("32-true", False),
     ("32-true", True),
     ("bf16-mixed", True),
     ("bf16-mixed", False),
     ("bf16-mixed", True, True),
 )
+
+
+def use_stock_layers(module: torch.nn.Module) -> torch.nn.Module:
+    """Swap our speed-motivated layers back to stock PyTorch ones (same function, same state).
+
+    ``InstanceNorm2d`` (group-norm kernel) -> ``nn.InstanceNorm2d(affine=False)`` and
+    ``ChannelsLastReflectionPad2d`` -> ``nn.ReflectionPad2d``: the networks as the authors'
+    code builds them, to time our layer choices against in the same run.
+    """
+    for parent in list(module.modules()):
+        for name, child in list(parent.named_children()):
+            if isinstance(child, InstanceNorm2d):
+                setattr(parent, name, torch.nn.InstanceNorm2d(child.num_features, eps=child.eps))
+            elif isinstance(child, ChannelsLastReflectionPad2d):
+                setattr(parent, name, torch.nn.ReflectionPad2d(child.padding))
+    return module
 
 
 class StepTimer(Callback):
@@ -80,11 +100,13 @@ def run(
     pairs: Path,
     model: dict[str, Any] | None = None,
     compile: bool = False,
+    stock: bool = False,
 ) -> dict[str, Any]:
     """Time ``steps`` training batches after ``warmup`` untimed ones; median s/step.
 
     With ``compile`` the first 3 batches at least are untimed (they build the kernels);
-    their total time is reported as ``warmup_s``.
+    their total time is reported as ``warmup_s``. ``stock`` builds the networks from stock
+    layers (:func:`use_stock_layers`). ``times`` in the result lists every timed step.
     """
     torch.manual_seed(0)
     warmup = max(warmup, 3) if compile else warmup
@@ -94,6 +116,8 @@ def run(
         channels_last=channels_last,
         compile=compile,
     )
+    if stock:
+        use_stock_layers(module)
     dm = PairedPatchDataModule(str(pairs), batch_size=batch, num_workers=0)
     timer = StepTimer()
     trainer = L.Trainer(
@@ -113,10 +137,12 @@ def run(
         "precision": precision,
         "channels_last": channels_last,
         "compile": compile,
+        "stock_layers": stock,
         "warmup_s": sum(timer.times[:warmup]),
         "batch": batch,
         "steps_timed": len(timed),
         "s_per_step": s_per_step,
+        "times": timed,
         "patches_per_s": batch / s_per_step,
         "speedup_vs_reference": REFERENCE_S_PER_STEP / s_per_step,
     }
@@ -130,34 +156,50 @@ def benchmark(
     n_pairs: int = 4096,
     configs: tuple[tuple, ...] = CONFIGS,
     verbose: bool = True,
+    rounds: int = 1,
 ) -> dict[str, Any]:
-    """Time every ``(precision, channels_last)`` config on synthetic pairs.
+    """Time every ``(precision, channels_last[, compile[, stock]])`` config on synthetic pairs.
 
     Args:
         steps, warmup, batch: timed batches, untimed first batches, patches per batch.
         model: ``SeamlessTranslationGAN`` kwargs; default the paper's size.
         n_pairs: synthetic patch pairs written to a temporary file (at least ``batch``).
-        configs: the ``(precision, channels_last[, compile])`` tuples to run.
-        verbose: print one line per config.
+        configs: the config tuples to run (see :data:`CONFIGS`).
+        verbose: print one line per config and round.
+        rounds: passes over all configs; a config's s/step is the median of all its
+            timed steps over the rounds.
 
     Returns:
         ``{"reference": {...}, "model": ..., "results": [per-config dicts]}``.
     """
-    results = []
+    runs: dict[tuple, list[dict[str, Any]]] = {tuple(c): [] for c in configs}
     with tempfile.TemporaryDirectory(prefix="bench_train_") as tmp:
         pairs = synthetic_pairs(Path(tmp) / "pairs.npy", max(n_pairs, batch))
-        for precision, cl, *rest in configs:
-            compiled = bool(rest and rest[0])
-            r = run(precision, cl, steps, warmup, batch, pairs, model, compile=compiled)
-            if verbose:
-                print(
-                    f"{precision:>10} channels_last={cl!s:5} compile={compiled!s:5} "
-                    f"{r['s_per_step']:.3f} s/step "
-                    f"{r['patches_per_s']:.1f} patches/s  "
-                    f"x{r['speedup_vs_reference']:.2f} vs reference",
-                    flush=True,
-                )
-            results.append(r)
+        # rounds interleave the configs so that slow drifts of the machine hit all of them
+        for _ in range(rounds):
+            for config in runs:
+                precision, cl, *rest = config
+                compiled, stock = bool(rest and rest[0]), bool(rest[1:] and rest[1])
+                r = run(precision, cl, steps, warmup, batch, pairs, model, compiled, stock)
+                runs[config].append(r)
+                if verbose:
+                    print(
+                        f"{precision:>10} channels_last={cl!s:5} compile={compiled!s:5} "
+                        f"stock={stock!s:5} {r['s_per_step']:.3f} s/step "
+                        f"{r['patches_per_s']:.1f} patches/s  "
+                        f"x{r['speedup_vs_reference']:.2f} vs reference",
+                        flush=True,
+                    )
+    results = []
+    for rs in runs.values():
+        merged = dict(rs[0])
+        merged["times"] = [t for r in rs for t in r["times"]]
+        merged["steps_timed"] = len(merged["times"])
+        merged["warmup_s"] = statistics.median(r["warmup_s"] for r in rs)
+        merged["s_per_step"] = statistics.median(merged["times"])
+        merged["patches_per_s"] = batch / merged["s_per_step"]
+        merged["speedup_vs_reference"] = REFERENCE_S_PER_STEP / merged["s_per_step"]
+        results.append(merged)
     return {
         "reference": {
             "s_per_step": REFERENCE_S_PER_STEP,
@@ -176,10 +218,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=6)
     parser.add_argument("--warmup", type=int, default=2)
     parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--rounds", type=int, default=1)
     parser.add_argument("--out", default="experiments/results/bench_train.json")
     args = parser.parse_args()
     out = Path(args.out)
-    bench = benchmark(args.steps, args.warmup, args.batch)
+    bench = benchmark(args.steps, args.warmup, args.batch, rounds=args.rounds)
     report = {
         "machine": {
             "cpus": torch.get_num_threads(),

@@ -34,12 +34,17 @@ class GANLoss(nn.Module):
         return F.binary_cross_entropy_with_logits(prediction.float(), target.float())
 
 
-def gaussian_kernel(size: int, sigma: float) -> torch.Tensor:
-    """Normalised 2-D Gaussian ``(size, size)`` summing to 1 (even sizes centred between px)."""
+def gaussian_kernel_1d(size: int, sigma: float) -> torch.Tensor:
+    """Normalised 1-D Gaussian ``(size,)`` summing to 1 (even sizes centred between px)."""
     coords = torch.arange(size, dtype=torch.float64) - (size - 1) / 2.0
     g = torch.exp(-(coords**2) / (2.0 * sigma**2))
-    kernel = torch.outer(g, g)
-    return (kernel / kernel.sum()).float()
+    return g / g.sum()
+
+
+def gaussian_kernel(size: int, sigma: float) -> torch.Tensor:
+    """Normalised 2-D Gaussian ``(size, size)`` summing to 1: the outer product of the 1-D one."""
+    g = gaussian_kernel_1d(size, sigma)
+    return torch.outer(g, g).float()
 
 
 class GaussianBlur(nn.Module):
@@ -47,6 +52,9 @@ class GaussianBlur(nn.Module):
 
     Paper: kernel size 10, sigma 10 (so nearly a box filter). The image is reflect-padded so the
     output has the input's size; for even kernels the extra pixel goes to the bottom/right.
+    The Gaussian is separable, so it runs as a vertical then a horizontal 1-D pass (2k instead
+    of k^2 taps; the same filter up to float rounding). The 2-D kernel stays the ``weight``
+    buffer (checkpoints keep their keys).
     """
 
     def __init__(self, channels: int = 1, kernel_size: int = 10, sigma: float = 10.0) -> None:
@@ -57,10 +65,14 @@ class GaussianBlur(nn.Module):
         self.register_buffer(
             "weight", kernel.expand(channels, 1, kernel_size, kernel_size).clone()
         )
+        g = gaussian_kernel_1d(kernel_size, sigma).float()
+        self.register_buffer("column", g.view(1, 1, -1, 1).repeat(channels, 1, 1, 1), False)
+        self.register_buffer("row", g.view(1, 1, 1, -1).repeat(channels, 1, 1, 1), False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """``(N, C, H, W)`` -> blurred ``(N, C, H, W)``."""
         lo = (self.kernel_size - 1) // 2
         hi = self.kernel_size - 1 - lo
         x = F.pad(x, (lo, hi, lo, hi), mode="reflect")
-        return F.conv2d(x, self.weight.to(x.dtype), groups=self.channels)
+        x = F.conv2d(x, self.column.to(x.dtype), groups=self.channels)
+        return F.conv2d(x, self.row.to(x.dtype), groups=self.channels)
