@@ -27,11 +27,14 @@ import numpy as np
 REFERENCE_MS_PER_PATCH = {512: 38.7, 1024: 36.3}
 # The reference's whole stylization run (s) and its patch count at each size.
 REFERENCE_RUN = {512: {"seconds": 5.4, "patches": 90}, 1024: {"seconds": 13.6, "patches": 272}}
+# (mode, precision[, compile]): torch.compile'd bf16 is timed after one untimed warm-up run
+# that builds its graphs (reported as warmup_s).
 MODES = [
     ("sequential", "fp32"),
     ("wavefront", "fp32"),
     ("sequential", "bf16"),
     ("wavefront", "bf16"),
+    ("wavefront", "bf16", True),
 ]
 # The paper's generator (REFERENCE.md "Networks and losses").
 PAPER_NGF, PAPER_BLOCKS = 64, 9
@@ -87,6 +90,8 @@ def measure(
     threads: int,
     ngf: int = PAPER_NGF,
     n_blocks: int = PAPER_BLOCKS,
+    compile: bool = False,
+    margins: bool = False,
 ) -> dict[str, Any]:
     """Best-of-``repeats`` wall time of one whole stylization, in this process.
 
@@ -97,6 +102,10 @@ def measure(
         repeats: runs of the whole quilting; the fastest counts.
         threads: torch intra-op threads.
         ngf, n_blocks: generator size (random weights: speed does not depend on them).
+        compile: ``torch.compile`` the generator (bf16); one untimed run builds the graphs.
+        margins: also translate margin patches. Off by default: the reference translates
+            the non-empty patches only, and with random weights every patch's output is
+            noise that would send margin completion all over the paper.
     """
     import torch
 
@@ -108,11 +117,20 @@ def measure(
     sketch = sketch_of_size(size)
     generator = ResnetGenerator(1, 1, ngf=ngf, n_blocks=n_blocks)
     bf16 = precision == "bf16"
+    settings = QuiltSettings(order="bfs", wavefront=mode == "wavefront", margins=margins)
     translate = torch_translator(
-        generator, autocast_dtype=torch.bfloat16 if bf16 else None, channels_last=bf16
+        generator,
+        autocast_dtype=torch.bfloat16 if bf16 else None,
+        channels_last=bf16,
+        compile=compile,
+        max_batch=settings.max_batch,
     )
-    settings = QuiltSettings(order="bfs", wavefront=mode == "wavefront")
     reset = _reset_peak_rss()
+    warmup = 0.0
+    if compile:
+        t = time.perf_counter()
+        stylize_array(sketch, translate, settings)
+        warmup = time.perf_counter() - t
     best, result = float("inf"), None
     for _ in range(repeats):
         t = time.perf_counter()
@@ -123,6 +141,9 @@ def measure(
         "shape": list(sketch.shape[1:]),
         "mode": mode,
         "precision": precision,
+        "compile": compile,
+        "margins": margins,
+        "warmup_s": warmup,
         "patches": result.info.translated,
         "forward_calls": result.info.calls,
         "seconds": best,
@@ -134,18 +155,9 @@ def measure(
     }
 
 
-def _child(
-    size: int,
-    mode: str,
-    precision: str,
-    repeats: int,
-    threads: int,
-    queue: Any,
-    ngf: int = PAPER_NGF,
-    n_blocks: int = PAPER_BLOCKS,
-) -> None:
+def _child(queue: Any, *args: Any) -> None:
     # the measurement's own VmHWM: ru_maxrss would carry the parent's peak across exec
-    queue.put(measure(size, mode, precision, repeats, threads, ngf, n_blocks))
+    queue.put(measure(*args))
 
 
 def benchmark(
@@ -155,8 +167,9 @@ def benchmark(
     isolate: bool = True,
     ngf: int = PAPER_NGF,
     n_blocks: int = PAPER_BLOCKS,
-    modes: list[tuple[str, str]] | None = None,
+    modes: list[tuple] | None = None,
     verbose: bool = True,
+    margins: bool = False,
 ) -> dict[str, Any]:
     """Time every (mode, precision) at every size.
 
@@ -167,8 +180,9 @@ def benchmark(
         isolate: one spawned child process per configuration (own peak memory); False runs
             them in this process (faster start, peak memory since the model build).
         ngf, n_blocks: generator size; the paper's by default.
-        modes: ``(mode, precision)`` pairs, default :data:`MODES`.
+        modes: ``(mode, precision[, compile])`` tuples, default :data:`MODES`.
         verbose: print one line per configuration.
+        margins: translate margin patches too (see :func:`measure`).
 
     Returns:
         ``{"reference": {...}, "model": {...}, "threads", "results": [per-config dicts]}``;
@@ -178,24 +192,24 @@ def benchmark(
     ctx = mp.get_context("spawn")
     rows = []
     for size in sizes:
-        for mode, precision in modes or MODES:
+        for mode, precision, *rest in modes or MODES:
+            compiled = bool(rest and rest[0])
+            args = (size, mode, precision, repeats, threads, ngf, n_blocks, compiled, margins)
             if isolate:
                 queue = ctx.Queue()
-                proc = ctx.Process(
-                    target=_child,
-                    args=(size, mode, precision, repeats, threads, queue, ngf, n_blocks),
-                )
+                proc = ctx.Process(target=_child, args=(queue, *args))
                 proc.start()
                 row = queue.get()
                 proc.join()
             else:
-                row = measure(size, mode, precision, repeats, threads, ngf, n_blocks)
+                row = measure(*args)
             ref = REFERENCE_MS_PER_PATCH.get(size)
             row["speedup_vs_reference"] = ref / row["ms_per_patch"] if ref else None
             rows.append(row)
             if verbose:
                 print(
-                    f"{size:5d} px {mode:>10} {precision}: {row['patches']} patches "
+                    f"{size:5d} px {mode:>10} {precision}{' compiled' if compiled else ''}: "
+                    f"{row['patches']} patches "
                     f"{row['seconds']:.2f} s  {row['ms_per_patch']:.1f} ms/patch  "
                     f"peak {row['peak_rss_mb']:.0f} MB",
                     flush=True,
@@ -209,6 +223,7 @@ def benchmark(
         "paper_size": (ngf, n_blocks) == (PAPER_NGF, PAPER_BLOCKS),
         "threads": threads,
         "isolated": isolate,
+        "margins": margins,
         "results": rows,
     }
 

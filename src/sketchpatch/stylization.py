@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -82,11 +84,50 @@ class StylizeResult:
     empty: bool = False
 
 
+def batch_buckets(max_batch: int) -> list[int]:
+    """Batch sizes a compiled translator runs: powers of two below ``max_batch``, then it."""
+    sizes = [1]
+    while sizes[-1] * 2 < max_batch:
+        sizes.append(sizes[-1] * 2)
+    return sorted({*sizes, max(1, max_batch)})
+
+
+def split_into_buckets(n: int, buckets: list[int], call_cost: float = 1.0) -> list[int]:
+    """Cheapest way to run ``n`` samples as batches whose sizes are in ``buckets``.
+
+    A batch of bucket size ``b`` costs ``call_cost + b`` (in units of one sample's compute:
+    ``call_cost`` is the fixed cost of a forward pass); a batch may hold fewer than ``b``
+    samples (zero-padded). Returns the real sample counts of the batches, e.g. 9 -> [8, 1]
+    and 15 -> [15] (padded to 16) with the default buckets.
+    """
+    best: list[float] = [0.0] + [float("inf")] * n
+    choice = [0] * (n + 1)
+    for m in range(1, n + 1):
+        for b in buckets:
+            cost = best[max(0, m - b)] + call_cost + b
+            if cost < best[m]:
+                best[m], choice[m] = cost, b
+    out, m = [], n
+    while m > 0:
+        out.append(min(choice[m], m))
+        m -= out[-1]
+    return out
+
+
+def have_cpp_compiler() -> bool:
+    """Whether a C++ compiler is on PATH (``$CXX``, g++, c++ or clang++): ``torch.compile``
+    builds its CPU kernels with one."""
+    names = [os.environ.get("CXX", ""), "g++", "c++", "clang++"]
+    return any(shutil.which(n) for n in names if n)
+
+
 def torch_translator(
     generator: nn.Module,
     device: torch.device | str = "cpu",
     autocast_dtype: torch.dtype | None = None,
     channels_last: bool = False,
+    compile: bool = False,
+    max_batch: int = 64,
 ) -> Translator:
     """Wrap a generator ([-1, 1] in and out) as a batch translator of ``[0, 1]`` ink patches.
 
@@ -95,6 +136,13 @@ def torch_translator(
         device: where to run it.
         autocast_dtype: e.g. ``torch.bfloat16`` to autocast (fast on AMX CPUs and GPUs).
         channels_last: feed channels-last tensors (pair with bf16 on CPU).
+        compile: ``torch.compile`` the generator for inference, its weights frozen into the
+            graph (prepacked for oneDNN: the main gain at small batches). Batches run in
+            sizes from :func:`batch_buckets` (zero-padded, or split, see
+            :func:`split_into_buckets`), so at most a handful of graphs are built (seconds
+            each, once per process; inductor caches the kernels on disk for later ones).
+            Every sample is still translated independently of its batch mates.
+        max_batch: the largest batch the caller sends (sets the buckets when compiling).
 
     Returns:
         ``translate(hybrids (N, C, p, p) float32 ink) -> (N, C, p, p) float32 ink``.
@@ -104,6 +152,25 @@ def torch_translator(
     generator = generator.to(device).eval()
     if channels_last:
         generator = generator.to(memory_format=torch.channels_last)
+    buckets = batch_buckets(max_batch)
+    if compile and device.type == "cpu" and not have_cpp_compiler():
+        logger.warning("compile: no C++ compiler found (set CXX or install g++); running eager")
+        compile = False
+    compiled = torch.compile(generator, dynamic=False) if compile else None
+    if compile:
+        import torch._inductor.config as inductor_config
+
+    def forward(x: torch.Tensor) -> torch.Tensor:
+        if compiled is None:
+            return generator(x)
+        outs = []
+        for chunk in x.split(split_into_buckets(len(x), buckets)):
+            size = next((b for b in buckets if b >= len(chunk)), len(chunk))
+            padded = torch.cat([chunk, chunk.new_zeros((size - len(chunk), *chunk.shape[1:]))])
+            # freezing is read when a graph is built, i.e. inside the call
+            with inductor_config.patch(freezing=True):
+                outs.append(compiled(padded.contiguous(memory_format=fmt))[: len(chunk)])
+        return torch.cat(outs)
 
     @torch.inference_mode()
     def translate(hybrids: np.ndarray) -> np.ndarray:
@@ -116,7 +183,7 @@ def torch_translator(
             else contextlib.nullcontext()
         )
         with ctx:
-            y = generator(x)
+            y = forward(x)
         return from_net(y.float()).cpu().numpy()
 
     return translate
@@ -195,7 +262,8 @@ def stylize_array(
         max_batch=settings.max_batch,
         margins=settings.margins,
         seed_patch=seed_patch if settings.seed_orientation else None,
-        on_step=step,
+        # no callback, no canvas copy per wavefront
+        on_step=step if settings.record_frames or on_step is not None else None,
     )
     styled_canvas = clean_paper(styled_canvas, canvas, settings.clean_paper)
     styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)

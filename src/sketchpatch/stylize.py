@@ -167,8 +167,10 @@ def run_stylize(
     exemplar: str | None = None,
     max_pixels: int = io.DEFAULT_MAX_PIXELS,
     progress: bool = True,
+    compile: bool = False,
 ) -> dict[str, Any]:
-    """Stylize sketch files with a checkpoint through ``Trainer.predict``.
+    """Stylize sketch files with a checkpoint through ``Trainer.predict``
+    (``compile``: run a ``torch.compile``'d generator, see ``torch_translator``).
 
     Returns:
         The manifest dict (also written to ``output_dir/manifest.json``) plus ``failures``.
@@ -178,6 +180,7 @@ def run_stylize(
     module = SeamlessTranslationGAN.from_checkpoint(ckpt)
     module.quilt_settings = settings
     module.predict_truth = truth
+    module.inference_compile = compile
     meta = module.inference_meta
     manifest = {
         "style": meta.get("style", ""),
@@ -332,6 +335,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
             exemplar=cfg.get("exemplar"),
             max_pixels=int(cfg.max_pixels),
             progress=bool(cfg.progress),
+            compile=bool(cfg.get("compile", False)),
         )
     else:
         manifest = run_method(

@@ -83,7 +83,9 @@ class SeamlessTranslationGAN(PatchGANModule):
         )
         self.quilt_settings: QuiltSettings = QuiltSettings()
         self.predict_truth = False
+        self.inference_compile = False
         self.inference_meta: dict[str, Any] = {}
+        self._translator: tuple[tuple, Any] | None = None
 
     def networks(self) -> Iterator[nn.Module]:
         yield self.generator
@@ -222,6 +224,22 @@ class SeamlessTranslationGAN(PatchGANModule):
         module.inference_meta = dict(meta)
         return module.eval()
 
+    def _predict_translator(self, max_batch: int) -> Any:
+        """The batch translator for ``predict_step``, built once per device and settings (a
+        compiled generator keeps its graphs across sketches)."""
+        compiled = bool(self.inference_compile)
+        key = (self.device, compiled, max_batch)
+        if self._translator is None or self._translator[0] != key:
+            translate = torch_translator(
+                self.generator,
+                self.device,
+                channels_last=bool(self.hparams.channels_last) or compiled,
+                compile=compiled,
+                max_batch=max_batch,
+            )
+            self._translator = (key, translate)
+        return self._translator[1]
+
     def predict_step(self, batch: list[dict[str, Any]], batch_idx: int) -> list[dict[str, Any]]:
         """Quilt every sketch of ``batch`` (items ``{"stem", "path", "ink" (C, H, W)}``).
 
@@ -230,9 +248,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         or ``{"error": message}``; errors never stop the other sketches.
         """
         settings = self.quilt_settings
-        translate = torch_translator(
-            self.generator, self.device, channels_last=bool(self.hparams.channels_last)
-        )
+        translate = self._predict_translator(settings.max_batch)
         seed = self.seed_patch.float().div(255).cpu().numpy()
         outputs: list[dict[str, Any]] = []
         for item in batch:

@@ -1,0 +1,126 @@
+"""Does fast inference (bf16 autocast, compiled) stylize like fp32? Outputs and scores compared.
+
+    .venv/bin/python experiments/inference_precision.py [--ckpt PATH] [--out DIR]
+
+Stylizes the built-in sample sketches with one ST checkpoint (default: the one ``make demo``
+trains) three ways - fp32 eager, bf16 autocast eager (channels-last), bf16 autocast with the
+generator compiled (``compile=true``) - in BFS order with the default settings, and reports
+per sketch and way: the largest and mean absolute pixel difference to fp32, the share of
+pixels whose ink/paper call (0.5) differs from fp32, and the scores of
+:func:`sketchpatch.evaluation.metrics.score_all` (seams, content, ground-truth SSIM against
+the procedural style). Writes ``results.json``, ``report.md`` and ``compare.png`` (rows:
+sketches; columns: fp32 | bf16 | bf16 compiled | |bf16 compiled - fp32| x 4).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from PIL import Image
+
+from sketchpatch.data.procedural import apply_style, sample_sketches
+from sketchpatch.evaluation.metrics import score_all
+from sketchpatch.models.st_gan import SeamlessTranslationGAN
+from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
+
+WAYS = {
+    "fp32": {},
+    "bf16": {"autocast_dtype": torch.bfloat16, "channels_last": True},
+    "bf16_compiled": {"autocast_dtype": torch.bfloat16, "channels_last": True, "compile": True},
+}
+SCORES = ("seam_visibility", "content_coverage", "content_spurious", "gt_ssim", "gt_blur_l1")
+
+
+def paper(ink: np.ndarray) -> np.ndarray:
+    """``(C, H, W)`` ink -> ``(H, W)`` uint8 paper view (black ink on white)."""
+    return (255 * (1 - ink.max(axis=0))).clip(0, 255).astype(np.uint8)
+
+
+def compare_sheet(rows: list[list[np.ndarray]], path: Path, height: int = 220) -> None:
+    """Grid of greyscale images, every image scaled to ``height`` px, 6 px white gaps."""
+    scaled = [
+        [
+            np.asarray(
+                Image.fromarray(im).resize((max(1, im.shape[1] * height // im.shape[0]), height))
+            )
+            for im in row
+        ]
+        for row in rows
+    ]
+    width = max(sum(im.shape[1] + 6 for im in row) for row in scaled)
+    sheet = np.full((len(rows) * (height + 6), width), 255, dtype=np.uint8)
+    for i, row in enumerate(scaled):
+        x = 0
+        for im in row:
+            sheet[i * (height + 6) : i * (height + 6) + height, x : x + im.shape[1]] = im
+            x += im.shape[1] + 6
+    Image.fromarray(sheet).save(path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ckpt", default="outputs/demo/train/checkpoints/last.ckpt")
+    parser.add_argument("--out", default="experiments/inference_precision")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    module = SeamlessTranslationGAN.from_checkpoint(args.ckpt)
+    pattern = (module.hparams.style_info or {}).get("pattern")
+    settings = QuiltSettings(order="bfs")
+    translators = {
+        way: torch_translator(module.generator, max_batch=settings.max_batch, **kw)
+        for way, kw in WAYS.items()
+    }
+    results: dict[str, Any] = {"checkpoint": args.ckpt, "style": pattern, "sketches": {}}
+    rows = []
+    for name, sketch in sample_sketches().items():
+        truth = apply_style(sketch[:1], pattern) if pattern else None
+        outputs, entry = {}, {}
+        for way, translate in translators.items():
+            if way == "bf16_compiled":  # untimed run: builds the graphs
+                stylize_array(sketch, translate, settings)
+            start = time.perf_counter()
+            styled = stylize_array(sketch, translate, settings).styled
+            seconds = time.perf_counter() - start
+            outputs[way] = styled
+            scores = score_all(styled, sketch, truth=truth)
+            diff = np.abs(styled - outputs["fp32"])
+            entry[way] = {
+                "seconds": seconds,
+                "max_abs_diff": float(diff.max()),
+                "mean_abs_diff": float(diff.mean()),
+                "ink_flips": float(((styled > 0.5) != (outputs["fp32"] > 0.5)).mean()),
+                **{k: float(scores[k]) for k in SCORES if k in scores},
+            }
+        results["sketches"][name] = entry
+        delta = np.abs(outputs["bf16_compiled"] - outputs["fp32"]).max(axis=0)
+        rows.append(
+            [paper(outputs[w]) for w in WAYS]
+            + [(255 - np.clip(4 * 255 * delta, 0, 255)).astype(np.uint8)]
+        )
+        print(name, json.dumps({w: round(e["ink_flips"], 5) for w, e in entry.items()}))
+    compare_sheet(rows, out / "compare.png")
+    (out / "results.json").write_text(json.dumps(results, indent=2))
+    keys = ("max_abs_diff", "mean_abs_diff", "ink_flips", *SCORES)
+    lines = [
+        f"# Inference precision ({args.ckpt}, style {pattern})",
+        "",
+        "| sketch | way | " + " | ".join(keys) + " |",
+        "|---|---|" + "---|" * len(keys),
+    ]
+    for name, entry in results["sketches"].items():
+        for way, e in entry.items():
+            cells = " | ".join(f"{e[k]:.4f}" if k in e else "-" for k in keys)
+            lines.append(f"| {name} | {way} | {cells} |")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out / 'report.md'}, {out / 'compare.png'}")
+
+
+if __name__ == "__main__":
+    main()

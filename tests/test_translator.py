@@ -1,0 +1,58 @@
+"""Batch translators: bucket splitting and the compiled generator path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from sketchpatch.nn import ResnetGenerator
+from sketchpatch.stylization import (
+    batch_buckets,
+    have_cpp_compiler,
+    split_into_buckets,
+    torch_translator,
+)
+
+
+def test_batch_buckets_are_powers_of_two_then_the_cap() -> None:
+    assert batch_buckets(64) == [1, 2, 4, 8, 16, 32, 64]
+    assert batch_buckets(48) == [1, 2, 4, 8, 16, 32, 48]
+    assert batch_buckets(1) == [1]
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 7, 9, 13, 15, 17, 63, 64, 65, 200])
+def test_split_into_buckets_covers_every_sample_once(n: int) -> None:
+    buckets = batch_buckets(64)
+    parts = split_into_buckets(n, buckets)
+    assert sum(parts) == n
+    assert all(1 <= p <= 64 for p in parts)
+
+
+def test_split_into_buckets_prefers_a_small_extra_call_to_heavy_padding() -> None:
+    buckets = batch_buckets(64)
+    assert sorted(split_into_buckets(9, buckets)) == [1, 8]  # not 9 padded to 16
+    assert split_into_buckets(15, buckets) == [15]  # one pad beats three more calls
+    assert split_into_buckets(8, buckets) == [8]
+    # with free calls nothing is ever padded
+    assert all(p in buckets for p in split_into_buckets(13, buckets, call_cost=0.0))
+
+
+@pytest.mark.skipif(not have_cpp_compiler(), reason="torch.compile needs a C++ compiler")
+def test_compiled_translator_matches_eager() -> None:
+    torch.manual_seed(0)
+    generator = ResnetGenerator(ngf=4, n_blocks=1).eval()
+    hybrids = np.random.default_rng(0).random((3, 1, 16, 16)).astype(np.float32)
+    eager = torch_translator(generator)(hybrids)
+    compiled = torch_translator(generator, compile=True, max_batch=2)(hybrids)  # 2 + 1
+    assert compiled.shape == eager.shape
+    np.testing.assert_allclose(compiled, eager, atol=1e-4)
+    assert np.abs(eager - 0.5).max() > 1e-3  # a real output, not a constant
+
+
+def test_compile_without_a_compiler_runs_eager(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("sketchpatch.stylization.have_cpp_compiler", lambda: False)
+    generator = ResnetGenerator(ngf=4, n_blocks=1).eval()
+    hybrids = np.zeros((2, 1, 16, 16), dtype=np.float32)
+    out = torch_translator(generator, compile=True)(hybrids)
+    np.testing.assert_array_equal(out, torch_translator(generator)(hybrids))
