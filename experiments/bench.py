@@ -178,8 +178,11 @@ def markdown(report: dict[str, Any]) -> str:
                 f"{ms_ref[str(size)]:.1f} (translation only) | 1.00 | - |"
             )
         for r in (r for r in sty["results"] if r["size"] == size):
+            precision = r["precision"]
+            if r.get("compile"):
+                precision += f" compiled (+{r['warmup_s']:.0f} s warm-up)"
             lines.append(
-                f"| {size} ({r['shape'][0]}x{r['shape'][1]}) | {r['mode']} | {r['precision']} | "
+                f"| {size} ({r['shape'][0]}x{r['shape'][1]}) | {r['mode']} | {precision} | "
                 f"{r['patches']} | {r['seconds']:.2f} | {r['patches_per_s']:.1f} | "
                 f"{r['ms_per_patch']:.1f} | {_fmt(r['speedup_vs_reference'])} | "
                 f"{r['peak_rss_mb']:.0f} |"
@@ -190,7 +193,10 @@ def markdown(report: dict[str, Any]) -> str:
         "layers: stock = the same networks built from stock PyTorch layers (nn.InstanceNorm2d,",
         "NCHW output convolution), ours = sketchpatch's (group-norm kernel, channels-last output",
         "convolution); training s/step: median of all timed steps over the rounds;",
-        f"peak MB: {sty['results'][0]['peak_rss_scope']} (resident set high-water mark).",
+        f"peak MB: {sty['results'][0]['peak_rss_scope']} (resident set high-water mark);",
+        "stylization translates the non-empty patches (margin completion "
+        f"{'on' if sty.get('margins') else 'off'}, as the reference); compiled: torch.compile'd",
+        "generator, timed after one untimed run that builds its graphs (the warm-up).",
         "",
     ]
     return "\n".join(lines)

@@ -20,11 +20,11 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
         [sys.executable, str(BENCH), "--quick", "--out-dir", str(tmp_path)],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,  # compiled configs build kernels on a machine without a warm cache
     )
     elapsed = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert elapsed < 120, f"--quick took {elapsed:.0f} s"
+    assert elapsed < 300, f"--quick took {elapsed:.0f} s"
     report = json.loads((tmp_path / "bench.json").read_text())
     assert report["quick"] is True
     machine = report["machine"]
@@ -36,6 +36,7 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     assert train["reference"] == {"s_per_step": 7.29, "patches_per_s": 8.8, "batch": 64}
     layouts = {(r["precision"], r["channels_last"]) for r in train["results"]}
     assert layouts == {(p, cl) for p in ("32-true", "bf16-mixed") for cl in (False, True)}
+    assert any(r["stock_layers"] for r in train["results"])  # the side-by-side baseline
     for r in train["results"]:
         assert r["s_per_step"] > 0
         assert r["patches_per_s"] == pytest.approx(r["batch"] / r["s_per_step"])
@@ -44,9 +45,9 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     assert stylize["reference"]["run"]["512"] == {"seconds": 5.4, "patches": 90}
     assert stylize["reference"]["run"]["1024"] == {"seconds": 13.6, "patches": 272}
     rows = stylize["results"]
-    assert {(r["mode"], r["precision"]) for r in rows} == {
-        (m, p) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")
-    }
+    assert {(r["mode"], r["precision"], r["compile"]) for r in rows} == {
+        (m, p, False) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")
+    } | {("wavefront", "bf16", True)}
     for size in {r["size"] for r in rows}:
         same = [r for r in rows if r["size"] == size]
         # every mode translates the same patches; wavefront batches need fewer forwards
