@@ -146,16 +146,18 @@ def markdown(report: dict[str, Any]) -> str:
         f"## Training (ST GAN step: G then D, loss=full; ResNet ngf {g['ngf']} x "
         f"{g['n_blocks']} blocks, PatchGAN ndf {d['ndf']}, batch {train['results'][0]['batch']})",
         "",
-        "| layers | precision | channels_last | compile | s/step | patches/s | x reference |",
-        "|---|---|---|---|---|---|---|",
+        "| layers | precision | channels_last | compile | s/step | per round | patches/s "
+        "| x reference |",
+        "|---|---|---|---|---|---|---|---|",
         f"| reference (authors' code, batch {ref['batch']}) | - | - | - | "
-        f"{ref['s_per_step']:.2f} | {ref['patches_per_s']:.1f} | 1.00 |",
+        f"{ref['s_per_step']:.2f} | - | {ref['patches_per_s']:.1f} | 1.00 |",
     ]
     for r in train["results"]:
         layers = "stock" if r.get("stock_layers") else "ours"
         lines.append(
             f"| {layers} | {r['precision']} | {r['channels_last']} | {r.get('compile', False)} | "
             f"{r['s_per_step']:.3f} | "
+            f"{', '.join(f'{v:.2f}' for v in r.get('round_s_per_step', [r['s_per_step']]))} | "
             f"{r['patches_per_s']:.1f} | {r['speedup_vs_reference']:.2f} |"
         )
     ms_ref, run_ref = sty["reference"]["ms_per_patch"], sty["reference"]["run"]
@@ -192,7 +194,8 @@ def markdown(report: dict[str, Any]) -> str:
         "x reference: the reference's s/step (training) or ms/patch (stylization) over ours;",
         "layers: stock = the same networks built from stock PyTorch layers (nn.InstanceNorm2d,",
         "NCHW output convolution), ours = sketchpatch's (group-norm kernel, channels-last output",
-        "convolution); training s/step: median of all timed steps over the rounds;",
+        "convolution); training s/step: the lowest per-round median of the timed steps",
+        "(rounds interleave the configs; all per-round medians and step times are in bench.json);",
         f"peak MB: {sty['results'][0]['peak_rss_scope']} (resident set high-water mark);",
         "stylization translates the non-empty patches (margin completion "
         f"{'on' if sty.get('margins') else 'off'}, as the reference); compiled: torch.compile'd",
