@@ -86,10 +86,10 @@ def main() -> None:
             if way == "bf16_compiled":  # untimed run: builds the graphs
                 stylize_array(sketch, translate, settings)
             start = time.perf_counter()
-            styled = stylize_array(sketch, translate, settings).styled
+            result = stylize_array(sketch, translate, settings)
             seconds = time.perf_counter() - start
-            outputs[way] = styled
-            scores = score_all(styled, sketch, truth=truth)
+            styled = outputs[way] = result.styled
+            scores = score_all(styled, sketch, truth=truth, origin=result.grid.origin)
             diff = np.abs(styled - outputs["fp32"])
             entry[way] = {
                 "seconds": seconds,
@@ -106,7 +106,6 @@ def main() -> None:
         )
         print(name, json.dumps({w: round(e["ink_flips"], 5) for w, e in entry.items()}))
     compare_sheet(rows, out / "compare.png")
-    (out / "results.json").write_text(json.dumps(results, indent=2))
     keys = ("max_abs_diff", "mean_abs_diff", "ink_flips", *SCORES)
     lines = [
         f"# Inference precision ({args.ckpt}, style {pattern})",
@@ -118,6 +117,13 @@ def main() -> None:
         for way, e in entry.items():
             cells = " | ".join(f"{e[k]:.4f}" if k in e else "-" for k in keys)
             lines.append(f"| {name} | {way} | {cells} |")
+    entries = list(results["sketches"].values())
+    for way in WAYS:
+        mean = {k: float(np.mean([e[way][k] for e in entries if k in e[way]])) for k in keys}
+        results.setdefault("mean", {})[way] = mean
+        cells = " | ".join(f"{mean[k]:.4f}" for k in keys)
+        lines.append(f"| **mean** | {way} | {cells} |")
+    (out / "results.json").write_text(json.dumps(results, indent=2))
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out / 'report.md'}, {out / 'compare.png'}")
 
