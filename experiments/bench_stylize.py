@@ -257,7 +257,8 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['size']} | {r['mode']} | {r['precision']} | {r['patches']} | "
+            f"| {r['size']} | {r['mode']} | "
+            f"{r['precision']}{' compiled' if r['compile'] else ''} | {r['patches']} | "
             f"{r['seconds']:.2f} | {r['ms_per_patch']:.1f} | "
             f"{r['speedup_vs_reference'] or 0:.1f} | {r['peak_rss_mb']:.0f} |"
         )
