@@ -166,16 +166,17 @@ def markdown(report: dict[str, Any]) -> str:
         f"## Stylization (ResNet ngf {sty['model']['ngf']} x {sty['model']['n_blocks']} "
         f"blocks, BFS order, {sty['threads']} threads, best of the repeats)",
         "",
-        "| size | mode | precision | patches | wall s | patches/s | ms/patch | x reference "
-        "| peak MB |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| size | mode | precision | patches | wavefronts | wall s | patches/s | ms/patch "
+        "| x reference | peak MB |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     sizes = sorted({r["size"] for r in sty["results"]} | {int(k) for k in run_ref})
     for size in sizes:
         if str(size) in run_ref:
             rr = run_ref[str(size)]
             lines.append(
-                f"| {size} | reference (one fp32 forward per patch) | fp32 | {rr['patches']} | "
+                f"| {size} | reference (one fp32 forward per patch) | fp32 | {rr['patches']} "
+                f"| - | "
                 f"{rr['seconds']:.1f} | {rr['patches'] / rr['seconds']:.1f} | "
                 f"{ms_ref[str(size)]:.1f} (translation only) | 1.00 | - |"
             )
@@ -185,7 +186,8 @@ def markdown(report: dict[str, Any]) -> str:
                 precision += f" compiled (+{r['warmup_s']:.0f} s warm-up)"
             lines.append(
                 f"| {size} ({r['shape'][0]}x{r['shape'][1]}) | {r['mode']} | {precision} | "
-                f"{r['patches']} | {r['seconds']:.2f} | {r['patches_per_s']:.1f} | "
+                f"{r['patches']} | {r.get('levels', '-')} | {r['seconds']:.2f} | "
+                f"{r['patches_per_s']:.1f} | "
                 f"{r['ms_per_patch']:.1f} | {_fmt(r['speedup_vs_reference'])} | "
                 f"{r['peak_rss_mb']:.0f} |"
             )

@@ -143,6 +143,7 @@ def measure(
         "precision": precision,
         "compile": compile,
         "margins": margins,
+        "levels": result.info.levels,
         "warmup_s": warmup,
         "patches": result.info.translated,
         "forward_calls": result.info.calls,
