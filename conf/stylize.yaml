@@ -23,6 +23,8 @@ grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
 margins: true          # complete empty patches that ornaments spilled into
 clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
+clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray
+                       # fragments; auto = max(12, 2 x training stroke width); 0: off
 stroke:
   adjust: 0            # auto | N (N > 0 dilates, N < 0 erodes, binary morphology)
 seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)

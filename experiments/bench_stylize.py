@@ -117,7 +117,10 @@ def measure(
     sketch = sketch_of_size(size)
     generator = ResnetGenerator(1, 1, ngf=ngf, n_blocks=n_blocks)
     bf16 = precision == "bf16"
-    settings = QuiltSettings(order="bfs", wavefront=mode == "wavefront", margins=margins)
+    # the stray-fragment clean-up is post-processing the reference does not do
+    settings = QuiltSettings(
+        order="bfs", wavefront=mode == "wavefront", margins=margins, clean_detached=0
+    )
     translate = torch_translator(
         generator,
         autocast_dtype=torch.bfloat16 if bf16 else None,

@@ -56,3 +56,11 @@ def test_compile_without_a_compiler_runs_eager(monkeypatch: pytest.MonkeyPatch) 
     hybrids = np.zeros((2, 1, 16, 16), dtype=np.float32)
     out = torch_translator(generator, compile=True)(hybrids)
     np.testing.assert_array_equal(out, torch_translator(generator)(hybrids))
+
+
+def test_detached_reach_setting() -> None:
+    from sketchpatch.stylization import detached_reach
+
+    assert detached_reach("auto", 0.0) == 12.0
+    assert detached_reach("auto", 10.0) == 20.0
+    assert detached_reach(5, 10.0) == 5.0

@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from sketchpatch.ink import from_net, to_net
-from sketchpatch.quilting.cleanup import clean_paper
+from sketchpatch.quilting.cleanup import clean_paper, drop_detached
 from sketchpatch.quilting.grid import PatchGrid, build_canvas, place_back
 from sketchpatch.quilting.orders import Traversal, make_traversal
 from sketchpatch.quilting.quilt import QuiltInfo, Translator, quilt
@@ -43,6 +43,9 @@ class QuiltSettings:
         margins: afterwards complete empty patches that ornaments spilled into (ink they
             draw unconnected to the strokes is dropped).
         clean_paper: output ink fainter than this, where the input is paper, becomes paper.
+        clean_detached: output ink wholly farther than this many px from every stroke (stray
+            fragments) becomes paper; ``"auto"``: max(12, 2 x the training stroke width);
+            0: off (see :func:`sketchpatch.quilting.cleanup.drop_detached`).
         stroke_adjust: "auto" (match the training plain stroke width), or an int of
             dilation (> 0) / erosion (< 0) iterations, 0 for none.
         seed_orientation: paste an exemplar sub-patch into each root's empty area.
@@ -60,6 +63,7 @@ class QuiltSettings:
     max_batch: int = 64
     margins: bool = True
     clean_paper: float = 0.15
+    clean_detached: float | str = "auto"
     stroke_adjust: int | str = 0
     seed_orientation: bool = False
     crop: bool = False
@@ -189,6 +193,20 @@ def torch_translator(
     return translate
 
 
+# clean_detached="auto": the smallest reach, and the reach in training stroke widths (the
+# built-in styles reach at most one stroke width beyond the plain stroke's edge).
+DETACHED_REACH_MIN = 12.0
+DETACHED_REACH_WIDTHS = 2.0
+
+
+def detached_reach(setting: float | str, exemplar_width: float) -> float:
+    """The ``clean_detached`` reach in px: a number as given, ``"auto"`` from the training
+    stroke width (``exemplar_width`` px, 0 when unknown)."""
+    if setting == "auto":
+        return max(DETACHED_REACH_MIN, DETACHED_REACH_WIDTHS * exemplar_width)
+    return float(setting)
+
+
 def stroke_iterations(
     sketch: np.ndarray, adjust: int | str, exemplar_width: float
 ) -> tuple[int, dict[str, float]]:
@@ -266,6 +284,8 @@ def stylize_array(
         on_step=step if settings.record_frames or on_step is not None else None,
     )
     styled_canvas = clean_paper(styled_canvas, canvas, settings.clean_paper)
+    reach = detached_reach(settings.clean_detached, exemplar_width)
+    styled_canvas = drop_detached(styled_canvas, canvas, reach)
     styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)
     return StylizeResult(
         styled=styled,
@@ -277,6 +297,16 @@ def stylize_array(
         stroke_iterations=n_iter,
         widths=widths,
     )
+
+
+def _reach_setting(value: Any) -> float | str:
+    """``clean_detached`` from a config: ``"auto"`` or a number of px (clear error otherwise)."""
+    if str(value) == "auto":
+        return "auto"
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"clean_detached must be auto or a number of px, got {value!r}") from None
 
 
 def settings_from_config(cfg: Any) -> QuiltSettings:
@@ -291,6 +321,7 @@ def settings_from_config(cfg: Any) -> QuiltSettings:
         max_batch=int(cfg.batch),
         margins=bool(cfg.margins),
         clean_paper=float(cfg.get("clean_paper", 0.15)),
+        clean_detached=_reach_setting(cfg.get("clean_detached", "auto")),
         stroke_adjust=cfg.stroke.adjust if cfg.stroke.adjust == "auto" else int(cfg.stroke.adjust),
         seed_orientation=bool(cfg.seed_orientation),
         crop=bool(cfg.crop.enabled),

@@ -59,3 +59,42 @@ def drop_islands(
     out = after.copy()
     out[:, island] = before[:, island]
     return out
+
+
+def drop_detached(
+    styled: np.ndarray, plain: np.ndarray, reach: float, threshold: float = INK_THRESHOLD
+) -> np.ndarray:
+    """Clear output ink that lies wholly away from the sketch's strokes.
+
+    A generator sometimes draws stray fragments (dashes, boxes) in the empty part of a patch.
+    Every 8-connected component of output ink with no pixel within ``reach`` px (Euclidean)
+    of the plain sketch's ink is set to paper, and so is every faint pixel (not ink) beyond
+    ``reach`` that does not border kept ink (the grey haze such fragments leave). Ornaments
+    attached to a stroke, or that come within ``reach`` of one, are kept whatever their
+    extent, with their anti-aliased rim.
+
+    Args:
+        styled: ``(C, H, W)`` output ink.
+        plain: ``(C, H, W)`` plain input ink on the same canvas.
+        reach: how far (px) from a stroke a component may lie and still be kept; 0: off.
+        threshold: a pixel is ink above this.
+
+    Returns:
+        A cleaned copy (or ``styled`` itself when nothing is cleared).
+    """
+    ink_in = plain.max(axis=0) > threshold
+    if reach <= 0 or not ink_in.any():
+        return styled
+    ink_out = styled.max(axis=0) > threshold
+    labels, n = ndi.label(ink_out, structure=np.ones((3, 3), bool))
+    if n == 0:
+        return styled
+    near = ndi.distance_transform_edt(~ink_in) <= reach
+    keep = np.isin(labels, np.unique(labels[ink_out & near]))
+    rim = ndi.binary_dilation(keep, np.ones((3, 3), bool))
+    clear = ~near & ~rim & (styled.max(axis=0) > 0)
+    if not clear.any():
+        return styled
+    out = styled.copy()
+    out[:, clear] = 0.0
+    return out
