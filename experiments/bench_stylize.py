@@ -92,6 +92,7 @@ def measure(
     n_blocks: int = PAPER_BLOCKS,
     compile: bool = False,
     margins: bool = False,
+    device: str = "cpu",
 ) -> dict[str, Any]:
     """Best-of-``repeats`` wall time of one whole stylization, in this process.
 
@@ -106,6 +107,8 @@ def measure(
         margins: also translate margin patches. Off by default: the reference translates
             the non-empty patches only, and with random weights every patch's output is
             noise that would send margin completion all over the paper.
+        device: where the generator runs (``"cuda"`` for a GPU; each translated batch comes
+            back to the host, so the wall time includes every transfer and synchronisation).
     """
     import torch
 
@@ -123,6 +126,7 @@ def measure(
     )
     translate = torch_translator(
         generator,
+        device,
         autocast_dtype=torch.bfloat16 if bf16 else None,
         channels_last=bf16,
         compile=compile,
@@ -146,6 +150,7 @@ def measure(
         "precision": precision,
         "compile": compile,
         "margins": margins,
+        "device": device,
         "levels": result.info.levels,
         "warmup_s": warmup,
         "patches": result.info.translated,

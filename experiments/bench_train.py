@@ -81,6 +81,8 @@ class StepTimer(Callback):
         self._t = time.perf_counter()
 
     def on_train_batch_end(self, *args) -> None:
+        if torch.cuda.is_available():
+            torch.cuda.synchronize()  # GPU work is asynchronous: wait for the step's kernels
         self.times.append(time.perf_counter() - self._t)
 
 
@@ -101,12 +103,14 @@ def run(
     model: dict[str, Any] | None = None,
     compile: bool = False,
     stock: bool = False,
+    accelerator: str = "cpu",
 ) -> dict[str, Any]:
     """Time ``steps`` training batches after ``warmup`` untimed ones; median s/step.
 
     With ``compile`` the first 3 batches at least are untimed (they build the kernels);
     their total time is reported as ``warmup_s``. ``stock`` builds the networks from stock
     layers (:func:`use_stock_layers`). ``times`` in the result lists every timed step.
+    ``accelerator``: Lightning's (``"cpu"``, ``"gpu"``).
     """
     torch.manual_seed(0)
     warmup = max(warmup, 3) if compile else warmup
@@ -121,7 +125,8 @@ def run(
     dm = PairedPatchDataModule(str(pairs), batch_size=batch, num_workers=0)
     timer = StepTimer()
     trainer = L.Trainer(
-        accelerator="cpu",
+        accelerator=accelerator,
+        devices=1,
         precision=precision,
         max_steps=2 * (steps + warmup),
         logger=False,
@@ -138,6 +143,7 @@ def run(
         "channels_last": channels_last,
         "compile": compile,
         "stock_layers": stock,
+        "accelerator": accelerator,
         "warmup_s": sum(timer.times[:warmup]),
         "batch": batch,
         "steps_timed": len(timed),

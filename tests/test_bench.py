@@ -67,3 +67,24 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     assert "## Training" in text and "## Stylization" in text
     assert "7.29" in text and "5.4" in text and "13.6" in text
     assert machine["cpu_model"] in text
+
+
+@pytest.mark.slow
+def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
+    script = BENCH.parent / "bench_gpu.py"
+    out = tmp_path / "bench_gpu.json"
+    proc = subprocess.run(
+        [sys.executable, str(script), "--device", "cpu", "--quick", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    report = json.loads(out.read_text())
+    assert report["max_abs_diff_vs_cpu_fp32"] == 0.0
+    assert {(r["mode"], r["precision"]) for r in report["stylize"]} == {
+        (m, p) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")
+    }
+    assert all(r["device"] == "cpu" for r in report["stylize"])
+    assert report["wavefront_speedup_128_fp32"] > 0
+    assert [r["precision"] for r in report["train"]] == ["32-true", "bf16-mixed"]

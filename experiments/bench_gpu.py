@@ -1,0 +1,116 @@
+"""One-shot GPU check and measurement: stylization (one patch at a time vs wavefront) and a
+training step, fp32 and bf16, at the paper's model size, on the first CUDA device.
+
+    .venv/bin/python experiments/bench_gpu.py [--out experiments/results/bench_gpu.json]
+    .venv/bin/python experiments/bench_gpu.py --device cpu --quick   # checks the script here
+
+Meant for a short loan of a GPU machine: one run of a few minutes, everything in-process,
+every number written to one JSON file (and printed as a table). The goal it reports on:
+wavefront batching at least 10x faster than one patch per forward pass. It first checks
+that the GPU output equals the CPU output of the same generator (fp32, max abs difference).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from sketchpatch.nn import ResnetGenerator
+from sketchpatch.stylization import torch_translator
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling benchmark scripts
+
+import bench_stylize  # noqa: E402
+import bench_train  # noqa: E402
+
+# --quick: networks that train a step in a second on a CPU
+QUICK_MODEL = {
+    **bench_train.PAPER_MODEL,
+    "generator": {"ngf": 8, "n_blocks": 1, "norm": "instance"},
+    "discriminator": {"ndf": 8, "n_layers": 2, "norm": "instance"},
+}
+
+
+def gpu_matches_cpu(device: str, ngf: int, n_blocks: int) -> float:
+    """Max abs difference of one fp32 batch translated on ``device`` and on the CPU."""
+    torch.manual_seed(0)
+    generator = ResnetGenerator(1, 1, ngf=ngf, n_blocks=n_blocks)
+    batch = np.random.default_rng(0).random((8, 1, 64, 64)).astype(np.float32)
+    on_cpu = torch_translator(generator)(batch)
+    on_device = torch_translator(generator, device)(batch)
+    return float(np.abs(on_cpu - on_device).max())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--device", default="cuda")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes: a script check")
+    parser.add_argument("--out", default="experiments/results/bench_gpu.json")
+    args = parser.parse_args()
+    if args.device == "cuda" and not torch.cuda.is_available():
+        sys.exit("error: no CUDA device here (use --device cpu --quick to check the script)")
+    ngf, blocks = (8, 1) if args.quick else (64, 9)
+    sizes = [128] if args.quick else [512, 1024]
+    start = time.perf_counter()
+    report: dict[str, Any] = {
+        "device": torch.cuda.get_device_name(0) if args.device == "cuda" else args.device,
+        "torch": torch.__version__,
+        "model": {"ngf": ngf, "n_blocks": blocks},
+        "max_abs_diff_vs_cpu_fp32": gpu_matches_cpu(args.device, ngf, blocks),
+        "stylize": [],
+        "train": [],
+    }
+    print(f"{report['device']}: output vs CPU max abs diff {report['max_abs_diff_vs_cpu_fp32']}")
+    for size in sizes:
+        for mode in ("sequential", "wavefront"):
+            for precision in ("fp32", "bf16"):
+                row = bench_stylize.measure(
+                    size, mode, precision, 2, torch.get_num_threads(), ngf, blocks,
+                    device=args.device,
+                )  # fmt: skip
+                report["stylize"].append(row)
+                print(
+                    f"{size} px {mode:>10} {precision}: {row['patches']} patches "
+                    f"{row['seconds']:.3f} s {row['ms_per_patch']:.2f} ms/patch",
+                    flush=True,
+                )
+    for size in sizes:
+        rows = {(r["mode"], r["precision"]): r for r in report["stylize"] if r["size"] == size}
+        for precision in ("fp32", "bf16"):
+            seq, wave = rows["sequential", precision], rows["wavefront", precision]
+            ratio = seq["seconds"] / wave["seconds"]
+            report[f"wavefront_speedup_{size}_{precision}"] = ratio
+            print(f"{size} px {precision}: wavefront {ratio:.1f}x one patch at a time")
+    model = QUICK_MODEL if args.quick else bench_train.PAPER_MODEL
+    batch = 8 if args.quick else 64
+    with tempfile.TemporaryDirectory(prefix="bench_gpu_") as tmp:
+        pairs = bench_train.synthetic_pairs(Path(tmp) / "pairs.npy", 4 * batch)
+        accelerator = "gpu" if args.device == "cuda" else "cpu"
+        for precision in ("32-true", "bf16-mixed"):
+            steps = 2 if args.quick else 8
+            row = bench_train.run(
+                precision, precision != "32-true", steps, 2, batch, pairs, model,
+                accelerator=accelerator,
+            )  # fmt: skip
+            report["train"].append(row)
+            print(
+                f"train {precision}: {row['s_per_step']:.3f} s/step "
+                f"{row['patches_per_s']:.1f} patches/s",
+                flush=True,
+            )
+    report["seconds"] = time.perf_counter() - start
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(report, indent=2))
+    print(f"wrote {args.out} ({report['seconds']:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
