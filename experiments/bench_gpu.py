@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -28,15 +27,13 @@ from sketchpatch.stylization import torch_translator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling benchmark scripts
 
+import bench  # noqa: E402
 import bench_stylize  # noqa: E402
 import bench_train  # noqa: E402
 
-# --quick: networks that train a step in a second on a CPU
-QUICK_MODEL = {
-    **bench_train.PAPER_MODEL,
-    "generator": {"ngf": 8, "n_blocks": 1, "norm": "instance"},
-    "discriminator": {"ndf": 8, "n_layers": 2, "norm": "instance"},
-}
+# stylization and training configs: (mode, precision) and (precision, channels_last)
+STYLIZE_MODES = [(m, p) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")]
+TRAIN_CONFIGS = (("32-true", False), ("bf16-mixed", True))
 
 
 def gpu_matches_cpu(device: str, ngf: int, n_blocks: int) -> float:
@@ -65,23 +62,13 @@ def main() -> None:
         "torch": torch.__version__,
         "model": {"ngf": ngf, "n_blocks": blocks},
         "max_abs_diff_vs_cpu_fp32": gpu_matches_cpu(args.device, ngf, blocks),
-        "stylize": [],
-        "train": [],
     }
     print(f"{report['device']}: output vs CPU max abs diff {report['max_abs_diff_vs_cpu_fp32']}")
-    for size in sizes:
-        for mode in ("sequential", "wavefront"):
-            for precision in ("fp32", "bf16"):
-                row = bench_stylize.measure(
-                    size, mode, precision, 2, torch.get_num_threads(), ngf, blocks,
-                    device=args.device,
-                )  # fmt: skip
-                report["stylize"].append(row)
-                print(
-                    f"{size} px {mode:>10} {precision}: {row['patches']} patches "
-                    f"{row['seconds']:.3f} s {row['ms_per_patch']:.2f} ms/patch",
-                    flush=True,
-                )
+    stylize = bench_stylize.benchmark(
+        sizes, repeats=2, isolate=False, ngf=ngf, n_blocks=blocks, modes=STYLIZE_MODES,
+        device=args.device,
+    )  # fmt: skip
+    report["stylize"] = stylize["results"]
     for size in sizes:
         rows = {(r["mode"], r["precision"]): r for r in report["stylize"] if r["size"] == size}
         for precision in ("fp32", "bf16"):
@@ -89,23 +76,16 @@ def main() -> None:
             ratio = seq["seconds"] / wave["seconds"]
             report[f"wavefront_speedup_{size}_{precision}"] = ratio
             print(f"{size} px {precision}: wavefront {ratio:.1f}x one patch at a time")
-    model = QUICK_MODEL if args.quick else bench_train.PAPER_MODEL
     batch = 8 if args.quick else 64
-    with tempfile.TemporaryDirectory(prefix="bench_gpu_") as tmp:
-        pairs = bench_train.synthetic_pairs(Path(tmp) / "pairs.npy", 4 * batch)
-        accelerator = "gpu" if args.device == "cuda" else "cpu"
-        for precision in ("32-true", "bf16-mixed"):
-            steps = 2 if args.quick else 8
-            row = bench_train.run(
-                precision, precision != "32-true", steps, 2, batch, pairs, model,
-                accelerator=accelerator,
-            )  # fmt: skip
-            report["train"].append(row)
-            print(
-                f"train {precision}: {row['s_per_step']:.3f} s/step "
-                f"{row['patches_per_s']:.1f} patches/s",
-                flush=True,
-            )
+    train = bench_train.benchmark(
+        steps=2 if args.quick else 8,
+        batch=batch,
+        model=bench.QUICK_MODEL if args.quick else None,
+        n_pairs=4 * batch,
+        configs=TRAIN_CONFIGS,
+        accelerator="gpu" if args.device == "cuda" else "cpu",
+    )
+    report["train"] = train["results"]
     report["seconds"] = time.perf_counter() - start
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(report, indent=2))

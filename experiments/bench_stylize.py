@@ -179,6 +179,7 @@ def benchmark(
     modes: list[tuple] | None = None,
     verbose: bool = True,
     margins: bool = False,
+    device: str = "cpu",
 ) -> dict[str, Any]:
     """Time every (mode, precision) at every size.
 
@@ -192,6 +193,7 @@ def benchmark(
         modes: ``(mode, precision[, compile])`` tuples, default :data:`MODES`.
         verbose: print one line per configuration.
         margins: translate margin patches too (see :func:`measure`).
+        device: where the generator runs (see :func:`measure`).
 
     Returns:
         ``{"reference": {...}, "model": {...}, "threads", "results": [per-config dicts]}``;
@@ -203,7 +205,9 @@ def benchmark(
     for size in sizes:
         for mode, precision, *rest in modes or MODES:
             compiled = bool(rest and rest[0])
-            args = (size, mode, precision, repeats, threads, ngf, n_blocks, compiled, margins)
+            args = (
+                size, mode, precision, repeats, threads, ngf, n_blocks, compiled, margins, device
+            )  # fmt: skip
             if isolate:
                 queue = ctx.Queue()
                 proc = ctx.Process(target=_child, args=(queue, *args))

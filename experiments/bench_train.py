@@ -163,6 +163,7 @@ def benchmark(
     configs: tuple[tuple, ...] = CONFIGS,
     verbose: bool = True,
     rounds: int = 1,
+    accelerator: str = "cpu",
 ) -> dict[str, Any]:
     """Time every ``(precision, channels_last[, compile[, stock]])`` config on synthetic pairs.
 
@@ -174,6 +175,7 @@ def benchmark(
         verbose: print one line per config and round.
         rounds: passes over all configs (interleaved); a config's s/step is the lowest of
             its per-round medians (``round_s_per_step``), all step times are in ``times``.
+        accelerator: Lightning's (``"cpu"``, ``"gpu"``).
 
     Returns:
         ``{"reference": {...}, "model": ..., "results": [per-config dicts]}``.
@@ -186,7 +188,10 @@ def benchmark(
             for config in runs:
                 precision, cl, *rest = config
                 compiled, stock = bool(rest and rest[0]), bool(rest[1:] and rest[1])
-                r = run(precision, cl, steps, warmup, batch, pairs, model, compiled, stock)
+                r = run(
+                    precision, cl, steps, warmup, batch, pairs, model, compiled, stock,
+                    accelerator,
+                )  # fmt: skip
                 runs[config].append(r)
                 if verbose:
                     print(

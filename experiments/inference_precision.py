@@ -9,7 +9,7 @@ per sketch and way: the largest and mean absolute pixel difference to fp32, the 
 pixels whose ink/paper call (0.5) differs from fp32, and the scores of
 :func:`sketchpatch.evaluation.metrics.score_all` (seams, content, ground-truth SSIM against
 the procedural style). Writes ``results.json``, ``report.md`` and ``compare.png`` (rows:
-sketches; columns: fp32 | bf16 | bf16 compiled | |bf16 compiled - fp32| x 4).
+sketches; columns: fp32 | bf16 | bf16 compiled | |bf16 compiled - fp32| x 4, dark = differs).
 """
 
 from __future__ import annotations
@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 import torch
-from PIL import Image
 
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import score_all
+from sketchpatch.evaluation.report import contact_sheet
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
 
@@ -35,32 +35,6 @@ WAYS = {
     "bf16_compiled": {"autocast_dtype": torch.bfloat16, "channels_last": True, "compile": True},
 }
 SCORES = ("seam_visibility", "content_coverage", "content_spurious", "gt_ssim", "gt_blur_l1")
-
-
-def paper(ink: np.ndarray) -> np.ndarray:
-    """``(C, H, W)`` ink -> ``(H, W)`` uint8 paper view (black ink on white)."""
-    return (255 * (1 - ink.max(axis=0))).clip(0, 255).astype(np.uint8)
-
-
-def compare_sheet(rows: list[list[np.ndarray]], path: Path, height: int = 220) -> None:
-    """Grid of greyscale images, every image scaled to ``height`` px, 6 px white gaps."""
-    scaled = [
-        [
-            np.asarray(
-                Image.fromarray(im).resize((max(1, im.shape[1] * height // im.shape[0]), height))
-            )
-            for im in row
-        ]
-        for row in rows
-    ]
-    width = max(sum(im.shape[1] + 6 for im in row) for row in scaled)
-    sheet = np.full((len(rows) * (height + 6), width), 255, dtype=np.uint8)
-    for i, row in enumerate(scaled):
-        x = 0
-        for im in row:
-            sheet[i * (height + 6) : i * (height + 6) + height, x : x + im.shape[1]] = im
-            x += im.shape[1] + 6
-    Image.fromarray(sheet).save(path)
 
 
 def main() -> None:
@@ -99,13 +73,11 @@ def main() -> None:
                 **{k: float(scores[k]) for k in SCORES if k in scores},
             }
         results["sketches"][name] = entry
-        delta = np.abs(outputs["bf16_compiled"] - outputs["fp32"]).max(axis=0)
-        rows.append(
-            [paper(outputs[w]) for w in WAYS]
-            + [(255 - np.clip(4 * 255 * delta, 0, 255)).astype(np.uint8)]
-        )
+        delta = np.abs(outputs["bf16_compiled"] - outputs["fp32"]).max(axis=0, keepdims=True)
+        rows.append([outputs[w] for w in WAYS] + [np.clip(4 * delta, 0.0, 1.0)])
         print(name, json.dumps({w: round(e["ink_flips"], 5) for w, e in entry.items()}))
-    compare_sheet(rows, out / "compare.png")
+    columns = [*WAYS, "|bf16_compiled - fp32| x 4"]
+    contact_sheet(rows, list(results["sketches"]), out / "compare.png", columns)
     keys = ("max_abs_diff", "mean_abs_diff", "ink_flips", *SCORES)
     lines = [
         f"# Inference precision ({args.ckpt}, style {pattern})",

@@ -78,27 +78,16 @@ class MethodModule(L.LightningModule):
         Returns one ``{"result": StylizeResult, "cropped": False}`` (plus ``"truth"`` for
         procedural styles when asked) or ``{"error": message}`` per item.
         """
-        outputs: list[dict[str, Any]] = []
-        for item in batch:
-            if "error" in item:
-                outputs.append({"error": item["error"]})
-                continue
-            ink = item["ink"]
-            if ink.shape[0] != self.channels:
-                outputs.append(
-                    {
-                        "error": f"{item['path']}: has {ink.shape[0]} channel(s), method "
-                        f"{self.name} expects {self.channels}"
-                    }
-                )
-                continue
-            out: dict[str, Any] = {"result": self.stylize_fn(ink, self.device), "cropped": False}
-            if self.predict_truth and self.style_info.get("kind") == "procedural":
-                from sketchpatch.data.procedural import apply_style
+        from sketchpatch.stylization import predict_items
 
-                out["truth"] = apply_style(ink[:1], self.style_info["pattern"])
-            outputs.append(out)
-        return outputs
+        return predict_items(
+            batch,
+            self.channels,
+            f"method {self.name}",
+            lambda ink: self.stylize_fn(ink, self.device),
+            self.style_info,
+            self.predict_truth,
+        )
 
 
 # -- builders ------------------------------------------------------------------------------------

@@ -88,6 +88,54 @@ class StylizeResult:
     empty: bool = False
 
 
+def predict_items(
+    batch: list[dict[str, Any]],
+    channels: int,
+    expected_by: str,
+    stylize: Callable[[np.ndarray], StylizeResult],
+    style_info: dict[str, Any],
+    truth: bool = False,
+    cropped: bool = False,
+) -> list[dict[str, Any]]:
+    """The per-sketch loop of the predict steps (ST quilting and the baseline methods).
+
+    Args:
+        batch: items ``{"stem", "path", "ink" (C, H, W)}`` or ``{"error": message}``.
+        channels: the channel count the model expects; ``expected_by`` names it in errors
+            (e.g. ``"the checkpoint"``).
+        stylize: ink ``(C, H, W)`` -> :class:`StylizeResult`.
+        style_info: the checkpoint's style info; a procedural style gives a ground truth.
+        truth: add ``"truth"`` (the procedural style applied to the sketch) when possible,
+            never for cropped outputs.
+        cropped: whether ``stylize`` crops its output (recorded as ``"cropped"``).
+
+    Returns:
+        One ``{"result", "cropped"[, "truth"]}`` or ``{"error": message}`` per item; a failing
+        item never stops the others.
+    """
+    outputs: list[dict[str, Any]] = []
+    for item in batch:
+        if "error" in item:
+            outputs.append({"error": item["error"]})
+            continue
+        ink = item["ink"]
+        if ink.shape[0] != channels:
+            outputs.append(
+                {
+                    "error": f"{item['path']}: has {ink.shape[0]} channel(s), {expected_by} "
+                    f"expects {channels}"
+                }
+            )
+            continue
+        out: dict[str, Any] = {"result": stylize(ink), "cropped": cropped}
+        if truth and style_info.get("kind") == "procedural" and not cropped:
+            from sketchpatch.data.procedural import apply_style
+
+            out["truth"] = apply_style(ink[:1], style_info["pattern"])
+        outputs.append(out)
+    return outputs
+
+
 def batch_buckets(max_batch: int) -> list[int]:
     """Batch sizes a compiled translator runs: powers of two below ``max_batch``, then it."""
     sizes = [1]
@@ -156,25 +204,27 @@ def torch_translator(
     generator = generator.to(device).eval()
     if channels_last:
         generator = generator.to(memory_format=torch.channels_last)
-    buckets = batch_buckets(max_batch)
     if compile and device.type == "cpu" and not have_cpp_compiler():
         logger.warning("compile: no C++ compiler found (set CXX or install g++); running eager")
         compile = False
-    compiled = torch.compile(generator, dynamic=False) if compile else None
+    forward: Callable[[torch.Tensor], torch.Tensor] = generator
     if compile:
         import torch._inductor.config as inductor_config
 
-    def forward(x: torch.Tensor) -> torch.Tensor:
-        if compiled is None:
-            return generator(x)
-        outs = []
-        for chunk in x.split(split_into_buckets(len(x), buckets)):
-            size = next((b for b in buckets if b >= len(chunk)), len(chunk))
-            padded = torch.cat([chunk, chunk.new_zeros((size - len(chunk), *chunk.shape[1:]))])
-            # freezing is read when a graph is built, i.e. inside the call
-            with inductor_config.patch(freezing=True):
-                outs.append(compiled(padded.contiguous(memory_format=fmt))[: len(chunk)])
-        return torch.cat(outs)
+        compiled = torch.compile(generator, dynamic=False)
+        buckets = batch_buckets(max_batch)
+
+        def forward(x: torch.Tensor) -> torch.Tensor:
+            outs = []
+            for chunk in x.split(split_into_buckets(len(x), buckets)):
+                n = len(chunk)
+                size = next((b for b in buckets if b >= n), n)
+                if size > n:
+                    chunk = torch.cat([chunk, chunk.new_zeros((size - n, *chunk.shape[1:]))])
+                # freezing is read when a graph is built, i.e. inside the call
+                with inductor_config.patch(freezing=True):
+                    outs.append(compiled(chunk.contiguous(memory_format=fmt))[:n])
+            return torch.cat(outs)
 
     @torch.inference_mode()
     def translate(hybrids: np.ndarray) -> np.ndarray:

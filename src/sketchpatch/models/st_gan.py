@@ -24,7 +24,12 @@ from sketchpatch.models.logging_utils import log_image_rows
 from sketchpatch.models.optim import make_adam
 from sketchpatch.models.schedule import linear_decay_scheduler
 from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
-from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
+from sketchpatch.stylization import (
+    QuiltSettings,
+    predict_items,
+    stylize_array,
+    torch_translator,
+)
 
 
 class SeamlessTranslationGAN(PatchGANModule):
@@ -250,33 +255,19 @@ class SeamlessTranslationGAN(PatchGANModule):
         settings = self.quilt_settings
         translate = self._predict_translator(settings.max_batch)
         seed = self.seed_patch.float().div(255).cpu().numpy()
-        outputs: list[dict[str, Any]] = []
-        for item in batch:
-            if "error" in item:
-                outputs.append({"error": item["error"]})
-                continue
-            ink = item["ink"]
-            if ink.shape[0] != self.hparams.channels:
-                outputs.append(
-                    {
-                        "error": f"{item['path']}: has {ink.shape[0]} channel(s), the "
-                        f"checkpoint expects {self.hparams.channels}"
-                    }
-                )
-                continue
-            result = stylize_array(
+        return predict_items(
+            batch,
+            int(self.hparams.channels),
+            "the checkpoint",
+            lambda ink: stylize_array(
                 ink,
                 translate,
                 settings,
                 int(self.hparams.patch_size),
                 float(self.hparams.exemplar_stroke_width),
                 seed_patch=seed if seed.any() else None,
-            )
-            out: dict[str, Any] = {"result": result, "cropped": settings.crop}
-            info = self.hparams.style_info or {}
-            if self.predict_truth and info.get("kind") == "procedural" and not settings.crop:
-                from sketchpatch.data.procedural import apply_style
-
-                out["truth"] = apply_style(ink[:1], info["pattern"])
-            outputs.append(out)
-        return outputs
+            ),
+            dict(self.hparams.style_info or {}),
+            self.predict_truth,
+            cropped=settings.crop,
+        )

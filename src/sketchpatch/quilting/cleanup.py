@@ -31,6 +31,14 @@ def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarr
     return out
 
 
+def components_touching(ink: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``(H, W)`` bool: the 8-connected components of ``ink`` that have a pixel in ``mask``."""
+    labels, n = ndi.label(ink, structure=np.ones((3, 3), bool))
+    if n == 0:
+        return np.zeros_like(ink)
+    return np.isin(labels, np.unique(labels[ink & mask])) & ink
+
+
 def drop_islands(
     after: np.ndarray, before: np.ndarray, threshold: float = INK_THRESHOLD
 ) -> np.ndarray:
@@ -49,11 +57,7 @@ def drop_islands(
         ``after`` with the invented islands replaced by ``before``'s pixels.
     """
     ink_after = after.max(axis=0) > threshold
-    labels, n = ndi.label(ink_after, structure=np.ones((3, 3), bool))
-    if n == 0:
-        return after
-    touching = np.unique(labels[ink_after & (before.max(axis=0) > threshold)])
-    island = ink_after & ~np.isin(labels, touching)
+    island = ink_after & ~components_touching(ink_after, before.max(axis=0) > threshold)
     if not island.any():
         return after
     out = after.copy()
@@ -85,12 +89,8 @@ def drop_detached(
     ink_in = plain.max(axis=0) > threshold
     if reach <= 0 or not ink_in.any():
         return styled
-    ink_out = styled.max(axis=0) > threshold
-    labels, n = ndi.label(ink_out, structure=np.ones((3, 3), bool))
-    if n == 0:
-        return styled
     near = ndi.distance_transform_edt(~ink_in) <= reach
-    keep = np.isin(labels, np.unique(labels[ink_out & near]))
+    keep = components_touching(styled.max(axis=0) > threshold, near)
     rim = ndi.binary_dilation(keep, np.ones((3, 3), bool))
     clear = ~near & ~rim & (styled.max(axis=0) > 0)
     if not clear.any():
