@@ -210,6 +210,27 @@ def test_patch_ink_and_overlap_graph_weights():
     assert ink[1, 1] == pytest.approx(2 / 64**2)
 
 
+def test_patch_ink_and_overlap_graph_match_direct_counts():
+    rng = np.random.default_rng(3)
+    grid = PatchGrid(patch=32, overlap=8, rows=4, cols=5)
+    canvas = (rng.random((2, *grid.canvas_shape)) > 0.97).astype(np.float32)
+    canvas[:, :, 60:90] = 0.0  # a clean vertical band: some strips without ink
+    ink = ink_mask(canvas)
+    s, p, o = grid.stride, grid.patch, grid.overlap
+    dense = overlap_graph(canvas, grid).toarray()
+    fraction = patch_ink(canvas, grid)
+    for r, c in grid.positions():
+        y, x = r * s, c * s
+        assert fraction[r, c] * p * p == ink[y : y + p, x : x + p].sum()
+        if c + 1 < grid.cols:
+            strip = ink[y : y + p, x + s : x + s + o].sum()
+            assert dense[node((r, c), grid), node((r, c + 1), grid)] == strip
+        if r + 1 < grid.rows:
+            strip = ink[y + s : y + s + o, x : x + p].sum()
+            assert dense[node((r, c), grid), node((r + 1, c), grid)] == strip
+    assert 0 < np.count_nonzero(dense) < dense.size
+
+
 def _nonempty(canvas, grid):
     return {rc for rc in grid.positions() if patch_ink(canvas, grid)[rc] > 0}
 

@@ -26,9 +26,7 @@ def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarr
     if level <= 0:
         return styled
     faint = (styled.max(axis=0) < level) & (plain.max(axis=0) <= 0)
-    out = styled.copy()
-    out[:, faint] = 0.0
-    return out
+    return np.where(faint, np.float32(0), styled).astype(styled.dtype, copy=False)
 
 
 def components_touching(ink: np.ndarray, mask: np.ndarray) -> np.ndarray:

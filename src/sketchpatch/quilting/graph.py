@@ -15,17 +15,34 @@ from sketchpatch.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.grid import Patch, PatchGrid
 
 
-def _integral(canvas: np.ndarray, threshold: float) -> np.ndarray:
-    """Summed-area table of the ink mask, shape ``(H + 1, W + 1)``, int64."""
-    mask = ink_mask(canvas, threshold).astype(np.int64)
-    table = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=np.int64)
-    table[1:, 1:] = mask.cumsum(axis=0).cumsum(axis=1)
+def ink_table(canvas: np.ndarray, threshold: float = INK_THRESHOLD) -> np.ndarray:
+    """Summed-area table of the ink mask of a ``(C, H, W)`` canvas (ink = 1).
+
+    Returns:
+        ``(H + 1, W + 1)`` integer array (int32 unless the canvas has 2**31 pixels or more);
+        entry ``(y, x)`` counts the ink pixels above and left of it.
+    """
+    mask = ink_mask(canvas, threshold)
+    dtype = np.int32 if mask.size < 2**31 else np.int64
+    table = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=dtype)
+    # numpy sums along the last axis several times faster than down columns: both passes
+    # run along rows, the second one on the transpose
+    rows = mask.cumsum(axis=1, dtype=dtype)
+    table[1:, 1:] = np.ascontiguousarray(rows.T).cumsum(axis=1).T
     return table
 
 
-def _box(table: np.ndarray, y0: int, x0: int, y1: int, x1: int) -> int:
-    """Ink pixels in rows ``y0:y1`` and columns ``x0:x1`` from a summed-area table."""
-    return int(table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0])
+def _origins(grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Top rows and left columns (canvas px) of the patches: ``(rows,)`` and ``(cols,)``."""
+    return np.arange(grid.rows) * grid.stride, np.arange(grid.cols) * grid.stride
+
+
+def _boxes(table: np.ndarray, ys: np.ndarray, xs: np.ndarray, h: int, w: int) -> np.ndarray:
+    """``(len(ys), len(xs))`` ink pixel counts of the ``h x w`` boxes with top-left corners
+    ``(y, x)`` for every ``y`` in ``ys`` and ``x`` in ``xs``, from a summed-area table."""
+    top, bottom = ys[:, None], ys[:, None] + h
+    left, right = xs[None, :], xs[None, :] + w
+    return table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left]
 
 
 def _check(canvas: np.ndarray, grid: PatchGrid) -> None:
@@ -44,24 +61,27 @@ def patch_of(index: int, grid: PatchGrid) -> Patch:
     return r, c
 
 
-def patch_ink(canvas: np.ndarray, grid: PatchGrid, threshold: float = INK_THRESHOLD) -> np.ndarray:
+def patch_ink(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    threshold: float = INK_THRESHOLD,
+    table: np.ndarray | None = None,
+) -> np.ndarray:
     """Ink fraction of every patch.
 
     Args:
         canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
         grid: its patch grid.
         threshold: a pixel is ink above this (channel maximum).
+        table: the canvas's :func:`ink_table` at ``threshold``, when already computed.
 
     Returns:
         ``(rows, cols)`` float64 array in ``[0, 1]``: ink pixels / ``patch ** 2``.
     """
     _check(canvas, grid)
-    table = _integral(canvas, threshold)
-    s, p = grid.stride, grid.patch
-    out = np.zeros((grid.rows, grid.cols), dtype=np.float64)
-    for r, c in grid.positions():
-        out[r, c] = _box(table, r * s, c * s, r * s + p, c * s + p)
-    return out / float(p * p)
+    table = ink_table(canvas, threshold) if table is None else table
+    ys, xs = _origins(grid)
+    return _boxes(table, ys, xs, grid.patch, grid.patch) / float(grid.patch**2)
 
 
 def strip_area(grid: PatchGrid) -> int:
@@ -70,7 +90,10 @@ def strip_area(grid: PatchGrid) -> int:
 
 
 def overlap_graph(
-    canvas: np.ndarray, grid: PatchGrid, threshold: float = INK_THRESHOLD
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    threshold: float = INK_THRESHOLD,
+    table: np.ndarray | None = None,
 ) -> sp.csr_matrix:
     """The overlap graph of the sketch's patches.
 
@@ -78,6 +101,7 @@ def overlap_graph(
         canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
         grid: its patch grid.
         threshold: a pixel is ink above this (channel maximum).
+        table: the canvas's :func:`ink_table` at ``threshold``, when already computed.
 
     Returns:
         Symmetric ``(rows * cols, rows * cols)`` CSR matrix (node ``r * cols + c``); entry
@@ -86,29 +110,20 @@ def overlap_graph(
         edges; an empty patch (and an isolated non-empty one) has none.
     """
     _check(canvas, grid)
-    table = _integral(canvas, threshold)
+    table = ink_table(canvas, threshold) if table is None else table
     s, p, o = grid.stride, grid.patch, grid.overlap
-    src: list[int] = []
-    dst: list[int] = []
-    weight: list[int] = []
-    for r, c in grid.positions():
-        y, x = r * s, c * s
-        if c + 1 < grid.cols:  # strip shared with the right neighbour: p rows x o columns
-            ink = _box(table, y, x + s, y + p, x + s + o)
-            if ink:
-                src.append(node((r, c), grid))
-                dst.append(node((r, c + 1), grid))
-                weight.append(ink)
-        if r + 1 < grid.rows:  # strip shared with the bottom neighbour: o rows x p columns
-            ink = _box(table, y + s, x, y + s + o, x + p)
-            if ink:
-                src.append(node((r, c), grid))
-                dst.append(node((r + 1, c), grid))
-                weight.append(ink)
+    ys, xs = _origins(grid)
+    ids = np.arange(grid.rows * grid.cols).reshape(grid.rows, grid.cols)
+    # strip shared with the right neighbour: p rows x o columns; with the bottom one: o x p
+    right = _boxes(table, ys, xs[:-1] + s, p, o)
+    below = _boxes(table, ys[:-1] + s, xs, o, p)
+    src = np.concatenate([ids[:, :-1][right > 0], ids[:-1][below > 0]])
+    dst = np.concatenate([ids[:, 1:][right > 0], ids[1:][below > 0]])
+    weight = np.concatenate([right[right > 0], below[below > 0]]).astype(np.float64)
     n = grid.rows * grid.cols
-    rows_idx = np.array(src + dst, dtype=np.int64)
-    cols_idx = np.array(dst + src, dtype=np.int64)
-    data = np.array(weight + weight, dtype=np.float64)
+    rows_idx = np.concatenate([src, dst])
+    cols_idx = np.concatenate([dst, src])
+    data = np.concatenate([weight, weight])
     return sp.csr_matrix((data, (rows_idx, cols_idx)), shape=(n, n))
 
 

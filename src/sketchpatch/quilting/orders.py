@@ -21,6 +21,7 @@ from scipy.sparse.csgraph import minimum_spanning_tree
 from sketchpatch.ink import INK_THRESHOLD
 from sketchpatch.quilting.graph import (
     components,
+    ink_table,
     node,
     overlap_graph,
     patch_ink,
@@ -85,8 +86,15 @@ def _bfs(adjacency: sp.csr_matrix, root: int, grid: PatchGrid) -> tuple[list[Pat
     return order, parents
 
 
-def _nonempty(canvas: np.ndarray, grid: PatchGrid, threshold: float) -> np.ndarray:
-    return patch_ink(canvas, grid, threshold) > 0
+def _ink_and_graph(
+    canvas: np.ndarray, grid: PatchGrid, threshold: float
+) -> tuple[np.ndarray, sp.csr_matrix]:
+    """Patch ink fractions and the overlap graph, from one summed-area table."""
+    table = ink_table(canvas, threshold)
+    return (
+        patch_ink(canvas, grid, threshold, table),
+        overlap_graph(canvas, grid, threshold, table),
+    )
 
 
 def raster_order(
@@ -99,9 +107,8 @@ def raster_order(
         grid: its patch grid.
         threshold: a pixel is ink above this; a patch is empty without ink.
     """
-    nonempty = _nonempty(canvas, grid, threshold)
-    order = [rc for rc in grid.positions() if nonempty[rc]]
-    graph = overlap_graph(canvas, grid, threshold)
+    fraction, graph = _ink_and_graph(canvas, grid, threshold)
+    order = [rc for rc in grid.positions() if fraction[rc] > 0]
     return Traversal(order=order, roots=_roots(order, graph, grid), name="raster")
 
 
@@ -142,8 +149,8 @@ def bfs_order(
         threshold: a pixel is ink above this; a patch is empty without ink.
     """
     rng = np.random.default_rng(rng)
-    graph = overlap_graph(canvas, grid, threshold)
-    comps = components(graph, _nonempty(canvas, grid, threshold), grid)
+    fraction, graph = _ink_and_graph(canvas, grid, threshold)
+    comps = components(graph, fraction > 0, grid)
     return _tree_order(graph, comps, comps, grid, rng, "bfs")
 
 
@@ -181,8 +188,7 @@ def bfs_mst_order(
         threshold: a pixel is ink above this; a patch is empty without ink.
     """
     rng = np.random.default_rng(rng)
-    fraction = patch_ink(canvas, grid, threshold)
-    graph = overlap_graph(canvas, grid, threshold)
+    fraction, graph = _ink_and_graph(canvas, grid, threshold)
     comps = components(graph, fraction > 0, grid)
     low, high = root_ink
     candidates = []

@@ -167,11 +167,12 @@ class _Quilter:
             # Remove the orientation seed: seeded pixels go back to the plain content (paper),
             # so only the styled stroke, grown under the seed's guidance, remains.
             result[:, mask] = self.plain[win][:, mask]
-        write = np.ones((p, p), dtype=bool)
-        for side in self.finished_sides(rc):
-            write[_strip(side, self.keep, p)] = False
-        target = self.styled[win]
-        target[:, write] = result[:, write]
+        # the kept bands run along whole sides, so what is written is one rectangle
+        sides = set(self.finished_sides(rc))
+        k = self.keep
+        rows = slice(k if "top" in sides else 0, p - k if "bottom" in sides else p)
+        cols = slice(k if "left" in sides else 0, p - k if "right" in sides else p)
+        self.styled[win][:, rows, cols] = result[:, rows, cols]
 
     def run(self, groups: list[list[Patch]], levels: dict[Patch, int], seeds: set[Patch]) -> None:
         """Translate ``groups`` one after the other; patches of one group must be disjoint."""
