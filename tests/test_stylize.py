@@ -119,6 +119,16 @@ def test_channel_mismatch_is_reported(tmp_path, smoke_ckpt, paired_images):
     assert "expects 1" in out[0]["error"]
 
 
+def test_predict_translator_is_cached_until_training_starts(smoke_ckpt):
+    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
+    first = module._predict_translator(8)
+    assert module._predict_translator(8) is first  # kept across sketches
+    assert module._predict_translator(4) is not first  # other settings, new translator
+    kept = module._predict_translator(4)
+    module.on_train_start()  # weights about to change: a compiled one would be stale
+    assert module._predict_translator(4) is not kept
+
+
 @pytest.mark.parametrize("order", ["raster", "bfs"])
 def test_torch_wavefront_matches_one_at_a_time(smoke_ckpt, paired_images, order):
     module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)

@@ -189,7 +189,9 @@ def torch_translator(
         autocast_dtype: e.g. ``torch.bfloat16`` to autocast (fast on AMX CPUs and GPUs).
         channels_last: feed channels-last tensors (pair with bf16 on CPU).
         compile: ``torch.compile`` the generator for inference, its weights frozen into the
-            graph (prepacked for oneDNN: the main gain at small batches). Batches run in
+            graph (prepacked for oneDNN: the main gain at small batches), called through
+            inductor's C++ wrapper and guarded on its input tensors only (later changes to
+            the generator's weights or attributes are not seen). Batches run in
             sizes from :func:`batch_buckets` (zero-padded, or split, see
             :func:`split_into_buckets`), so at most a handful of graphs are built (seconds
             each, once per process; inductor caches the kernels on disk for later ones).
@@ -211,7 +213,12 @@ def torch_translator(
     if compile:
         import torch._inductor.config as inductor_config
 
-        compiled = torch.compile(generator, dynamic=False)
+        # The generator is private to this translator and its weights are frozen into the
+        # graph, so guarding its attributes on every call only costs time: keep the guards
+        # on input tensors (which pick the graph of each batch size).
+        keep_inputs = getattr(torch.compiler, "keep_tensor_guards_unsafe", None)
+        options = {"guard_filter_fn": keep_inputs} if keep_inputs else None
+        compiled = torch.compile(generator, dynamic=False, options=options)
         buckets = batch_buckets(max_batch)
 
         def forward(x: torch.Tensor) -> torch.Tensor:
@@ -221,8 +228,9 @@ def torch_translator(
                 size = next((b for b in buckets if b >= n), n)
                 if size > n:
                     chunk = torch.cat([chunk, chunk.new_zeros((size - n, *chunk.shape[1:]))])
-                # freezing is read when a graph is built, i.e. inside the call
-                with inductor_config.patch(freezing=True):
+                # read when a graph is built, i.e. inside the call: weights frozen into the
+                # graph, and its calls made from C++ rather than a Python wrapper
+                with inductor_config.patch(freezing=True, cpp_wrapper=True):
                     outs.append(compiled(chunk.contiguous(memory_format=fmt))[:n])
             return torch.cat(outs)
 

@@ -174,6 +174,10 @@ class SeamlessTranslationGAN(PatchGANModule):
         ]
         return opts, scheds
 
+    def on_train_start(self) -> None:
+        # a compiled translator holds the weights as they were when it was built
+        self._translator = None
+
     # -- checkpoint metadata ----------------------------------------------------------------
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
         checkpoint["sketchpatch"] = {
