@@ -51,7 +51,7 @@ QUICK = {
 }
 FULL = {
     "train": {"steps": 5, "warmup": 2, "batch": 64, "n_pairs": 4096, "model": None, "rounds": 2},
-    "stylize": {"sizes": [512, 1024], "repeats": 2, "ngf": 64, "n_blocks": 9, "isolate": True},
+    "stylize": {"sizes": [512, 1024], "repeats": 3, "ngf": 64, "n_blocks": 9, "isolate": True},
 }
 
 
@@ -166,9 +166,9 @@ def markdown(report: dict[str, Any]) -> str:
         f"## Stylization (ResNet ngf {sty['model']['ngf']} x {sty['model']['n_blocks']} "
         f"blocks, BFS order, {sty['threads']} threads, best of the repeats)",
         "",
-        "| size | mode | precision | patches | wavefronts | wall s | patches/s | ms/patch "
-        "| x reference | peak MB |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| size | mode | precision | patches | wavefronts | wall s | all runs s | patches/s "
+        "| ms/patch | x reference | peak MB |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     sizes = sorted({r["size"] for r in sty["results"]} | {int(k) for k in run_ref})
     for size in sizes:
@@ -177,7 +177,7 @@ def markdown(report: dict[str, Any]) -> str:
             lines.append(
                 f"| {size} | reference (one fp32 forward per patch) | fp32 | {rr['patches']} "
                 f"| - | "
-                f"{rr['seconds']:.1f} | {rr['patches'] / rr['seconds']:.1f} | "
+                f"{rr['seconds']:.1f} | - | {rr['patches'] / rr['seconds']:.1f} | "
                 f"{ms_ref[str(size)]:.1f} (translation only) | 1.00 | - |"
             )
         for r in (r for r in sty["results"] if r["size"] == size):
@@ -187,6 +187,7 @@ def markdown(report: dict[str, Any]) -> str:
             lines.append(
                 f"| {size} ({r['shape'][0]}x{r['shape'][1]}) | {r['mode']} | {precision} | "
                 f"{r['patches']} | {r.get('levels', '-')} | {r['seconds']:.2f} | "
+                f"{', '.join(f'{v:.2f}' for v in r.get('all_seconds', [r['seconds']]))} | "
                 f"{r['patches_per_s']:.1f} | "
                 f"{r['ms_per_patch']:.1f} | {_fmt(r['speedup_vs_reference'])} | "
                 f"{r['peak_rss_mb']:.0f} |"

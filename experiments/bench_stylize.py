@@ -138,11 +138,12 @@ def measure(
         t = time.perf_counter()
         stylize_array(sketch, translate, settings)
         warmup = time.perf_counter() - t
-    best, result = float("inf"), None
+    times, result = [], None
     for _ in range(repeats):
         t = time.perf_counter()
         result = stylize_array(sketch, translate, settings)
-        best = min(best, time.perf_counter() - t)
+        times.append(time.perf_counter() - t)
+    best = min(times)
     return {
         "size": size,
         "shape": list(sketch.shape[1:]),
@@ -156,6 +157,7 @@ def measure(
         "patches": result.info.translated,
         "forward_calls": result.info.calls,
         "seconds": best,
+        "all_seconds": times,
         "ms_per_patch": 1000 * best / result.info.translated,
         "patches_per_s": result.info.translated / best,
         "peak_rss_mb": _peak_rss_mb(),
