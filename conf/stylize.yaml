@@ -13,8 +13,8 @@ exemplar: null         # optional styled exemplar image, recorded for the evalua
 device: auto           # auto | cpu | gpu
 precision: bf16        # bf16 (autocast; fast on AMX CPUs and GPUs) | 32
 batch: 64              # most patches per forward pass (wavefront batches are split)
-compile: false         # torch.compile the generator (frozen weights): ~1.9x faster bf16 on
-                       # CPU at the paper's size after ~30 s of one-off graph building per
+compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
+                       # CPU at the paper's size after 30-50 s of one-off graph building per
                        # process (kernels cached on disk); pays off from a few hundred patches
 wavefront: true        # exact wavefront batching (false: one patch per forward pass)
 grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding

@@ -1,6 +1,7 @@
 """Stylization speed at the paper's model size: one patch at a time vs wavefront, fp32 vs bf16.
 
     .venv/bin/python experiments/bench_stylize.py [--sizes 512 1024] [--repeats 2]
+        [--modes sequential:fp32 wavefront:bf16:compiled]
 
 Each configuration runs in a fresh child process (so its peak memory is its own) on the same
 sketches: a built-in sample sketch drawn at ~512 px and a ~1024 px one. Timings exclude
@@ -243,15 +244,33 @@ def benchmark(
     }
 
 
+def parse_mode(text: str) -> tuple:
+    """``"wavefront:bf16:compiled"`` -> ``("wavefront", "bf16", True)`` (see :data:`MODES`)."""
+    parts = text.split(":")
+    if len(parts) not in (2, 3) or parts[0] not in ("sequential", "wavefront"):
+        raise argparse.ArgumentTypeError(f"bad mode {text!r}: MODE:PRECISION[:compiled]")
+    if parts[1] not in ("fp32", "bf16") or parts[2:] not in ([], ["compiled"]):
+        raise argparse.ArgumentTypeError(f"bad mode {text!r}: MODE:PRECISION[:compiled]")
+    return (parts[0], parts[1], len(parts) == 3)
+
+
 def main() -> None:
     """CLI: see the module docstring."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024])
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--threads", type=int, default=mp.cpu_count())
+    parser.add_argument(
+        "--modes",
+        nargs="+",
+        default=None,
+        help="MODE:PRECISION[:compiled], e.g. sequential:fp32 wavefront:bf16:compiled "
+        "(default: all of MODES)",
+    )
     parser.add_argument("--out", default="experiments/results/bench_stylize.json")
     args = parser.parse_args()
-    bench = benchmark(args.sizes, args.repeats, args.threads)
+    modes = [parse_mode(m) for m in args.modes] if args.modes else None
+    bench = benchmark(args.sizes, args.repeats, args.threads, modes=modes)
     rows = bench["results"]
     import torch
 

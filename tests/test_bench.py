@@ -88,3 +88,14 @@ def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
     assert all(r["device"] == "cpu" for r in report["stylize"])
     assert report["wavefront_speedup_128_fp32"] > 0
     assert [r["precision"] for r in report["train"]] == ["32-true", "bf16-mixed"]
+
+
+def test_bench_stylize_mode_argument():
+    sys.path.insert(0, str(BENCH.parent))
+    import bench_stylize
+
+    assert bench_stylize.parse_mode("wavefront:bf16:compiled") == ("wavefront", "bf16", True)
+    assert bench_stylize.parse_mode("sequential:fp32") == ("sequential", "fp32", False)
+    for bad in ["wavefront", "raster:fp32", "wavefront:fp16", "wavefront:bf16:fast"]:
+        with pytest.raises(Exception, match="bad mode"):
+            bench_stylize.parse_mode(bad)
