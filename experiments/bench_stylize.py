@@ -247,9 +247,13 @@ def benchmark(
 def parse_mode(text: str) -> tuple:
     """``"wavefront:bf16:compiled"`` -> ``("wavefront", "bf16", True)`` (see :data:`MODES`)."""
     parts = text.split(":")
-    if len(parts) not in (2, 3) or parts[0] not in ("sequential", "wavefront"):
-        raise argparse.ArgumentTypeError(f"bad mode {text!r}: MODE:PRECISION[:compiled]")
-    if parts[1] not in ("fp32", "bf16") or parts[2:] not in ([], ["compiled"]):
+    ok = (
+        len(parts) in (2, 3)
+        and parts[0] in ("sequential", "wavefront")
+        and parts[1] in ("fp32", "bf16")
+        and parts[2:] in ([], ["compiled"])
+    )
+    if not ok:
         raise argparse.ArgumentTypeError(f"bad mode {text!r}: MODE:PRECISION[:compiled]")
     return (parts[0], parts[1], len(parts) == 3)
 

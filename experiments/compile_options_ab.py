@@ -8,8 +8,9 @@ slow and fast minutes hit both alike:
 
 - ``default``: torch.compile's own guards (every module attribute and parameter checked on
   each call) and inductor's Python wrapper;
-- ``translator``: what :func:`sketchpatch.stylization.torch_translator` uses: guards on the
-  input tensors only (``torch.compiler.keep_tensor_guards_unsafe``) and the C++ wrapper.
+- ``translator``: what :func:`sketchpatch.stylization.torch_translator` uses
+  (``compiled_guard_options``: guards on the input tensors only; ``COMPILED_INDUCTOR_CONFIG``:
+  the C++ wrapper). Both freeze the weights.
 
 Each variant is a subclass with its own ``forward`` code object, so dynamo keeps their graphs
 apart. Writes ``experiments/results/compile_options_ab.json`` and prints median / min ms.
@@ -26,6 +27,7 @@ import torch
 import torch._inductor.config as inductor_config
 
 from sketchpatch.nn import ResnetGenerator
+from sketchpatch.stylization import COMPILED_INDUCTOR_CONFIG, compiled_guard_options
 
 
 class DefaultGuards(ResnetGenerator):
@@ -49,13 +51,10 @@ def main() -> None:
     torch.manual_seed(0)
     torch._dynamo.config.cache_size_limit = 64
     state = ResnetGenerator(1, 1, ngf=64, n_blocks=9).state_dict()
+    translator_config = {k: v for k, v in COMPILED_INDUCTOR_CONFIG.items() if k != "freezing"}
     variants = {
         "default": (DefaultGuards, None, {}),
-        "translator": (
-            InputGuards,
-            {"guard_filter_fn": torch.compiler.keep_tensor_guards_unsafe},
-            {"cpp_wrapper": True},
-        ),
+        "translator": (InputGuards, compiled_guard_options(), translator_config),
     }
     inputs = {
         b: torch.randn(b, 1, 64, 64).contiguous(memory_format=torch.channels_last)

@@ -173,6 +173,22 @@ def have_cpp_compiler() -> bool:
     return any(shutil.which(n) for n in names if n)
 
 
+# Inductor settings of a compiled translator, read when a graph is built: the weights frozen
+# into the graph (prepacked for oneDNN), its calls made from C++ rather than a Python wrapper.
+COMPILED_INDUCTOR_CONFIG = {"freezing": True, "cpp_wrapper": True}
+
+
+def compiled_guard_options() -> dict[str, Any] | None:
+    """``torch.compile`` options of a compiled translator: guards on the input tensors only.
+
+    The generator is private to its translator and its weights are frozen into the graph, so
+    guarding its attributes on every call only costs time (about 1-2 ms per call); the input
+    guards pick the graph of each batch size. None where this torch has no guard filters.
+    """
+    keep_inputs = getattr(torch.compiler, "keep_tensor_guards_unsafe", None)
+    return {"guard_filter_fn": keep_inputs} if keep_inputs else None
+
+
 def torch_translator(
     generator: nn.Module,
     device: torch.device | str = "cpu",
@@ -213,24 +229,18 @@ def torch_translator(
     if compile:
         import torch._inductor.config as inductor_config
 
-        # The generator is private to this translator and its weights are frozen into the
-        # graph, so guarding its attributes on every call only costs time: keep the guards
-        # on input tensors (which pick the graph of each batch size).
-        keep_inputs = getattr(torch.compiler, "keep_tensor_guards_unsafe", None)
-        options = {"guard_filter_fn": keep_inputs} if keep_inputs else None
-        compiled = torch.compile(generator, dynamic=False, options=options)
+        compiled = torch.compile(generator, dynamic=False, options=compiled_guard_options())
         buckets = batch_buckets(max_batch)
 
         def forward(x: torch.Tensor) -> torch.Tensor:
             outs = []
-            for chunk in x.split(split_into_buckets(len(x), buckets)):
-                n = len(chunk)
-                size = next((b for b in buckets if b >= n), n)
-                if size > n:
-                    chunk = torch.cat([chunk, chunk.new_zeros((size - n, *chunk.shape[1:]))])
-                # read when a graph is built, i.e. inside the call: weights frozen into the
-                # graph, and its calls made from C++ rather than a Python wrapper
-                with inductor_config.patch(freezing=True, cpp_wrapper=True):
+            with inductor_config.patch(**COMPILED_INDUCTOR_CONFIG):
+                for chunk in x.split(split_into_buckets(len(x), buckets)):
+                    n = len(chunk)
+                    size = next((b for b in buckets if b >= n), n)
+                    if size > n:
+                        pad = chunk.new_zeros((size - n, *chunk.shape[1:]))
+                        chunk = torch.cat([chunk, pad])
                     outs.append(compiled(chunk.contiguous(memory_format=fmt))[:n])
             return torch.cat(outs)
 

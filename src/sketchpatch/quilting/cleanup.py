@@ -26,7 +26,12 @@ def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarr
     if level <= 0:
         return styled
     faint = (styled.max(axis=0) < level) & (plain.max(axis=0) <= 0)
-    return np.where(faint, np.float32(0), styled).astype(styled.dtype, copy=False)
+    return _to_paper(styled, faint)
+
+
+def _to_paper(styled: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """A copy of ``(C, H, W)`` ``styled`` with the ``(H, W)`` ``mask`` pixels set to paper."""
+    return np.where(mask, styled.dtype.type(0), styled)
 
 
 def components_touching(ink: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -91,8 +96,4 @@ def drop_detached(
     keep = components_touching(styled.max(axis=0) > threshold, near)
     rim = ndi.binary_dilation(keep, np.ones((3, 3), bool))
     clear = ~near & ~rim & (styled.max(axis=0) > 0)
-    if not clear.any():
-        return styled
-    out = styled.copy()
-    out[:, clear] = 0.0
-    return out
+    return _to_paper(styled, clear) if clear.any() else styled
