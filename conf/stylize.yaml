@@ -11,7 +11,7 @@ input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a fo
 output: stylized       # output folder (never the input files)
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step
 device: auto           # auto | cpu | gpu
-precision: bf16        # bf16 (autocast; fast on AMX CPUs and GPUs) | 32
+precision: auto       # auto: bf16 where native (AMX / AVX-512 BF16 CPU, bf16 GPU), else 32 | bf16 | 32
 batch: 64              # most patches per forward pass (wavefront batches are split)
 compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
                        # CPU at the paper's size after 30-50 s of one-off graph building per

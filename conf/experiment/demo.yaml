@@ -13,7 +13,6 @@ data:
 trainer:
   max_epochs: 1000
   max_steps: 4000         # optimiser steps: G and D each count, so 2000 batches
-  precision: bf16-mixed
   log_every_n_steps: 10
 callbacks:
   periodic_checkpoint: {every_n_epochs: 1000}

@@ -26,5 +26,5 @@ trainer:
   max_epochs: 100
 infer:                   # styled -> plain translation of every styled patch
   batch_size: 256
-  bf16: false
+  precision: auto       # auto (bf16 where native: AMX / AVX-512 BF16 CPU, bf16 GPU) | bf16 | 32
   clean: 0.3             # generated plain ink below this becomes paper (faint smudges)

@@ -1,7 +1,7 @@
 _target_: lightning.Trainer
 accelerator: cpu
 devices: 1
-precision: 32-true       # bf16-mixed: autocast to bf16 (fast on CPUs with AMX)
+precision: auto          # auto: bf16-mixed where bf16 is native (AMX / AVX-512 BF16 CPU), else 32-true
 max_epochs: 200
 max_steps: -1
 log_every_n_steps: 10

@@ -2,4 +2,4 @@ defaults:
   - cpu
 accelerator: gpu
 devices: 1
-precision: bf16-mixed    # or 32-true
+precision: auto          # auto: bf16-mixed on a GPU with bf16, else 32-true

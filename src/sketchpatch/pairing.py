@@ -51,6 +51,7 @@ from sketchpatch.data.plain_domain import (
 )
 from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
 from sketchpatch.models.checkpoint import load_generator
+from sketchpatch.precision import inference_precision
 from sketchpatch.strokes import estimate_stroke_width
 from sketchpatch.viz import make_grid
 
@@ -365,7 +366,8 @@ def pair_patches(
 ) -> Path:
     """Stage 4: the paired stack ``pairs-<style>-<key>.npy`` (styled, generated plain)."""
     infer = cfg.pairing.get("infer") or {}
-    bf16 = bool(infer.get("bf16", False))
+    device = _device(cfg)
+    bf16 = inference_precision(str(infer.get("precision", "auto")), device) == "bf16"
     clean = float(infer.get("clean", 0.0))
     key = _digest(
         {"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16, "clean": clean}
@@ -381,7 +383,7 @@ def pair_patches(
         styled,
         batch_size=int(infer.get("batch_size", 256)),
         bf16=bf16,
-        device=_device(cfg),
+        device=device,
         progress=bool(cfg.trainer.get("enable_progress_bar", True)),
         clean=clean,
     )

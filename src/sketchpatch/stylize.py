@@ -27,6 +27,7 @@ from sketchpatch.cli import exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.methods import MethodModule, build_method
+from sketchpatch.precision import inference_precision
 from sketchpatch.quilting.render import order_image, save_gif
 from sketchpatch.stylization import QuiltSettings, settings_from_config
 
@@ -160,7 +161,7 @@ def run_stylize(
     output_dir: Path,
     settings: QuiltSettings,
     device: str = "auto",
-    precision: str = "bf16",
+    precision: str = "auto",
     gif: bool = False,
     order_png: bool = False,
     truth: bool = False,
@@ -222,11 +223,13 @@ def _predict(
         if device == "auto" and torch.cuda.is_available()
         else ("cpu" if device == "auto" else device)
     )
+    device_type = "cuda" if accelerator in ("gpu", "cuda") else "cpu"
+    bf16 = inference_precision(precision, device_type) == "bf16"
     trainer = L.Trainer(
         accelerator=accelerator,
         devices=1,
         logger=False,
-        precision="bf16-mixed" if precision == "bf16" else "32-true",
+        precision="bf16-mixed" if bf16 else "32-true",
         callbacks=[writer],
         enable_progress_bar=progress,
         enable_model_summary=False,
@@ -249,7 +252,7 @@ def run_method(
     inputs: list[Path],
     output_dir: Path,
     device: str = "auto",
-    precision: str = "bf16",
+    precision: str = "auto",
     truth: bool = False,
     exemplar: str | None = None,
     max_pixels: int = io.DEFAULT_MAX_PIXELS,
@@ -300,7 +303,8 @@ def preview_samples(checkpoint: str | Path, output_dir: Path, cfg: DictConfig) -
         seed=int(cfg.order.seed),
         record_frames=bool(cfg.preview.get("gif", False)),
     )
-    precision = "bf16" if "bf16" in str(cfg.trainer.get("precision", "")) else "32"
+    trained = str(cfg.trainer.get("precision", "auto"))
+    precision = "auto" if trained == "auto" else ("bf16" if "bf16" in trained else "32")
     return run_stylize(
         checkpoint,
         paths,

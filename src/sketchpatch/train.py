@@ -22,6 +22,7 @@ from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.exemplars import Exemplars, load_exemplars
 from sketchpatch.data.mining import MiningConfig, mine_cached, pick_seed_patch
+from sketchpatch.precision import trainer_precision
 from sketchpatch.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)
@@ -37,10 +38,15 @@ def build_trainer(
         if c is not None and "_target_" in c
     ]
     loggers = hydra.utils.instantiate(cfg.logger) if cfg.get("logger") else False
+    trainer_cfg = trainer_cfg or cfg.trainer
+    precision = trainer_precision(
+        trainer_cfg.get("precision", "auto"), str(trainer_cfg.get("accelerator", "cpu"))
+    )
     return hydra.utils.instantiate(
-        trainer_cfg or cfg.trainer,
+        trainer_cfg,
         callbacks=callbacks,
         logger=loggers,
+        precision=precision,
         **({"default_root_dir": output_dir} if output_dir else {}),
     )
 
