@@ -10,11 +10,14 @@ import pytest
 from scipy import ndimage
 from skimage.morphology import skeletonize
 
+from helpers import compose_cfg
 from sketchpatch.data import typeface as tf
+from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.io import InputError
 from sketchpatch.data.typeface import (
     DEFAULT_CHARSET,
     FONTS_ENV,
+    bundled_fonts_dir,
     default_fonts_dir,
     find_font,
     glyph_grid,
@@ -24,6 +27,7 @@ from sketchpatch.data.typeface import (
 from sketchpatch.ink import ink_bbox
 
 BUNDLED = "Pillow's bundled font (Aileron Regular)"
+AKRONIM = "Akronim-Regular.ttf"
 
 
 def _box_hw(glyph: np.ndarray) -> tuple[int, int]:
@@ -44,6 +48,16 @@ def _stroke_width(glyph: np.ndarray) -> float:
 @pytest.fixture(scope="module")
 def bundled_glyphs() -> dict[str, np.ndarray]:
     return render_glyphs(None)
+
+
+@pytest.fixture
+def no_user_fonts(monkeypatch, tmp_path) -> Path:
+    """HOME and $SKETCHPATCH_FONTS point at empty folders: only bundled fonts can be found."""
+    empty = tmp_path / "fonts"
+    empty.mkdir()
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    monkeypatch.setenv(FONTS_ENV, str(empty))
+    return empty
 
 
 @pytest.fixture(scope="module")
@@ -204,3 +218,57 @@ def test_woff_matches_ttf(system_ttf, tmp_path):
     from_woff = render_glyphs(tmp_path / "Same.woff", charset="OSGI")
     for char in "OSGI":
         assert np.array_equal(from_ttf[char], from_woff[char]), char
+
+
+def test_akronim_is_bundled_with_its_licence():
+    folder = bundled_fonts_dir()
+    assert folder.parts[-3:] == ("sketchpatch", "assets", "fonts")
+    assert (folder / AKRONIM).is_file()
+    licence = (folder / "OFL.txt").read_text(encoding="utf-8")
+    assert licence.startswith("Copyright (c) 2012 Grzegorz Klimczewski, Fonty.PL")
+    assert "SIL OPEN FONT LICENSE Version 1.1" in licence
+    font = load_font(AKRONIM, 40)  # TrueType: Pillow alone reads it, no woff extra
+    assert font.getname() == ("Akronim", "Regular")
+
+
+def test_bundled_fonts_come_last(no_user_fonts, tmp_path):
+    assert find_font(AKRONIM) == bundled_fonts_dir() / AKRONIM
+    assert find_font("Akronim-Regular") == bundled_fonts_dir() / AKRONIM
+    user = default_fonts_dir()
+    user.mkdir(parents=True)
+    (user / AKRONIM).write_bytes(b"x")
+    assert find_font(AKRONIM) == user / AKRONIM
+    (no_user_fonts / AKRONIM).write_bytes(b"x")
+    assert find_font(AKRONIM) == no_user_fonts / AKRONIM
+    explicit = tmp_path / "explicit"
+    explicit.mkdir()
+    (explicit / AKRONIM).write_bytes(b"x")
+    assert find_font(AKRONIM, fonts_dir=explicit) == explicit / AKRONIM
+    with pytest.raises(InputError, match="^font 'Glazkrak.ttf' not found: put it in ~/"):
+        find_font("Glazkrak.ttf")  # bring your own
+
+
+@pytest.mark.parametrize("fonttools", [True, False])
+def test_style_akronim_renders_bundled_glyphs(no_user_fonts, tmp_path, monkeypatch, fonttools):
+    if not fonttools:  # the base dependencies alone: missing glyphs found by rendering
+        monkeypatch.setattr(tf, "_fonttools_ttlib", lambda: None)
+    cfg = compose_cfg(
+        "train",
+        ["style=akronim", "plain=typeface", "experiment=smoke"],
+        tmp_path / "out",
+        tmp_path / "cache",
+    )
+    assert cfg.style.kind == "typeface" and cfg.style.font == AKRONIM
+    assert cfg.plain.kind == "typeface"
+    exemplars = load_exemplars(cfg.style)
+    assert exemplars.name == "akronim" and not exemplars.paired
+    glyphs = dict(zip(cfg.style.charset, exemplars.styled, strict=True))
+    assert len(glyphs) == 36 and "".join(glyphs) == DEFAULT_CHARSET
+    for char, glyph in glyphs.items():
+        assert glyph.shape == (1, 400, 400) and glyph.dtype == np.float32, char
+        assert glyph.min() >= 0.0 and glyph.max() <= 1.0, char
+        assert (glyph > 0.5).sum() > 1000, char  # ink, not the missing-glyph box
+    assert abs(_cap(glyphs) - 200) <= 2
+    # a rough brush face: its ink differs from the plain bundled font's
+    plain = render_glyphs(None, charset="O")["O"]
+    assert np.abs(glyphs["O"] - plain).mean() > 0.02

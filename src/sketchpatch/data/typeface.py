@@ -4,10 +4,11 @@ Glyph images follow the package convention: ``float32`` ``(1, H, W)`` in ``[0, 1
 ink = 1 on paper = 0, antialiased.
 
 Fonts are found by :func:`find_font` in, in order: the given path, an explicit folder, every
-folder of ``$SKETCHPATCH_FONTS`` (``os.pathsep``-separated) and
-``~/.local/share/sketchpatch/fonts``. ``.ttf``, ``.otf`` and ``.ttc`` files are read by
-Pillow's FreeType; ``.woff`` / ``.woff2`` need the optional ``woff`` extra (fontTools, and
-brotli for woff2).
+folder of ``$SKETCHPATCH_FONTS`` (``os.pathsep``-separated),
+``~/.local/share/sketchpatch/fonts`` and last the fonts bundled with the package
+(:func:`bundled_fonts_dir`: Akronim, SIL Open Font License 1.1). ``.ttf``, ``.otf`` and
+``.ttc`` files are read by Pillow's FreeType; ``.woff`` / ``.woff2`` need the optional
+``woff`` extra (fontTools, and brotli for woff2).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import io
 import logging
 import math
 import os
+from importlib import resources
 from pathlib import Path
 from types import ModuleType
 
@@ -49,6 +51,15 @@ def default_fonts_dir() -> Path:
     return Path.home() / ".local" / "share" / "sketchpatch" / "fonts"
 
 
+def bundled_fonts_dir() -> Path:
+    """The folder of fonts shipped inside the package, searched after the user's folders.
+
+    Returns:
+        ``sketchpatch/assets/fonts`` of the installed package (each font with its licence).
+    """
+    return Path(str(resources.files("sketchpatch").joinpath("assets", "fonts")))
+
+
 def _shown(folder: Path) -> str:
     """A folder as shown to the user, with the home folder written as ``~``."""
     try:
@@ -62,8 +73,9 @@ def find_font(name_or_path: str | Path, fonts_dir: str | Path | None = None) -> 
 
     An existing file path is returned as is. Otherwise its file name is looked for in
     ``fonts_dir``, then in each folder of ``$SKETCHPATCH_FONTS`` (``os.pathsep``-separated),
-    then in :func:`default_fonts_dir`. A name without a font suffix also matches
-    ``NAME.ttf``, ``NAME.otf``, ``NAME.ttc``, ``NAME.woff`` and ``NAME.woff2``.
+    then in :func:`default_fonts_dir`, then in :func:`bundled_fonts_dir` (so a font of the
+    user's own overrides a bundled one of the same name). A name without a font suffix also
+    matches ``NAME.ttf``, ``NAME.otf``, ``NAME.ttc``, ``NAME.woff`` and ``NAME.woff2``.
 
     Args:
         name_or_path: a path or a bare file name such as ``"Glazkrak.ttf"``.
@@ -83,7 +95,7 @@ def find_font(name_or_path: str | Path, fonts_dir: str | Path | None = None) -> 
         folders.append(Path(fonts_dir).expanduser())
     env = os.environ.get(FONTS_ENV, "")
     folders.extend(Path(p).expanduser() for p in env.split(os.pathsep) if p)
-    folders.append(default_fonts_dir())
+    folders.extend([default_fonts_dir(), bundled_fonts_dir()])
     names = [given.name]
     if given.suffix.lower() not in FONT_SUFFIXES:
         names.extend(given.name + suffix for suffix in FONT_SUFFIXES)
