@@ -20,7 +20,9 @@ wavefront: true        # exact wavefront batching (false: one patch per forward 
 grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding
   overlap: 16
   pad: 40
+  strip: null          # px of a finished neighbour given to the hybrid (null: the overlap)
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
+seam: straight         # straight (cut at paste_keep) | mincut (minimum-error cut per strip)
 margins: true          # complete empty patches that ornaments spilled into
 clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
 clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray

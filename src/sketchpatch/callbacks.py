@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import logging
+import time
 from pathlib import Path
 
 import lightning as L
@@ -47,3 +49,44 @@ class LastCheckpoint(Callback):
     ) -> None:
         if trainer.world_size == 1 and trainer.global_step > 0:
             self._save(trainer, f"interrupted ({type(exception).__name__})")
+
+
+class CheckpointAtSteps(Callback):
+    """Save ``<dirpath>/batch<NNNNNN>.ckpt`` when training has seen each of ``batches``
+    (GAN batches: Lightning's ``global_step`` counts ``steps_per_batch`` optimiser steps per
+    batch), and append ``{"batches", "global_step", "wall_s", "cpu_s", "path"}`` to
+    ``<dirpath>/budgets.json`` (wall and process CPU seconds since training started), so
+    one run gives a learning curve against batches and CPU time."""
+
+    def __init__(self, dirpath: str, batches: list[int], steps_per_batch: int = 2) -> None:
+        self.dirpath = Path(dirpath)
+        self.batches = sorted(int(b) for b in batches)
+        self.steps_per_batch = steps_per_batch
+        self._start: tuple[float, float] | None = None
+        self._records: list[dict[str, object]] = []
+
+    def on_train_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        self._start = (time.perf_counter(), time.process_time())
+
+    def on_train_batch_end(
+        self, trainer: L.Trainer, pl_module: L.LightningModule, *args: object
+    ) -> None:
+        seen = trainer.global_step // self.steps_per_batch
+        if not self.batches or seen < self.batches[0] or self._start is None:
+            return
+        self.batches.pop(0)
+        path = self.dirpath / f"batch{seen:06d}.ckpt"
+        trainer.save_checkpoint(path)
+        if trainer.is_global_zero:
+            wall0, cpu0 = self._start
+            self._records.append(
+                {
+                    "batches": seen,
+                    "global_step": trainer.global_step,
+                    "wall_s": round(time.perf_counter() - wall0, 2),
+                    "cpu_s": round(time.process_time() - cpu0, 2),
+                    "path": str(path),
+                }
+            )
+            (self.dirpath / "budgets.json").write_text(json.dumps(self._records, indent=2))
+            logger.info("%d batches: saved %s", seen, path)

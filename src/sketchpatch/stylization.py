@@ -37,7 +37,11 @@ class QuiltSettings:
         seed: seed of the traversal's random root choices.
         overlap: strip shared by neighbouring patches (paper: o = 16, so stride 48).
         pad: paper px around the ink box (reference: 40).
-        paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5).
+        paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5;
+            straight seams).
+        seam: ``"straight"`` (the reference cut) or ``"mincut"`` (minimum-error cut through
+            each finished strip, :mod:`sketchpatch.quilting.seams`).
+        strip: px of a finished neighbour's pixels in the hybrid (``None``: the overlap).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -59,6 +63,8 @@ class QuiltSettings:
     overlap: int = 16
     pad: int = 40
     paste_keep: float = 0.5
+    seam: str = "straight"
+    strip: int | None = None
     wavefront: bool = True
     max_batch: int = 64
     margins: bool = True
@@ -344,6 +350,8 @@ def stylize_array(
         traversal,
         translate,
         paste_keep=settings.paste_keep,
+        seam=settings.seam,
+        strip=settings.strip,
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,
@@ -385,6 +393,8 @@ def settings_from_config(cfg: Any) -> QuiltSettings:
         overlap=int(cfg.grid.overlap),
         pad=int(cfg.grid.pad),
         paste_keep=float(cfg.paste_keep),
+        seam=str(cfg.get("seam", "straight")),
+        strip=None if cfg.grid.get("strip") is None else int(cfg.grid.strip),
         wavefront=bool(cfg.wavefront),
         max_batch=int(cfg.batch),
         margins=bool(cfg.margins),

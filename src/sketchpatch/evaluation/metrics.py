@@ -569,3 +569,59 @@ def score_all(
         gt = ground_truth_similarity(output, truth, sigma)
         scores.update({f"gt_{k}": v for k, v in gt.items()})
     return scores
+
+
+def seam_profile(
+    output: np.ndarray,
+    stride: int = STRIDE,
+    origin: tuple[int, int] = (0, 0),
+    tensor_sigma: float = 1.5,
+    max_shift: float = 3.0,
+    straight_run: int = 9,
+    ink_radius: int = 2,
+) -> np.ndarray:
+    """Mean oriented step (see :func:`seam_visibility`) across the lines of each grid phase.
+
+    Phase ``k`` collects the vertical lines at ``origin_x + k + n * stride`` and the horizontal
+    lines at ``origin_y + k + n * stride``, so phase 0 is the patches' own edges and, with the
+    reference stitching, phase ``overlap // 2`` their cuts. A seamless image gives a flat
+    profile; knots at a fixed place of every patch give a peak there, wherever the stitcher
+    cuts. Use :func:`profile_peak` for one number.
+
+    Args:
+        output: ``(C, H, W)`` or ``(H, W)`` ink in [0, 1].
+        stride: grid stride in px.
+        origin: ``(y, x)`` of the top-left patch's corner in output coordinates.
+
+    Returns:
+        ``(stride,)`` float64 mean step per phase (0 where a phase has no ink nearby).
+    """
+    grey = to_grey(output)
+    mask = grey > INK_THRESHOLD
+    profile = np.zeros(stride)
+    if not mask.any():
+        return profile
+    size = 2 * ink_radius + 1
+    near = ndimage.binary_dilation(mask, structure=np.ones((size, size), bool))
+    arr, arc, acc = structure_tensor(grey, sigma=tensor_sigma, mode="constant", cval=0.0)
+    views = (
+        (grey, (arr, arc, acc), near, int(origin[1])),
+        (grey.T, (acc.T, arc.T, arr.T), near.T, int(origin[0])),
+    )
+    sums, counts = np.zeros(stride), np.zeros(stride)
+    for g, tensor, nr, o in views:
+        for k in range(stride):
+            first = (o + k) % stride or stride  # lines start at 1
+            cols = np.arange(first, g.shape[1], stride)
+            s, n = _line_steps(g, tensor, nr, cols, max_shift, straight_run)
+            sums[k] += s
+            counts[k] += n
+    np.divide(sums, counts, out=profile, where=counts > 0)
+    return profile
+
+
+def profile_peak(profile: np.ndarray) -> float:
+    """Largest phase of a :func:`seam_profile` over its median: about 1-1.3 for a seamless
+    image, higher when every patch breaks the pattern at the same place."""
+    med = float(np.median(profile))
+    return float(profile.max() / med) if med > 0 else 1.0

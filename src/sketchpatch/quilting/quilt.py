@@ -23,6 +23,7 @@ from sketchpatch.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.cleanup import drop_islands
 from sketchpatch.quilting.grid import Patch, PatchGrid
 from sketchpatch.quilting.orders import Traversal
+from sketchpatch.quilting.seams import min_cut_keep_mask
 
 # Maps a batch of hybrid patches (N, C, p, p) float32 ink in [0, 1] to styled patches of the
 # same shape (ink = 1). Must treat every sample independently.
@@ -33,6 +34,10 @@ StepCallback = Callable[[np.ndarray, int], None]
 # Reference behaviour ("Inference (full sketch)"): about half the overlap (8 of 16 px) of a
 # side whose neighbour was styled first keeps the neighbour's pixels.
 PASTE_KEEP = 0.5
+# How a patch is cut into the strips of finished neighbours: "straight" (the reference: a
+# straight line ``paste_keep`` of the way in) or "mincut" (a minimum-error boundary cut,
+# see :mod:`sketchpatch.quilting.seams`).
+SEAMS = ("straight", "mincut")
 # Most hybrids per translate call; the reference batch size (REFERENCE.md, "Networks and
 # losses": 64), chosen here to bound memory, it never changes the result.
 MAX_BATCH = 64
@@ -125,11 +130,16 @@ class _Quilter:
         seed_clearance: int,
         threshold: float,
         on_step: StepCallback | None,
+        seam: str = "straight",
+        strip: int | None = None,
     ) -> None:
         self.plain = plain
+        self.seam = seam
+        # px of a finished neighbour's pixels given to the hybrid (default: the whole overlap)
+        self.strip = grid.overlap if strip is None else strip
         self.grid = grid
         self.translate = translate
-        self.keep = int(round(paste_keep * grid.overlap))
+        self.keep = int(round(paste_keep * self.strip))
         self.max_batch = max_batch
         self.seed_patch = seed_patch
         self.seed_clearance = seed_clearance
@@ -145,7 +155,7 @@ class _Quilter:
     def hybrid(self, rc: Patch, seed: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Hybrid ``(C, p, p)`` of ``rc`` and, when seeded, the seeded pixel mask."""
         win = (slice(None), *self.grid.window(*rc))
-        p, o = self.grid.patch, self.grid.overlap
+        p, o = self.grid.patch, self.strip
         out = self.plain[win].copy()
         styled = self.styled[win]
         strips = np.zeros((p, p), dtype=bool)
@@ -167,8 +177,13 @@ class _Quilter:
             # Remove the orientation seed: seeded pixels go back to the plain content (paper),
             # so only the styled stroke, grown under the seed's guidance, remains.
             result[:, mask] = self.plain[win][:, mask]
-        # the kept bands run along whole sides, so what is written is one rectangle
         sides = set(self.finished_sides(rc))
+        if self.seam == "mincut" and sides:
+            canvas = self.styled[win]
+            keep = min_cut_keep_mask(canvas, result, sides, self.strip)
+            canvas[:] = np.where(keep[None], canvas, result)
+            return
+        # the kept bands run along whole sides, so what is written is one rectangle
         k = self.keep
         rows = slice(k if "top" in sides else 0, p - k if "bottom" in sides else p)
         cols = slice(k if "left" in sides else 0, p - k if "right" in sides else p)
@@ -250,6 +265,8 @@ def quilt(
     seed_clearance: int = SEED_CLEARANCE,
     threshold: float = INK_THRESHOLD,
     on_step: StepCallback | None = None,
+    seam: str = "straight",
+    strip: int | None = None,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -278,6 +295,7 @@ def quilt(
         translate: batch of hybrids ``(N, C, p, p)`` -> styled ``(N, C, p, p)``, ink = 1.
         paste_keep: fraction of the overlap, on sides whose 4-neighbour was done first, that
             keeps the canvas pixels (outer band); the inner rest takes the new output.
+            Straight seams only.
         wavefront: batch patches by wavefront level instead of one patch per call.
         max_batch: most hybrids per ``translate`` call.
         margins: afterwards translate, in wavefronts of their own, the untranslated patches
@@ -294,6 +312,14 @@ def quilt(
         threshold: a pixel is ink above this (margin test, seed clearance).
         on_step: called with a copy of the styled canvas and the number of translated patches
             after every wavefront (every patch when sequential), e.g. to record GIF frames.
+        seam: ``"straight"`` (cut ``paste_keep`` of the way into each finished strip) or
+            ``"mincut"`` (a minimum-error cut through each finished strip, where the new output
+            and the canvas agree best; the pixels a patch writes stay inside its window, so
+            wavefront batching stays exact).
+        strip: width (px) of the band of a finished neighbour's pixels that the hybrid takes,
+            at most the overlap; ``None``: the whole overlap (the paper). A narrower strip
+            leaves out the neighbour's outermost pixels, those it drew nearest its own border.
+            ``paste_keep`` and the minimum-error cut then apply within this band.
 
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
@@ -304,6 +330,10 @@ def quilt(
         raise ValueError(f"canvas shape {plain.shape} does not match grid {grid.canvas_shape}")
     if not 0.0 <= paste_keep <= 1.0:
         raise ValueError(f"paste_keep must be in [0, 1], got {paste_keep}")
+    if strip is not None and not 1 <= strip <= grid.overlap:
+        raise ValueError(f"strip must be in [1, overlap={grid.overlap}], got {strip}")
+    if seam not in SEAMS:
+        raise ValueError(f"seam must be one of {SEAMS}, got {seam!r}")
     if max_batch < 1:
         raise ValueError(f"max_batch must be >= 1, got {max_batch}")
     order = list(traversal.order)
@@ -317,7 +347,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step,
+        on_step, seam, strip,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)
