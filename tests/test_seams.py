@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_quilting import ORDERS, identity, multi_component, nonlinear
 
 from sketchpatch.quilting.grid import build_canvas, place_back
 from sketchpatch.quilting.orders import make_traversal
 from sketchpatch.quilting.quilt import quilt
 from sketchpatch.quilting.seams import min_cut_keep_mask, min_cut_path
+from test_quilting import ORDERS, identity, multi_component, nonlinear
 
 
 def test_min_cut_path_follows_the_cheap_valley() -> None:

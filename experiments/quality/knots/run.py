@@ -116,12 +116,17 @@ def main(argv: list[str] | None = None) -> None:
         cut = round(settings.paste_keep * (settings.strip or settings.overlap))
         per_item = {}
         for stem, ink in items.items():
-            res = stylize_array(ink, translate, settings, exemplar_width=meta.get("exemplar_stroke_width", 0.0))
+            res = stylize_array(
+                ink, translate, settings, exemplar_width=meta.get("exemplar_stroke_width", 0.0)
+            )
             per_item[stem] = score(res.styled, ink, truths[stem], res, cut)
             if stem == "lines":
                 pictures[name] = res.styled
         truth_profile = np.mean(
-            [seam_profile(truths[s], v["stride"], tuple(v["origin"])) for s, v in per_item.items()],
+            [
+                seam_profile(truths[s], v["stride"], tuple(v["origin"]))
+                for s, v in per_item.items()
+            ],
             axis=0,
         )
         profile = np.mean([v["profile"] for v in per_item.values()], axis=0)

@@ -202,7 +202,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--results", default=str(HERE / "results.json"))
     a = p.parse_args(argv)
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
-    per_size = {k: [int(b) for b in v.split(",")] for k, v in (s.split("=") for s in a.size_budgets)}
+    per_size = {
+        k: [int(b) for b in v.split(",")] for k, v in (s.split("=") for s in a.size_budgets)
+    }
     results_path = Path(a.results)
     results = json.loads(results_path.read_text()) if results_path.exists() else {"rows": []}
     results["machine"] = machine_line(a.threads)
