@@ -65,3 +65,41 @@ def load_generator(
     generator = ResnetGenerator(**meta["generator"])
     generator.load_state_dict(state)
     return generator.eval(), meta
+
+
+def export_inference_checkpoint(
+    src: str | Path, dst: str | Path, half: bool = False
+) -> dict[str, Any]:
+    """Write a generator-only copy of an ST checkpoint: what stylization needs and no more.
+
+    Keeps the ``sketchpatch`` metadata, the generator weights and the orientation seed patch
+    (``seed_patch``); drops the discriminator, optimiser states and training loop state, so a
+    paper-size model shrinks from ~100 MB to its ~45 MB of generator weights and a CPU-size
+    one to about a megabyte. The copy loads like any checkpoint (``weights_only=True``).
+
+    Args:
+        src: an ST checkpoint written by training.
+        dst: where to write the copy (its folder is created).
+        half: store the weights as float16 (half the size; loading casts them back to the
+            model's float32, so outputs differ from the original by float16 rounding).
+
+    Returns:
+        ``{"path", "bytes", "parameters"}`` of the written file.
+    """
+    ckpt = read_checkpoint(src)
+    if ckpt["sketchpatch"].get("kind") != "st":
+        raise CheckpointError(f"{src}: a {ckpt['sketchpatch'].get('kind')!r} checkpoint, not ST")
+    state = {
+        k: v.detach().clone().contiguous()
+        for k, v in ckpt["state_dict"].items()
+        if k.startswith("generator.") or k == "seed_patch"
+    }
+    if half:
+        state = {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(f".{dst.name}.tmp")
+    torch.save({"sketchpatch": dict(ckpt["sketchpatch"]), "state_dict": state}, tmp)
+    tmp.replace(dst)
+    n = sum(v.numel() for k, v in state.items() if k.startswith("generator."))
+    return {"path": str(dst), "bytes": dst.stat().st_size, "parameters": n}
