@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from sketchpatch.inference.translator import torch_translator
 from sketchpatch.nn import ResnetGenerator
-from sketchpatch.stylization import torch_translator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling benchmark scripts
 

@@ -113,8 +113,9 @@ def measure(
     """
     import torch
 
+    from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+    from sketchpatch.inference.translator import torch_translator
     from sketchpatch.nn import ResnetGenerator
-    from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
 
     torch.set_num_threads(threads)
     torch.manual_seed(0)

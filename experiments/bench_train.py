@@ -26,10 +26,10 @@ import torch
 from lightning.pytorch.callbacks import Callback
 
 from sketchpatch.data.datamodule import PairedPatchDataModule
-from sketchpatch.data.mining import save_atomic
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 from sketchpatch.nn.generators import ChannelsLastReflectionPad2d
 from sketchpatch.nn.norms import InstanceNorm2d
+from sketchpatch.stages.cache import save_npy
 
 REFERENCE_S_PER_STEP = 7.29
 REFERENCE_PATCHES_PER_S = 8.8
@@ -89,7 +89,7 @@ class StepTimer(Callback):
 def synthetic_pairs(path: Path, n: int, seed: int = 0) -> Path:
     """Random paired uint8 patches: step time does not depend on patch content."""
     rng = np.random.default_rng(seed)
-    save_atomic(rng.integers(0, 256, size=(n, 2, 1, 64, 64), dtype=np.uint8), path)
+    save_npy(rng.integers(0, 256, size=(n, 2, 1, 64, 64), dtype=np.uint8), path)
     return path
 
 

@@ -8,7 +8,7 @@ slow and fast minutes hit both alike:
 
 - ``default``: torch.compile's own guards (every module attribute and parameter checked on
   each call) and inductor's Python wrapper;
-- ``translator``: what :func:`sketchpatch.stylization.torch_translator` uses
+- ``translator``: what :func:`sketchpatch.inference.translator.torch_translator` uses
   (``compiled_guard_options``: guards on the input tensors only; ``COMPILED_INDUCTOR_CONFIG``:
   the C++ wrapper). Both freeze the weights.
 
@@ -26,8 +26,8 @@ from pathlib import Path
 import torch
 import torch._inductor.config as inductor_config
 
+from sketchpatch.inference.translator import COMPILED_INDUCTOR_CONFIG, compiled_guard_options
 from sketchpatch.nn import ResnetGenerator
-from sketchpatch.stylization import COMPILED_INDUCTOR_CONFIG, compiled_guard_options
 
 
 class DefaultGuards(ResnetGenerator):

@@ -26,8 +26,9 @@ import torch
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import contact_sheet
-from sketchpatch.models.st_gan import SeamlessTranslationGAN
-from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
+from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
 
 WAYS = {
     "fp32": {},
@@ -44,11 +45,11 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    module = SeamlessTranslationGAN.from_checkpoint(args.ckpt)
-    pattern = (module.hparams.style_info or {}).get("pattern")
+    generator, meta, _ = load_st_generator(args.ckpt)
+    pattern = (meta.get("style_info") or {}).get("pattern")
     settings = QuiltSettings(order="bfs")
     translators = {
-        way: torch_translator(module.generator, max_batch=settings.max_batch, **kw)
+        way: torch_translator(generator, max_batch=settings.max_batch, **kw)
         for way, kw in WAYS.items()
     }
     results: dict[str, Any] = {"checkpoint": args.ckpt, "style": pattern, "sketches": {}}

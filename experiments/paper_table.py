@@ -53,21 +53,19 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data import io
 from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import contact_sheet, mean_metrics
+from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
 from sketchpatch.ink import INK_THRESHOLD, ink_bbox
 from sketchpatch.quilting.grid import build_canvas
 from sketchpatch.quilting.quilt import MAX_BATCH, Translator
-from sketchpatch.stylization import (
-    QuiltSettings,
-    settings_from_config,
-    stylize_array,
-    torch_translator,
-)
-from sketchpatch.train import CONFIG_DIR, train
+from sketchpatch.train import train
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -200,7 +198,7 @@ def quilt_settings(order: str, wavefront: bool = True) -> QuiltSettings:
     cfg = _compose(
         "stylize", [f"order={order}", f"wavefront={str(wavefront).lower()}", "ckpt=-", "input=-"]
     )
-    return settings_from_config(cfg)
+    return QuiltSettings(**to_container(cfg.stylizer.settings))
 
 
 def _command(overrides: list[str], run_dir: Path, cache_dir: Path) -> str:
@@ -331,14 +329,12 @@ def translate_independent(
 
 def load_translator(ckpt: str | Path, bf16: bool = False) -> tuple[Translator, int]:
     """The generator of an ST checkpoint as a batch translator, and its patch size."""
-    from sketchpatch.models.st_gan import SeamlessTranslationGAN
-
     path = Path(ckpt) if Path(ckpt).is_absolute() else ROOT / ckpt
-    module = SeamlessTranslationGAN.from_checkpoint(path)
+    generator, meta, _ = load_st_generator(path)
     translate = torch_translator(
-        module.generator, autocast_dtype=torch.bfloat16 if bf16 else None, channels_last=bf16
+        generator, autocast_dtype=torch.bfloat16 if bf16 else None, channels_last=bf16
     )
-    return translate, int(module.hparams.patch_size)
+    return translate, int(meta["patch_size"])
 
 
 def stylize_cell(

@@ -8,10 +8,10 @@ import pytest
 import torch
 
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
-from sketchpatch.data.mining import save_atomic
 from sketchpatch.models.checkpoint import CheckpointError, load_generator
 from sketchpatch.models.cyclegan import PatchCycleGAN
 from sketchpatch.models.image_pool import ImagePool
+from sketchpatch.stages.cache import save_npy
 
 TINY = {
     "generator": {"ngf": 4, "n_blocks": 1},
@@ -63,7 +63,7 @@ def test_generator_loss_terms_and_identity_switch():
 
 def _patches(path, value_seed):
     rng = np.random.default_rng(value_seed)
-    save_atomic(rng.integers(0, 256, (24, 1, 1, 64, 64), dtype=np.uint8), path)
+    save_npy(rng.integers(0, 256, (24, 1, 1, 64, 64), dtype=np.uint8), path)
     return str(path)
 
 

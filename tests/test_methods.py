@@ -27,14 +27,14 @@ from sketchpatch.baselines.nst import (
 )
 from sketchpatch.baselines.patchwise import cut_tiles, join_tiles, translate_tiles
 from sketchpatch.data.whole_images import aligned_grid, procedural_glyphs
-from sketchpatch.methods import MethodUnavailable, build_method
+from sketchpatch.inference.methods import MethodUnavailable, build_method
+from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.models.cyclegan import PatchCycleGAN
 from sketchpatch.models.fscg import FullSketchCycleGAN
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 from sketchpatch.nn import ResnetGenerator
 from sketchpatch.quilting.grid import build_canvas
-from sketchpatch.stylization import torch_translator
 from sketchpatch.stylize import stylize
 
 TINY = {

@@ -3,7 +3,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sketchpatch.data.mining import MiningConfig, cache_key, mine_cached, mine_patches, rotations
+from sketchpatch.data.mining import MiningConfig, mine_exemplars, mine_patches, rotations
+from sketchpatch.stages.mining import mine_cached, mining_key
 
 FAST = MiningConfig(rotation_step=90.0, stride=16)
 
@@ -46,7 +47,7 @@ def test_cache_reused_and_keyed_by_settings(paired_images, tmp_path):
     mtime = p1.stat().st_mtime_ns
     assert mine_cached([(styled, plain)], FAST, tmp_path) == p1 and p1.stat().st_mtime_ns == mtime
     other = MiningConfig(rotation_step=90.0, stride=24)
-    assert cache_key([(styled, plain)], other) != cache_key([(styled, plain)], FAST)
+    assert mining_key([(styled, plain)], other) != mining_key([(styled, plain)], FAST)
     assert not list(tmp_path.glob("*.tmp"))
     assert np.load(p1).shape[1] == 2
 
@@ -56,12 +57,10 @@ def test_empty_mining_raises_and_leaves_no_file(tmp_path):
     tiny[0, 50, 50] = 1.0
     with pytest.raises(ValueError, match="no patch"):
         mine_cached([(tiny,)], FAST, tmp_path)
-    assert not list(tmp_path.iterdir()) if tmp_path.exists() else True
+    assert not list(tmp_path.iterdir())
 
 
 def test_max_patches_caps_the_total_over_exemplars(paired_images):
-    from sketchpatch.data.mining import mine_exemplars
-
     styled, plain = paired_images
     cfg = MiningConfig(rotation_step=90.0, stride=16)
     full = mine_exemplars([[styled, plain], [styled, plain]], cfg)

@@ -341,7 +341,7 @@ def test_wavefront_is_bit_identical_to_sequential(sketch, order):
     assert np.array_equal(wave_info.level_map, seq_info.level_map)
     assert seq.min() >= 0.0 and seq.max() <= 1.0 and seq.max() > 0.5
     # Without the seed and margins the result differs (both options do something).
-    plain_run, _ = quilt(canvas, grid, traversal, nonlinear)
+    plain_run, _ = quilt(canvas, grid, traversal, nonlinear, margins=False)
     assert np.abs(plain_run - seq).max() > 0
 
 
@@ -394,7 +394,15 @@ def test_hybrid_inputs_take_styled_strips_of_finished_neighbours(sketch):
     traversal = make_traversal("bfs", canvas, grid, seed=4)
     rec = Recorder(nonlinear)
     snapshots: list[np.ndarray] = []
-    quilt(canvas, grid, traversal, rec, wavefront=False, on_step=lambda c, d: snapshots.append(c))
+    quilt(
+        canvas,
+        grid,
+        traversal,
+        rec,
+        wavefront=False,
+        on_step=lambda c, d: snapshots.append(c),
+        margins=False,
+    )
     assert len(snapshots) == len(rec.batches) == len(traversal.order)
     o, p = grid.overlap, grid.patch
     done: set = set()
@@ -427,7 +435,12 @@ def test_paste_keeps_outer_band_of_finished_sides():
     traversal = Traversal(order=[(0, 0), (0, 1)], roots=[(0, 0)])
     calls = iter([0.25, 0.75])
     styled, _ = quilt(
-        canvas, grid, traversal, lambda b: np.full_like(b, next(calls)), paste_keep=0.5
+        canvas,
+        grid,
+        traversal,
+        lambda b: np.full_like(b, next(calls)),
+        paste_keep=0.5,
+        margins=False,
     )
     # Patch (0,1) starts at column 48; its left strip 48..63 keeps 8 px of (0,0)'s output.
     assert np.all(styled[0, :, :56] == 0.25)
@@ -440,7 +453,7 @@ def test_max_batch_respected():
     canvas, grid = build_canvas(img)
     traversal = make_traversal("bfs", canvas, grid, 0)
     rec = Recorder(identity)
-    _, info = quilt(canvas, grid, traversal, rec, max_batch=3)
+    _, info = quilt(canvas, grid, traversal, rec, max_batch=3, margins=False)
     sizes = [len(b) for b in rec.batches]
     assert max(sizes) == 3 and sum(sizes) == info.translated == len(traversal.order)
     _, per_level = np.unique(info.level_map[info.level_map >= 0], return_counts=True)
@@ -455,7 +468,9 @@ def test_orientation_seed_only_touches_roots(sketch):
     seed = np.zeros((1, 64, 64), np.float32)
     seed[0, ::5, :] = 0.8
     rec = Recorder(identity)
-    styled, info = quilt(canvas, grid, traversal, rec, seed_patch=seed, wavefront=False)
+    styled, info = quilt(
+        canvas, grid, traversal, rec, seed_patch=seed, wavefront=False, margins=False
+    )
     # The seed is removed again: an identity translator still gives the input back.
     assert np.abs(place_back(styled, grid) - sketch).max() == 0.0
     assert info.seeded == traversal.roots
@@ -467,18 +482,27 @@ def test_orientation_seed_only_touches_roots(sketch):
         else:
             assert not np.any(batch[0] == 0.8)
     with pytest.raises(ValueError):
-        quilt(canvas, grid, traversal, identity, seed_patch=np.zeros((3, 64, 64), np.float32))
+        quilt(
+            canvas,
+            grid,
+            traversal,
+            identity,
+            seed_patch=np.zeros((3, 64, 64), np.float32),
+            margins=False,
+        )
 
 
 def test_on_step_and_translator_shape_check(sketch):
     canvas, grid = build_canvas(sketch)
     traversal = make_traversal("bfs_mst", canvas, grid, 0)
     counts: list[int] = []
-    _, info = quilt(canvas, grid, traversal, identity, on_step=lambda c, d: counts.append(d))
+    _, info = quilt(
+        canvas, grid, traversal, identity, on_step=lambda c, d: counts.append(d), margins=False
+    )
     assert counts[-1] == info.translated and len(counts) == info.levels
     assert counts == sorted(counts)
     with pytest.raises(ValueError, match="translator returned"):
-        quilt(canvas, grid, traversal, lambda b: b[:, :, :10])
+        quilt(canvas, grid, traversal, lambda b: b[:, :, :10], margins=False)
 
 
 # ---------------------------------------------------------------- pictures
@@ -510,7 +534,7 @@ def test_save_gif(tmp_path, sketch):
     frames: list[np.ndarray] = []
     quilt(
         canvas, grid, make_traversal("bfs", canvas, grid, 0), nonlinear, wavefront=False,
-        on_step=lambda c, d: frames.append(c),
+        on_step=lambda c, d: frames.append(c), margins=False,
     )  # fmt: skip
     path = save_gif(frames, tmp_path / "sub" / "quilt.gif", max_frames=5)
     with Image.open(path) as gif:

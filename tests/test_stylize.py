@@ -13,10 +13,11 @@ from PIL import Image
 
 from helpers import compose_cfg, write_paper_png
 from sketchpatch.data import io
+from sketchpatch.inference.methods import load_st_generator, st
+from sketchpatch.inference.run import stylize_files
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import CheckpointError
-from sketchpatch.models.st_gan import SeamlessTranslationGAN
-from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
-from sketchpatch.stylize import run_stylize
 from sketchpatch.train import train
 
 
@@ -50,11 +51,10 @@ def sketches(tmp_path, paired_images):
 
 def test_predict_writes_aligned_outputs_gif_order_manifest(tmp_path, smoke_ckpt, sketches):
     out = tmp_path / "out"
-    manifest = run_stylize(
-        smoke_ckpt,
+    manifest = stylize_files(
+        st(smoke_ckpt, QuiltSettings(order="bfs", record_frames=True)),
         sorted(sketches.glob("*.png")),
         out,
-        QuiltSettings(order="bfs", record_frames=True),
         precision="32",
         gif=True,
         order_png=True,
@@ -74,11 +74,10 @@ def test_predict_writes_aligned_outputs_gif_order_manifest(tmp_path, smoke_ckpt,
 def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketches, caplog):
     (sketches / "c.png").write_bytes(b"garbage")
     Image.new("L", (80, 60), 255).save(sketches / "d.png")
-    manifest = run_stylize(
-        smoke_ckpt,
+    manifest = stylize_files(
+        st(smoke_ckpt, QuiltSettings()),
         sorted(sketches.glob("*.png")),
         tmp_path / "out",
-        QuiltSettings(),
         precision="32",
         progress=False,
     )
@@ -90,8 +89,12 @@ def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketch
 
 def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
     before = (sketches / "a.png").read_bytes()
-    manifest = run_stylize(
-        smoke_ckpt, [sketches / "a.png"], sketches, QuiltSettings(), precision="32", progress=False
+    manifest = stylize_files(
+        st(smoke_ckpt, QuiltSettings()),
+        [sketches / "a.png"],
+        sketches,
+        precision="32",
+        progress=False,
     )
     assert manifest["items"] == [] and (sketches / "a.png").read_bytes() == before
 
@@ -100,39 +103,44 @@ def test_wrong_or_corrupt_checkpoints_give_clear_errors(tmp_path, smoke_ckpt):
     bad = tmp_path / "bad.ckpt"
     bad.write_bytes(b"nope")
     with pytest.raises(CheckpointError, match="not a readable checkpoint"):
-        SeamlessTranslationGAN.from_checkpoint(bad)
+        load_st_generator(bad)
     with pytest.raises(CheckpointError, match="not found"):
-        SeamlessTranslationGAN.from_checkpoint(tmp_path / "missing.ckpt")
+        load_st_generator(tmp_path / "missing.ckpt")
     ckpt = torch.load(smoke_ckpt, weights_only=True)
     ckpt["sketchpatch"]["kind"] = "cyclegan"
     torch.save(ckpt, tmp_path / "cg.ckpt")
     with pytest.raises(CheckpointError, match="not an ST generator"):
-        SeamlessTranslationGAN.from_checkpoint(tmp_path / "cg.ckpt")
+        load_st_generator(tmp_path / "cg.ckpt")
 
 
 def test_channel_mismatch_is_reported(tmp_path, smoke_ckpt, paired_images):
     rgb = np.repeat(paired_images[1], 3, axis=0)
     Image.fromarray((255 - rgb.transpose(1, 2, 0) * 255).astype(np.uint8)).save(tmp_path / "c.png")
-    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
+    module = st(smoke_ckpt, QuiltSettings())
     item = {"stem": "c", "path": "c.png", "ink": io.read_sketch(tmp_path / "c.png", channels=3)}
     out = module.predict_step([item], 0)
     assert "expects 1" in out[0]["error"]
 
 
-def test_predict_translator_is_cached_until_training_starts(smoke_ckpt):
-    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
-    first = module._predict_translator(8)
-    assert module._predict_translator(8) is first  # kept across sketches
-    assert module._predict_translator(4) is not first  # other settings, new translator
-    kept = module._predict_translator(4)
-    module.on_train_start()  # weights about to change: a compiled one would be stale
-    assert module._predict_translator(4) is not kept
+def test_st_translator_is_built_once_per_device(smoke_ckpt, paired_images, monkeypatch):
+    built = []
+    real = torch_translator
+
+    def counting(*args, **kwargs):
+        built.append(args[1])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr("sketchpatch.inference.methods.torch_translator", counting)
+    module = st(smoke_ckpt, QuiltSettings())
+    for _ in range(2):  # kept across sketches
+        module.stylize_fn(paired_images[1], torch.device("cpu"))
+    assert built == [torch.device("cpu")]
 
 
 @pytest.mark.parametrize("order", ["raster", "bfs"])
 def test_torch_wavefront_matches_one_at_a_time(smoke_ckpt, paired_images, order):
-    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
-    translate = torch_translator(module.generator)
+    generator, _, _ = load_st_generator(smoke_ckpt)
+    translate = torch_translator(generator)
     sketch = paired_images[1]
     a = stylize_array(sketch, translate, QuiltSettings(order=order, wavefront=True))
     b = stylize_array(sketch, translate, QuiltSettings(order=order, wavefront=False))
@@ -141,8 +149,8 @@ def test_torch_wavefront_matches_one_at_a_time(smoke_ckpt, paired_images, order)
 
 
 def test_stroke_adjust_auto_uses_checkpoint_width(smoke_ckpt, paired_images):
-    module = SeamlessTranslationGAN.from_checkpoint(smoke_ckpt)
-    translate = torch_translator(module.generator)
+    generator, _, _ = load_st_generator(smoke_ckpt)
+    translate = torch_translator(generator)
     from scipy.ndimage import grey_dilation
 
     thick = grey_dilation(paired_images[1], size=(1, 7, 7))

@@ -91,15 +91,17 @@ def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files):
 def test_bad_exemplar_raises_input_error(tmp_path, exemplar_files):
     bad = tmp_path / "bad.png"
     bad.write_bytes(b"not an image at all")
+    cache = tmp_path / "cache"
+    cache.mkdir()
     cfg = compose_cfg(
         "train",
         ["style=paired", f"style.styled={bad}", f"style.plain={exemplar_files[1]}", *SMOKE],
         tmp_path / "run",
-        tmp_path / "cache",
+        cache,
     )
     with pytest.raises(InputError, match="bad.png"):
         train(cfg)
-    assert not list((tmp_path / "cache").glob("*")) if (tmp_path / "cache").exists() else True
+    assert not list(cache.iterdir())
 
 
 @pytest.mark.slow

@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 import torch
 
-from sketchpatch.nn import ResnetGenerator
-from sketchpatch.stylization import (
+from sketchpatch.inference.sketch import detached_reach
+from sketchpatch.inference.translator import (
     batch_buckets,
     have_cpp_compiler,
     split_into_buckets,
     torch_translator,
 )
+from sketchpatch.nn import ResnetGenerator
 
 
 def test_batch_buckets_are_powers_of_two_then_the_cap() -> None:
@@ -51,7 +52,7 @@ def test_compiled_translator_matches_eager() -> None:
 
 
 def test_compile_without_a_compiler_runs_eager(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("sketchpatch.stylization.have_cpp_compiler", lambda: False)
+    monkeypatch.setattr("sketchpatch.inference.translator.have_cpp_compiler", lambda: False)
     generator = ResnetGenerator(ngf=4, n_blocks=1).eval()
     hybrids = np.zeros((2, 1, 16, 16), dtype=np.float32)
     out = torch_translator(generator, compile=True)(hybrids)
@@ -59,8 +60,6 @@ def test_compile_without_a_compiler_runs_eager(monkeypatch: pytest.MonkeyPatch) 
 
 
 def test_detached_reach_setting() -> None:
-    from sketchpatch.stylization import detached_reach
-
     assert detached_reach("auto", 0.0) == 12.0
     assert detached_reach("auto", 10.0) == 20.0
     assert detached_reach(5, 10.0) == 5.0

@@ -3,3 +3,6 @@
 # (python -m sketchpatch.train_baseline baseline=fscg); the whole sketch is resized to the
 # training resolution, translated by g_ba and resized back.
 method: fscg
+stylizer:
+  _target_: sketchpatch.inference.methods.fscg
+  ckpt: ${oc.select:ckpt,null}

@@ -8,6 +8,9 @@
 #                            aligned) or plain_font (null: Pillow's bundled font; not aligned)
 method: image_analogies
 ckpt: null
+stylizer:
+  _target_: sketchpatch.inference.methods.image_analogies
+  options: ${image_analogies}
 image_analogies:
   exemplar:
     styled: null

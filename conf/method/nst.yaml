@@ -5,6 +5,9 @@
 # it the method stops with a one-line error. No checkpoint.
 method: nst
 ckpt: null
+stylizer:
+  _target_: sketchpatch.inference.methods.nst
+  options: ${nst}
 nst:
   weights: null
   exemplar:

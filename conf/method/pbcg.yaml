@@ -6,3 +6,10 @@ method: pbcg
 pbcg:
   pad: ${grid.pad}          # paper px around the ink box before tiling (as the ST canvas)
   translate_empty: false    # patches without ink stay paper
+stylizer:
+  _target_: sketchpatch.inference.methods.pbcg
+  ckpt: ${oc.select:ckpt,null}
+  pad: ${pbcg.pad}
+  max_batch: ${batch}
+  translate_empty: ${pbcg.translate_empty}
+  stroke_adjust: ${stroke.adjust}

@@ -6,3 +6,10 @@ method: pix2pix
 pix2pix:
   pad: ${grid.pad}
   translate_empty: false
+stylizer:
+  _target_: sketchpatch.inference.methods.pix2pix
+  ckpt: ${oc.select:ckpt,null}
+  pad: ${pix2pix.pad}
+  max_batch: ${batch}
+  translate_empty: ${pix2pix.translate_empty}
+  stroke_adjust: ${stroke.adjust}

@@ -13,56 +13,20 @@ from typing import Any
 
 import hydra
 import lightning as L
-import numpy as np
 import torch
 from omegaconf import DictConfig
 
 from sketchpatch.cli import exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data.datamodule import PairedPatchDataModule
-from sketchpatch.data.exemplars import Exemplars, load_exemplars
-from sketchpatch.data.mining import MiningConfig, mine_cached, pick_seed_patch
-from sketchpatch.precision import trainer_precision
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.data.exemplars import load_exemplars
+from sketchpatch.data.mining import MiningConfig, pick_seed_patch
+from sketchpatch.inference.run import preview_samples
+from sketchpatch.stages.mining import mine_paired, plain_stroke_width
+from sketchpatch.stages.pairing import pair_unpaired_style
+from sketchpatch.training import build_trainer, preview_precision
 
 logger = logging.getLogger(__name__)
-
-
-def build_trainer(
-    cfg: DictConfig, trainer_cfg: DictConfig | None = None, output_dir: str | None = None
-) -> L.Trainer:
-    """Instantiate the Lightning Trainer with the configured logger and callbacks."""
-    callbacks = [
-        hydra.utils.instantiate(c)
-        for c in (cfg.get("callbacks") or {}).values()
-        if c is not None and "_target_" in c
-    ]
-    loggers = hydra.utils.instantiate(cfg.logger) if cfg.get("logger") else False
-    trainer_cfg = trainer_cfg or cfg.trainer
-    precision = trainer_precision(
-        trainer_cfg.get("precision", "auto"), str(trainer_cfg.get("accelerator", "cpu"))
-    )
-    return hydra.utils.instantiate(
-        trainer_cfg,
-        callbacks=callbacks,
-        logger=loggers,
-        precision=precision,
-        **({"default_root_dir": output_dir} if output_dir else {}),
-    )
-
-
-def mine_paired(exemplars: Exemplars, cfg: DictConfig) -> Path:
-    """Mine (styled, plain) patch pairs with identical transforms; cached."""
-    assert exemplars.plain is not None
-    mining = MiningConfig(**to_container(cfg.data.mining))
-    pairs = list(zip(exemplars.styled, exemplars.plain, strict=True))
-    return mine_cached(pairs, mining, cfg.paths.cache_dir, tag=f"pairs-{exemplars.name}")
-
-
-def plain_stroke_width(exemplars: Exemplars) -> float:
-    """Median stroke width (px) of the plain exemplars (styled ones when unpaired)."""
-    images = exemplars.plain if exemplars.plain is not None else exemplars.styled
-    return float(np.median([estimate_stroke_width(im) for im in images]))
 
 
 def train(cfg: DictConfig) -> dict[str, Any]:
@@ -79,11 +43,10 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
     )
     if exemplars.paired:
-        pairs_path = mine_paired(exemplars, cfg)
+        mining = MiningConfig(**to_container(cfg.data.mining))
+        pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)
         stroke_width = plain_stroke_width(exemplars)
     else:
-        from sketchpatch.pairing import pair_unpaired_style
-
         pairs_path, stroke_width = pair_unpaired_style(exemplars, cfg)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
 
@@ -113,9 +76,14 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         "stroke_width": stroke_width,
     }
     if trainer.is_global_zero and cfg.get("preview", {}).get("enabled", False):
-        from sketchpatch.stylize import preview_samples
-
-        result["preview"] = preview_samples(checkpoint, output_dir / "preview", cfg)
+        result["preview"] = preview_samples(
+            checkpoint,
+            output_dir / "preview",
+            order=str(cfg.order.name),
+            seed=int(cfg.order.seed),
+            gif=bool(cfg.preview.get("gif", False)),
+            precision=preview_precision(cfg.trainer.get("precision", "auto")),
+        )
     if trainer.is_global_zero:
         logger.info("checkpoint: %s", checkpoint)
         logger.info("TensorBoard: tensorboard --logdir %s", output_dir)

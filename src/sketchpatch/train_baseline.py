@@ -5,8 +5,8 @@
   and normalised to ``fscg.resolution`` px (:mod:`sketchpatch.baselines.fscg`); checkpoint in
   ``<output_dir>/checkpoints/last.ckpt`` (kind ``fscg``).
 * ``pbcg``: the patch CycleGAN whose plain-to-styled generator is the PBCG baseline. For an
-  unpaired style it is the pairing stage's CycleGAN (:mod:`sketchpatch.pairing`); for a paired
-  style the styled and plain exemplars are mined as two unaligned domains and the same stage
+  unpaired style it is the pairing stage's CycleGAN (:mod:`sketchpatch.stages.pairing`); for a
+  paired style the styled and plain exemplars are mined as two unaligned domains and the same stage
   trains it. Settings: ``pairing.*`` and ``data.mining.*``; checkpoint cached under
   ``paths.cache_dir`` (kind ``cyclegan``).
 
@@ -24,8 +24,16 @@ import hydra
 import lightning as L
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.baselines.fscg import rotated_stack_cached
 from sketchpatch.cli import exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR, file_tag, to_container
+from sketchpatch.data.datamodule import UnpairedPatchDataModule
+from sketchpatch.data.exemplars import load_exemplars
+from sketchpatch.data.mining import MiningConfig
+from sketchpatch.data.whole_images import whole_images
+from sketchpatch.stages.mining import mine_domain, plain_stroke_width
+from sketchpatch.stages.pairing import pair_unpaired_style, train_cyclegan
+from sketchpatch.training import build_trainer
 
 logger = logging.getLogger(__name__)
 BASELINES = ("fscg", "pbcg")
@@ -38,11 +46,6 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint", "output_dir", "styled", "plain"}`` (paths; the last two are the
         ``(N, 1, C, S, S)`` uint8 image stacks).
     """
-    from sketchpatch.baselines.fscg import rotated_stack_cached
-    from sketchpatch.data.datamodule import UnpairedPatchDataModule
-    from sketchpatch.data.whole_images import whole_images
-    from sketchpatch.train import build_trainer
-
     f = cfg.fscg
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -91,11 +94,6 @@ def train_pbcg(cfg: DictConfig) -> dict[str, Any]:
     Returns:
         ``{"checkpoint", "output_dir"}``.
     """
-    from sketchpatch.data.exemplars import load_exemplars
-    from sketchpatch.data.mining import MiningConfig
-    from sketchpatch.pairing import mine_domain, pair_unpaired_style, train_cyclegan
-    from sketchpatch.train import plain_stroke_width
-
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     exemplars = load_exemplars(

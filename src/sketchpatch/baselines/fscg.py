@@ -16,16 +16,17 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 from skimage.transform import resize
 
-from sketchpatch.data.mining import cache_key, rotate_ink, rotations
+from sketchpatch.data.mining import MiningConfig, rotate_ink, rotations
+from sketchpatch.inference.sketch import StylizeResult
 from sketchpatch.ink import INK_THRESHOLD, crop_to_ink, ink_bbox, to_uint8
 from sketchpatch.quilting.quilt import Translator
-from sketchpatch.stylization import StylizeResult
+from sketchpatch.stages.cache import atomic_path, content_key
 
 logger = logging.getLogger(__name__)
 
@@ -126,7 +127,7 @@ def translate_whole(
         fill: the training normalisation's fill (stored in the checkpoint).
 
     Returns:
-        A :class:`~sketchpatch.stylization.StylizeResult` of the input's shape (no grid); a
+        A :class:`~sketchpatch.inference.sketch.StylizeResult` of the input's shape (no grid); a
         sketch without ink comes back unchanged (``empty``).
     """
     try:
@@ -179,24 +180,20 @@ def rotated_stack_cached(
 ) -> Path:
     """:func:`rotated_stack` written to ``<cache_dir>/<tag>-<key>.npy`` (a memmap while it is
     filled, renamed when complete) and reused on a rerun with the same images and settings."""
-    from sketchpatch.data.mining import MiningConfig
-
     extra = f"fscg:{rotation_step}:{resolution}:{fill}"
-    key = cache_key([list(images)], MiningConfig(), extra=extra)
+    key = content_key([list(images)], asdict(MiningConfig()), extra=extra)
     path = Path(cache_dir) / f"{tag}-{key}.npy"
     if path.exists():
         logger.info("reusing whole-image stack %s", path)
         return path
-    path.parent.mkdir(parents=True, exist_ok=True)
     n = len(images) * len(rotations(rotation_step))
     c = images[0].shape[0]
-    tmp = path.with_name(path.name + ".part.npy")
-    stack = np.lib.format.open_memmap(
-        tmp, mode="w+", dtype=np.uint8, shape=(n, 1, c, resolution, resolution)
-    )
-    rotated_stack(images, rotation_step, resolution, fill, out=stack)
-    stack.flush()
-    del stack
-    tmp.replace(path)
+    with atomic_path(path) as tmp:  # a memmap while it is filled, renamed when complete
+        stack = np.lib.format.open_memmap(
+            tmp, mode="w+", dtype=np.uint8, shape=(n, 1, c, resolution, resolution)
+        )
+        rotated_stack(images, rotation_step, resolution, fill, out=stack)
+        stack.flush()
+        del stack
     logger.info("%s: %d images of %d px -> %s", tag, n, resolution, path)
     return path

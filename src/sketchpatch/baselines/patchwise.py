@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from sketchpatch.inference.sketch import StylizeResult, stroke_iterations
 from sketchpatch.ink import INK_THRESHOLD
 from sketchpatch.quilting.grid import CANVAS_PAD, PATCH_SIZE, PatchGrid, build_canvas, place_back
 from sketchpatch.quilting.quilt import QuiltInfo, Translator
 from sketchpatch.strokes import adjust_stroke_weight
-from sketchpatch.stylization import StylizeResult, stroke_iterations
 
 
 def cut_tiles(canvas: np.ndarray, grid: PatchGrid) -> np.ndarray:
@@ -63,7 +63,7 @@ def translate_tiles(
     Args:
         sketch: ``(C, H, W)`` float32 plain sketch in [0, 1], ink = 1.
         translate: batch translator ``(N, C, p, p) -> (N, C, p, p)`` ink in [0, 1] (see
-            :func:`sketchpatch.stylization.torch_translator`).
+            :func:`sketchpatch.inference.translator.torch_translator`).
         patch: the generator's patch side in px.
         pad: paper px around the ink box before tiling (as the ST canvas, reference 40).
         max_batch: most patches per ``translate`` call.
@@ -73,7 +73,7 @@ def translate_tiles(
         threshold: a patch is non-empty when some pixel exceeds this.
 
     Returns:
-        A :class:`~sketchpatch.stylization.StylizeResult` with the input's shape; ``grid`` has
+        A :class:`~sketchpatch.inference.sketch.StylizeResult` with the input's shape; ``grid`` has
         ``overlap == 0`` and ``info.translated`` counts the translated patches. A sketch without
         ink comes back unchanged (``empty``).
     """

@@ -23,8 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from sketchpatch.baselines.fscg import translate_whole
 from sketchpatch.data import io
 from sketchpatch.data.whole_images import aligned_grid, procedural_glyphs
+from sketchpatch.inference.translator import torch_translator
+from sketchpatch.models.checkpoint import load_generator
 
 logger = logging.getLogger(__name__)
 
@@ -79,10 +82,6 @@ def _font_grids(spec: Mapping[str, Any], channels: int) -> StyleImages:
 
 def _fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
     """Plain version of each styled glyph by a full-sketch CycleGAN's ``g_ab``."""
-    from sketchpatch.baselines.fscg import translate_whole
-    from sketchpatch.models.checkpoint import load_generator
-    from sketchpatch.stylization import torch_translator
-
     g_ab, meta = load_generator(ckpt, kind="fscg", prefix="g_ab.")
     translate = torch_translator(g_ab)
     res, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))

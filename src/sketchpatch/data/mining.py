@@ -2,20 +2,14 @@
 
 Pure functions on ``(C, H, W)`` float ink arrays (ink = 1); patches come out as ``uint8``
 (ink = 255) stacks ``(N, K, C, p, p)`` where ``K`` = 2 for (styled, plain) pairs, 1 for a
-single domain. A small on-disk cache keyed by content and settings avoids re-mining.
+single domain. The cached stage is :func:`sketchpatch.stages.mining.mine_cached`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
-import os
-import tempfile
-import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -195,75 +189,10 @@ def mine_exemplars(
     return patches
 
 
-def cache_key(
-    exemplars: Sequence[Sequence[np.ndarray]], cfg: MiningConfig, extra: str = ""
-) -> str:
-    """Hex digest of the exemplars' pixel bytes and shapes, the settings and ``extra``."""
-    h = hashlib.sha256()
-    for images in exemplars:
-        for im in images:
-            h.update(str(im.shape).encode())
-            h.update(np.ascontiguousarray(to_uint8(im)).tobytes())
-    h.update(json.dumps(asdict(cfg), sort_keys=True).encode())
-    h.update(extra.encode())
-    return h.hexdigest()[:20]
-
-
-def save_atomic(array: np.ndarray, path: Path) -> None:
-    """Write ``array`` as ``.npy`` to ``path`` via a temp file and rename (no partial files)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.save(f, array)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def mine_cached(
-    exemplars: Sequence[Sequence[np.ndarray]],
-    cfg: MiningConfig,
-    cache_dir: str | Path,
-    tag: str = "patches",
-) -> Path:
-    """Mine with an on-disk cache; returns the path of the ``(N, K, C, p, p)`` uint8 ``.npy``.
-
-    The file name is ``<tag>-<key>.npy`` with ``key`` = :func:`cache_key`; a rerun with the same
-    content and settings reuses it.
-    """
-    path = Path(cache_dir) / f"{tag}-{cache_key(exemplars, cfg)}.npy"
-    if path.exists():
-        logger.info("patch cache hit: %s (%.1f MB)", path, path.stat().st_size / 1e6)
-        return path
-    start = time.perf_counter()
-    patches = mine_exemplars(exemplars, cfg)
-    if len(patches) == 0:
-        raise ValueError(
-            "no patch passed the ink test: the exemplar's strokes are too thin or too sparse "
-            f"for {cfg.patch_size} px patches with ink fraction in [{cfg.ink_min}, {cfg.ink_max}]"
-        )
-    save_atomic(patches, path)
-    logger.info(
-        "mined %d patches of %d px from %d exemplar(s) in %.1f s -> %s (%.1f MB)",
-        len(patches),
-        cfg.patch_size,
-        len(exemplars),
-        time.perf_counter() - start,
-        path,
-        path.stat().st_size / 1e6,
-    )
-    return path
-
-
 __all__ = [
     "MiningConfig",
-    "cache_key",
-    "mine_cached",
     "mine_exemplars",
     "mine_patches",
     "rotate_ink",
     "rotations",
-    "save_atomic",
 ]

@@ -10,7 +10,6 @@ ablation (Fig. 5); without ``w_disc`` there is no discriminator at all.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import torch
@@ -19,17 +18,11 @@ from torch import nn
 
 from sketchpatch.ink import to_net
 from sketchpatch.models.base import PatchGANModule
-from sketchpatch.models.checkpoint import CHECKPOINT_VERSION, CheckpointError, read_checkpoint
+from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
 from sketchpatch.models.logging_utils import log_image_rows
 from sketchpatch.models.optim import make_adam
 from sketchpatch.models.schedule import linear_decay_scheduler
 from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
-from sketchpatch.stylization import (
-    QuiltSettings,
-    predict_items,
-    stylize_array,
-    torch_translator,
-)
 
 
 class SeamlessTranslationGAN(PatchGANModule):
@@ -42,7 +35,7 @@ class SeamlessTranslationGAN(PatchGANModule):
             ``blur_sigma`` (10), ``gan_mode`` ("lsgan").
         optim: ``lr`` (2e-4), ``beta1`` (0.5), ``beta2`` (0.999).
         schedule: ``n_constant``, ``n_decay`` and ``unit`` ("epoch" or "step").
-        patch_size, channels: patch geometry (stored for the stylization step).
+        patch_size, channels: patch geometry (stored in the checkpoint for inference).
         exemplar_stroke_width: median stroke width of the plain training domain (px).
         style: style name, for the record.
         style_info: primitives describing the style (kind, pattern) for ground truth.
@@ -86,11 +79,6 @@ class SeamlessTranslationGAN(PatchGANModule):
         self.register_buffer(
             "seed_patch", torch.zeros(channels, patch_size, patch_size, dtype=torch.uint8)
         )
-        self.quilt_settings: QuiltSettings = QuiltSettings()
-        self.predict_truth = False
-        self.inference_compile = False
-        self.inference_meta: dict[str, Any] = {}
-        self._translator: tuple[tuple, Any] | None = None
 
     def networks(self) -> Iterator[nn.Module]:
         yield self.generator
@@ -174,10 +162,6 @@ class SeamlessTranslationGAN(PatchGANModule):
         ]
         return opts, scheds
 
-    def on_train_start(self) -> None:
-        # a compiled translator holds the weights as they were when it was built
-        self._translator = None
-
     # -- checkpoint metadata ----------------------------------------------------------------
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
         checkpoint["sketchpatch"] = {
@@ -190,88 +174,3 @@ class SeamlessTranslationGAN(PatchGANModule):
             "style": str(self.hparams.style),
             "style_info": dict(self.hparams.style_info or {}),
         }
-
-    # -- inference ------------------------------------------------------------------------------
-    @classmethod
-    def from_checkpoint(cls, path: str | Path) -> SeamlessTranslationGAN:
-        """Rebuild a generator-only module (no discriminator) from a checkpoint alone."""
-        ckpt = read_checkpoint(path)
-        meta = ckpt["sketchpatch"]
-        if meta.get("kind") != "st":
-            raise CheckpointError(
-                f"{path}: a {meta.get('kind')!r} checkpoint, not an ST "
-                "generator (train one with python -m sketchpatch.train)"
-            )
-        generator = {
-            k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
-        }
-        module = cls(
-            generator=generator,
-            discriminator={},
-            loss={"w_disc": 0.0},
-            optim={},
-            schedule={"n_constant": 1, "n_decay": 1},
-            patch_size=int(meta["patch_size"]),
-            channels=int(meta["channels"]),
-            exemplar_stroke_width=float(meta.get("exemplar_stroke_width", 0.0)),
-            style=str(meta.get("style", "")),
-            style_info=meta.get("style_info") or {},
-            log_images_every_n_steps=0,
-            channels_last=False,
-        )
-        state = {
-            k: v
-            for k, v in ckpt["state_dict"].items()
-            if k.startswith("generator.") or k == "seed_patch"
-        }
-        try:
-            module.load_state_dict(state, strict=False)
-        except RuntimeError as err:
-            raise CheckpointError(
-                f"{path}: weights do not fit the stored network ({str(err).splitlines()[0][:160]})"
-            ) from None
-        module.inference_meta = dict(meta)
-        return module.eval()
-
-    def _predict_translator(self, max_batch: int) -> Any:
-        """The batch translator for ``predict_step``, built once per device and settings (a
-        compiled generator keeps its graphs across sketches)."""
-        compiled = bool(self.inference_compile)
-        key = (self.device, compiled, max_batch)
-        if self._translator is None or self._translator[0] != key:
-            translate = torch_translator(
-                self.generator,
-                self.device,
-                channels_last=bool(self.hparams.channels_last) or compiled,
-                compile=compiled,
-                max_batch=max_batch,
-            )
-            self._translator = (key, translate)
-        return self._translator[1]
-
-    def predict_step(self, batch: list[dict[str, Any]], batch_idx: int) -> list[dict[str, Any]]:
-        """Quilt every sketch of ``batch`` (items ``{"stem", "path", "ink" (C, H, W)}``).
-
-        Returns one dict per item: ``{"result": StylizeResult, "cropped": bool}`` (plus
-        ``"truth"``, the procedural style applied to the sketch, when asked and available),
-        or ``{"error": message}``; errors never stop the other sketches.
-        """
-        settings = self.quilt_settings
-        translate = self._predict_translator(settings.max_batch)
-        seed = self.seed_patch.float().div(255).cpu().numpy()
-        return predict_items(
-            batch,
-            int(self.hparams.channels),
-            "the checkpoint",
-            lambda ink: stylize_array(
-                ink,
-                translate,
-                settings,
-                int(self.hparams.patch_size),
-                float(self.hparams.exemplar_stroke_width),
-                seed_patch=seed if seed.any() else None,
-            ),
-            dict(self.hparams.style_info or {}),
-            self.predict_truth,
-            cropped=settings.crop,
-        )

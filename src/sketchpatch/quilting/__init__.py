@@ -11,6 +11,7 @@ Typical use::
     out = place_back(styled, grid, crop=True)
 """
 
+from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
 from sketchpatch.quilting.graph import components, overlap_graph, patch_ink, strip_area
 from sketchpatch.quilting.grid import (
     CANVAS_PAD,
@@ -32,6 +33,7 @@ from sketchpatch.quilting.orders import (
     raster_order,
 )
 from sketchpatch.quilting.quilt import (
+    MARGINS,
     MAX_BATCH,
     PASTE_KEEP,
     SEED_CLEARANCE,
@@ -46,6 +48,8 @@ from sketchpatch.quilting.render import order_image, save_gif
 
 __all__ = [
     "CANVAS_PAD",
+    "CLEAN_PAPER",
+    "MARGINS",
     "MAX_BATCH",
     "ORDERS",
     "OUTPUT_MARGIN",
@@ -61,7 +65,9 @@ __all__ = [
     "bfs_mst_order",
     "bfs_order",
     "build_canvas",
+    "clean_paper",
     "components",
+    "drop_detached",
     "make_traversal",
     "margin_candidates",
     "max_overlap_forest",

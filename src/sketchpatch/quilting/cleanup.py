@@ -10,6 +10,10 @@ from scipy import ndimage as ndi
 
 from sketchpatch.ink import INK_THRESHOLD
 
+# Output ink fainter than this, where the plain input is paper, becomes paper (the faint grey
+# a generator leaves in empty parts of a patch; 0 turns the clean-up off).
+CLEAN_PAPER = 0.15
+
 
 def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarray:
     """Set to paper every pixel that is paper in the plain input and fainter than ``level``

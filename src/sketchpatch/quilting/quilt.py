@@ -39,6 +39,9 @@ MAX_BATCH = 64
 # Orientation seeding (paper, Sec. 5, future work; no value given there): the exemplar sub-patch
 # is pasted only on root-patch pixels farther than this many px from the plain stroke.
 SEED_CLEARANCE = 8
+# Complete, after the traversal, the empty patches that ornaments spilled into (ink they draw
+# unconnected to the strokes is dropped): on in stylization, off only to test the traversal.
+MARGINS = True
 
 
 @dataclass
@@ -245,7 +248,7 @@ def quilt(
     paste_keep: float = PASTE_KEEP,
     wavefront: bool = True,
     max_batch: int = MAX_BATCH,
-    margins: bool = False,
+    margins: bool = MARGINS,
     seed_patch: np.ndarray | None = None,
     seed_clearance: int = SEED_CLEARANCE,
     threshold: float = INK_THRESHOLD,

@@ -1,4 +1,4 @@
-"""Pair an unpaired style with a plain domain through a patch CycleGAN (paper Sec. 3.6).
+"""Pairing stage: an unpaired style and a plain domain through a patch CycleGAN (Sec. 3.6).
 
 Stages, each cached in ``cfg.paths.cache_dir`` under a key of its inputs and settings:
 
@@ -20,14 +20,9 @@ Stages, each cached in ``cfg.paths.cache_dir`` under a key of its inputs and set
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
-import os
 import shutil
-import tempfile
 import time
-from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -37,22 +32,33 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 from PIL import Image
+from tqdm.auto import tqdm
 
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule, load_patches
 from sketchpatch.data.exemplars import Exemplars
-from sketchpatch.data.mining import MiningConfig, cache_key, mine_exemplars, save_atomic
+from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
     check_widths,
     close_radius,
-    styled_stroke_width,
     target_stroke_width,
 )
 from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.precision import inference_precision
+from sketchpatch.stages.cache import (
+    clear_done,
+    mark_done,
+    read_done,
+    save_npy,
+    stage_key,
+    write_json,
+)
+from sketchpatch.stages.mining import mine_domain
+from sketchpatch.stages.width import styled_width_cached
 from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.training import build_trainer
 from sketchpatch.viz import make_grid
 
 logger = logging.getLogger(__name__)
@@ -65,98 +71,6 @@ _LENGTH_KEYS = ("max_epochs", "max_steps")
 _TRAINER_KEYS = ("limit_train_batches", "accumulate_grad_batches", "gradient_clip_val")
 # Model settings that only change logging or speed.
 _COSMETIC_MODEL_KEYS = ("log_images_every_n_steps", "channels_last")
-
-
-def _digest(payload: Any) -> str:
-    """Short hex digest of a JSON-serialisable payload."""
-    text = json.dumps(payload, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:20]
-
-
-def _write_json_atomic(data: dict[str, Any], path: Path) -> None:
-    """Write ``data`` as JSON via a temp file and rename (never a partial file)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, sort_keys=True)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-# -- stage 1: stroke widths -------------------------------------------------------------------
-def styled_width_cached(
-    images: Sequence[np.ndarray],
-    measure: str,
-    radius: float,
-    cache_dir: Path,
-    force: bool = False,
-) -> float:
-    """:func:`~sketchpatch.data.plain_domain.styled_stroke_width`, cached on content + settings."""
-    key = cache_key([list(images)], MiningConfig(), extra=f"width:{measure}:{radius}")
-    path = cache_dir / f"widths-{key}.json"
-    if path.exists() and not force:
-        width = float(json.loads(path.read_text())["styled_width"])
-        logger.info("reusing styled stroke width %.1f px (%s) from %s", width, measure, path)
-        return width
-    start = time.perf_counter()
-    width = styled_stroke_width(images, measure, radius)
-    _write_json_atomic({"styled_width": width, "measure": measure, "close_radius": radius}, path)
-    logger.info(
-        "styled stroke width %.1f px (%s, closing radius %.0f px) in %.1f s",
-        width,
-        measure,
-        radius,
-        time.perf_counter() - start,
-    )
-    return width
-
-
-# -- stage 2: mining ----------------------------------------------------------------------------
-def mine_domain(
-    images: Sequence[np.ndarray],
-    mining: MiningConfig,
-    cache_dir: Path,
-    tag: str,
-    force: bool = False,
-) -> Path:
-    """Mine one domain (``K = 1``) into ``<cache_dir>/<tag>-<key>.npy``; cached.
-
-    Args:
-        images: ``(C, H, W)`` ink images; each is its own crop box and ink test.
-        mining: mining settings.
-        cache_dir: cache folder.
-        tag: file-name prefix.
-        force: mine again even when the file exists.
-
-    Returns:
-        Path of the ``(N, 1, C, p, p)`` uint8 stack, ink = 255.
-    """
-    exemplars = [[im] for im in images]
-    path = cache_dir / f"{tag}-{cache_key(exemplars, mining)}.npy"
-    if path.exists() and not force:
-        n = len(load_patches(path))
-        logger.info("reusing %d %s patches from %s", n, tag, path)
-        return path
-    start = time.perf_counter()
-    patches = mine_exemplars(exemplars, mining)
-    if len(patches) == 0:
-        raise ValueError(
-            f"{tag}: no patch passed the ink test (ink fraction in [{mining.ink_min}, "
-            f"{mining.ink_max}] of {mining.patch_size} px patches): strokes too thin or sparse"
-        )
-    save_atomic(patches, path)
-    logger.info(
-        "mined %d %s patches from %d image(s) in %.1f s -> %s",
-        len(patches),
-        tag,
-        len(images),
-        time.perf_counter() - start,
-        path,
-    )
-    return path
 
 
 # -- stage 3: CycleGAN ---------------------------------------------------------------------------
@@ -173,7 +87,7 @@ def cyclegan_stage_key(
         k: v for k, v in to_container(cfg.pairing.model).items() if k not in _COSMETIC_MODEL_KEYS
     }
     trainer = {k: to_container(trainer_cfg.get(k)) for k in _TRAINER_KEYS}
-    return _digest(
+    return stage_key(
         {
             "styled": styled_path.name,
             "plain": plain_path.name,
@@ -220,19 +134,17 @@ def train_cyclegan(
     Returns:
         ``(path of last.ckpt, contents of done.json)``.
     """
-    from sketchpatch.train import build_trainer
-
     trainer_cfg = cyclegan_trainer_cfg(cfg)
     key = cyclegan_stage_key(styled_path, plain_path, cfg, trainer_cfg)
     stage = Path(cfg.paths.cache_dir) / f"cyclegan-{file_tag(style)}-{key}"
-    last, done = stage / "last.ckpt", stage / "done.json"
+    last = stage / "last.ckpt"
     length = {k: to_container(trainer_cfg.get(k)) for k in _LENGTH_KEYS}
     if force and stage.exists():
         logger.info("pairing.force: training the CycleGAN again in %s", stage)
         shutil.rmtree(stage)
     ckpt_path = None
-    if done.exists():
-        info = json.loads(done.read_text())
+    info = read_done(stage)
+    if info is not None:
         if info.get("length") == length:
             logger.info(
                 "reusing finished CycleGAN stage %s (epoch %d, step %d)",
@@ -247,7 +159,7 @@ def train_cyclegan(
             info.get("length"),
             length,
         )
-        done.unlink()
+        clear_done(stage)
         ckpt_path = last
     elif last.exists():
         step = int(torch.load(last, map_location="cpu", weights_only=True)["global_step"])
@@ -293,7 +205,7 @@ def train_cyclegan(
         "plain": plain_path.name,
     }
     if trainer.is_global_zero:
-        _write_json_atomic(info, done)
+        mark_done(stage, info)
         logger.info(
             "CycleGAN stage done in %.1f s (epoch %d, step %d): %s",
             info["seconds"],
@@ -334,8 +246,6 @@ def generate_plain(
     Returns:
         ``(N, 2, C, p, p)`` uint8 (styled, generated plain), ink = 255.
     """
-    from tqdm.auto import tqdm
-
     device = torch.device(device)
     g_ab, _ = load_generator(ckpt, kind="cyclegan", prefix="g_ab.")
     g_ab = g_ab.to(device)
@@ -369,7 +279,7 @@ def pair_patches(
     device = _device(cfg)
     bf16 = inference_precision(str(infer.get("precision", "auto")), device) == "bf16"
     clean = float(infer.get("clean", 0.0))
-    key = _digest(
+    key = stage_key(
         {"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16, "clean": clean}
     )
     path = Path(cfg.paths.cache_dir) / f"pairs-{file_tag(style)}-{key}.npy"
@@ -387,7 +297,7 @@ def pair_patches(
         progress=bool(cfg.trainer.get("enable_progress_bar", True)),
         clean=clean,
     )
-    save_atomic(pairs, path)
+    save_npy(pairs, path)
     logger.info(
         "paired %d styled patches in %.1f s -> %s", len(pairs), time.perf_counter() - start, path
     )
@@ -484,7 +394,7 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
     )
     preview = save_pairs_preview(pairs, output_dir / "cyclegan" / "pairs.png", seed=int(cfg.seed))
     logger.info("pair preview (styled | generated plain): %s", preview)
-    _write_json_atomic(
+    write_json(
         {
             "pairs": str(pairs_path),
             "n_pairs": int(len(pairs)),
@@ -510,11 +420,9 @@ __all__ = [
     "cyclegan_stage_key",
     "cyclegan_trainer_cfg",
     "generate_plain",
-    "mine_domain",
     "pair_patches",
     "pair_statistics",
     "pair_unpaired_style",
     "save_pairs_preview",
-    "styled_width_cached",
     "train_cyclegan",
 ]

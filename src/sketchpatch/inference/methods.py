@@ -1,0 +1,348 @@
+"""Stylization methods: SketchPatch's ST quilting and the baselines the paper compares with.
+
+``python -m sketchpatch.stylize method=<name> ...`` picks one: ``conf/method/<name>.yaml``
+names one of the builders below as the ``stylizer`` node's ``_target_``.
+
+* :func:`st`: ST checkpoint, hybrid quilting over overlapping patches (the paper's method);
+* :func:`pbcg`: patch CycleGAN checkpoint, its plain-to-styled ``g_ba`` on independent
+  non-overlapping patches (Sec. 4.2);
+* :func:`pix2pix`: ST checkpoint (typically trained with ``data.hybrid.rule=none``) on
+  independent non-overlapping patches (supplementary);
+* :func:`fscg`: full-sketch CycleGAN checkpoint on the whole sketch (Sec. 4.2);
+* :func:`image_analogies`: Hertzmann et al. 2001 with A / A' from ``image_analogies.exemplar``;
+* :func:`nst`: Gatys et al. 2016, only with local VGG-19 weights (``nst.weights=PATH``).
+
+Each builder returns a :class:`~sketchpatch.inference.predict.StylizeModule` whose function
+``(sketch (C, H, W) ink, device) -> StylizeResult`` runs per sketch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from hydra.utils import get_method
+from omegaconf import DictConfig
+
+from sketchpatch.baselines.fscg import translate_whole
+from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
+from sketchpatch.baselines.nst import (
+    NSTSettings,
+    NSTUnavailable,
+    load_vgg19_features,
+    style_transfer,
+)
+from sketchpatch.baselines.patchwise import translate_tiles
+from sketchpatch.baselines.style_images import style_images
+from sketchpatch.config_utils import to_container
+from sketchpatch.data.io import InputError
+from sketchpatch.data.procedural import STYLE_NAMES
+from sketchpatch.inference.predict import StylizeModule
+from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
+from sketchpatch.inference.translator import torch_translator
+from sketchpatch.ink import ink_mask
+from sketchpatch.models.checkpoint import CheckpointError, load_generator, read_checkpoint
+from sketchpatch.nn import ResnetGenerator
+from sketchpatch.quilting.grid import CANVAS_PAD
+from sketchpatch.quilting.quilt import MAX_BATCH
+
+METHODS = ("st", "pbcg", "pix2pix", "fscg", "image_analogies", "nst")
+# methods that read a trained checkpoint (ckpt=PATH), and its kind
+CHECKPOINT_KIND = {"st": "st", "pbcg": "cyclegan", "pix2pix": "st", "fscg": "fscg"}
+
+
+class MethodUnavailable(InputError):
+    """A method that cannot run here (e.g. missing pretrained weights); one-line reason."""
+
+
+def build_stylizer(node: DictConfig | Mapping[str, Any]) -> StylizeModule:
+    """Call the builder named by ``node["_target_"]`` with the node's other keys.
+
+    Unlike ``hydra.utils.instantiate`` this lets the builder's own errors (a missing
+    checkpoint, an unavailable method) through unwrapped, so the command line reports them
+    in one line.
+    """
+    kwargs = dict(to_container(node))
+    return get_method(kwargs.pop("_target_"))(**kwargs)
+
+
+def build_method(cfg: DictConfig) -> StylizeModule:
+    """The :class:`StylizeModule` of a ``stylize.yaml``-shaped config (its ``stylizer`` node).
+
+    Raises:
+        InputError: missing checkpoint or exemplar.
+        MethodUnavailable: the method cannot run here (its message says why).
+        CheckpointError: a checkpoint of the wrong kind or unreadable.
+    """
+    return build_stylizer(cfg.stylizer)
+
+
+# -- checkpoints -----------------------------------------------------------------------------
+def _require_ckpt(ckpt: str | Path | None, name: str) -> str:
+    if ckpt in (None, "", "???"):
+        raise InputError(f"method {name} needs ckpt=PATH (a {CHECKPOINT_KIND[name]!r} checkpoint)")
+    return str(ckpt)
+
+
+def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any], np.ndarray]:
+    """The generator of an ST checkpoint, its metadata and its orientation seed patch.
+
+    Returns:
+        ``(generator in eval mode on CPU, metadata dict, seed patch (C, p, p) float32 ink in
+        [0, 1], all zero when the checkpoint has none)``.
+
+    Raises:
+        CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do not
+            fit the stored network.
+    """
+    ckpt = read_checkpoint(path)
+    meta = dict(ckpt["sketchpatch"])
+    if meta.get("kind") != "st":
+        raise CheckpointError(
+            f"{path}: a {meta.get('kind')!r} checkpoint, not an ST "
+            "generator (train one with python -m sketchpatch.train)"
+        )
+    channels = int(meta["channels"])
+    kwargs = {
+        k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
+    }
+    generator = ResnetGenerator(**kwargs, in_channels=channels, out_channels=channels)
+    prefix = "generator."
+    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
+    try:
+        generator.load_state_dict(state, strict=False)
+    except RuntimeError as err:
+        raise CheckpointError(
+            f"{path}: weights do not fit the stored network ({str(err).splitlines()[0][:160]})"
+        ) from None
+    patch = int(meta["patch_size"])
+    seed = ckpt["state_dict"].get("seed_patch")
+    if seed is None:
+        seed = torch.zeros(channels, patch, patch, dtype=torch.uint8)
+    return generator.eval(), meta, seed.float().div(255).cpu().numpy()
+
+
+def _style_info(meta: Mapping[str, Any]) -> dict[str, Any]:
+    """A checkpoint's style info; a CycleGAN's records only the style name."""
+    info = dict(meta.get("style_info") or {})
+    if not info and meta.get("style") in STYLE_NAMES:
+        info = {"kind": "procedural", "pattern": meta["style"]}
+    return info
+
+
+def _manifest(name: str, style: str, checkpoint: str | None, settings: dict) -> dict[str, Any]:
+    """The manifest head of a baseline run (``exemplar`` is filled in by the run)."""
+    return {
+        "style": style,
+        "method": name,
+        "checkpoint": checkpoint,
+        "exemplar": None,
+        "settings": settings,
+    }
+
+
+# -- the methods -------------------------------------------------------------------------------
+def st(
+    ckpt: str | Path | None, settings: QuiltSettings | Mapping[str, Any], compile: bool = False
+) -> StylizeModule:
+    """SketchPatch: hybrid quilting with an ST checkpoint (paper Sec. 3.3).
+
+    Args:
+        ckpt: the ST checkpoint (``last.ckpt`` of a training run).
+        settings: cutting, ordering and stitching settings (or their keyword arguments).
+        compile: run a ``torch.compile``'d generator (see
+            :func:`sketchpatch.inference.translator.torch_translator`).
+    """
+    ckpt = _require_ckpt(ckpt, "st")
+    if not isinstance(settings, QuiltSettings):
+        settings = QuiltSettings(**settings)
+    generator, meta, seed = load_st_generator(ckpt)
+    patch, width = int(meta["patch_size"]), float(meta.get("exemplar_stroke_width", 0.0))
+    seed_patch = seed if seed.any() else None
+    # one translator per device, built on first use: a compiled one keeps its graphs
+    translators: dict[torch.device, Any] = {}
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        if device not in translators:
+            translators.clear()
+            translators[device] = torch_translator(
+                generator,
+                device,
+                channels_last=compile,
+                compile=compile,
+                max_batch=settings.max_batch,
+            )
+        translate = translators[device]
+        return stylize_array(ink, translate, settings, patch, width, seed_patch=seed_patch)
+
+    manifest = {
+        "style": meta.get("style", ""),
+        "method": "st",
+        "order": settings.order,
+        "checkpoint": ckpt,
+        "exemplar": None,
+    }
+    return StylizeModule(
+        "st",
+        apply,
+        int(meta["channels"]),
+        {"generator": generator},
+        meta.get("style_info") or {},
+        manifest,
+        expected_by="the checkpoint",
+        cropped=settings.crop,
+    )
+
+
+def _patchwise(
+    name: str,
+    ckpt: str | Path | None,
+    pad: int,
+    max_batch: int,
+    translate_empty: bool,
+    stroke_adjust: int | str,
+) -> StylizeModule:
+    """PBCG / pix2pix: a generator on independent non-overlapping patches."""
+    ckpt = _require_ckpt(ckpt, name)
+    generator, meta = load_generator(ckpt, kind=CHECKPOINT_KIND[name])
+    adjust = stroke_adjust if stroke_adjust == "auto" else int(stroke_adjust)
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        return translate_tiles(
+            ink,
+            torch_translator(generator, device),
+            patch=int(meta["patch_size"]),
+            pad=int(pad),
+            max_batch=int(max_batch),
+            translate_empty=bool(translate_empty),
+            stroke_adjust=adjust,
+            exemplar_width=float(meta.get("exemplar_stroke_width", 0.0)),
+        )
+
+    return StylizeModule(
+        name,
+        apply,
+        int(meta["channels"]),
+        {"generator": generator},
+        _style_info(meta),
+        _manifest(name, meta.get("style", ""), ckpt, {"grid_pad": int(pad)}),
+    )
+
+
+def pbcg(
+    ckpt: str | Path | None,
+    pad: int = CANVAS_PAD,
+    max_batch: int = MAX_BATCH,
+    translate_empty: bool = False,
+    stroke_adjust: int | str = 0,
+) -> StylizeModule:
+    """Patch CycleGAN baseline (Sec. 4.2): its ``g_ba`` on independent patches."""
+    return _patchwise("pbcg", ckpt, pad, max_batch, translate_empty, stroke_adjust)
+
+
+def pix2pix(
+    ckpt: str | Path | None,
+    pad: int = CANVAS_PAD,
+    max_batch: int = MAX_BATCH,
+    translate_empty: bool = False,
+    stroke_adjust: int | str = 0,
+) -> StylizeModule:
+    """Patch pix2pix baseline (supplementary): an ST generator on independent patches."""
+    return _patchwise("pix2pix", ckpt, pad, max_batch, translate_empty, stroke_adjust)
+
+
+def fscg(ckpt: str | Path | None) -> StylizeModule:
+    """Full-sketch CycleGAN baseline (Sec. 4.2): the whole sketch at the training size."""
+    ckpt = _require_ckpt(ckpt, "fscg")
+    generator, meta = load_generator(ckpt, kind="fscg")
+    resolution, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        return translate_whole(ink, torch_translator(generator, device), resolution, fill)
+
+    return StylizeModule(
+        "fscg",
+        apply,
+        int(meta["channels"]),
+        {"generator": generator},
+        _style_info(meta),
+        _manifest("fscg", meta.get("style", ""), ckpt, {"resolution": resolution}),
+    )
+
+
+def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
+    """Image Analogies (Hertzmann et al. 2001): A : A' :: sketch : output.
+
+    Args:
+        options: the ``image_analogies`` node (``exemplar``, ``channels``, ``levels``,
+            ``patch``, ``coarse_patch``, ``kappa``, ``search``, ``pca_dims``, ``seed``).
+    """
+    opts = dict(options or {})
+    channels = int(opts.get("channels", 1))
+    images = style_images(opts.get("exemplar") or {}, channels)
+    if images.plain is None:
+        raise InputError(
+            "method image_analogies needs A and A': image_analogies.exemplar.plain=FILE "
+            "(the styled exemplar's aligned plain version), or a built-in / font exemplar"
+        )
+    params = {
+        k: opts[k]
+        for k in ("levels", "patch", "coarse_patch", "kappa", "search", "pca_dims", "seed")
+        if k in opts
+    }
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        if not ink_mask(ink).any():
+            return StylizeResult(styled=ink.copy(), empty=True)
+        return StylizeResult(
+            styled=run_image_analogies(images.plain, images.styled, ink, **params)
+        )
+
+    settings = {"exemplar_source": images.source, "aligned": images.aligned, **params}
+    return StylizeModule(
+        "image_analogies",
+        apply,
+        channels,
+        style_info=images.style_info,
+        manifest=_manifest("image_analogies", "", None, settings),
+    )
+
+
+def nst(options: Mapping[str, Any]) -> StylizeModule:
+    """Neural style transfer (Gatys et al. 2016) with local VGG-19 weights.
+
+    Args:
+        options: the ``nst`` node (``weights``, ``exemplar`` and :class:`NSTSettings` keys).
+    """
+    opts = dict(options or {})
+    try:
+        features = load_vgg19_features(opts.get("weights"))
+    except NSTUnavailable as err:
+        raise MethodUnavailable(str(err)) from None
+    images = style_images(opts.get("exemplar") or {}, 1)
+    fields = NSTSettings.__dataclass_fields__
+    settings = NSTSettings(
+        **{k: (tuple(v) if k.endswith("_layers") else v) for k, v in opts.items() if k in fields}
+    )
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        if not ink_mask(ink).any():
+            return StylizeResult(styled=ink.copy(), empty=True)
+        with torch.autocast(device.type, enabled=False):
+            out = style_transfer(ink, images.styled, features, settings, device=device)
+        return StylizeResult(styled=np.repeat(out, ink.shape[0], axis=0))
+
+    record = {"exemplar_source": images.source, "weights": str(opts.get("weights"))}
+    return StylizeModule(
+        "nst",
+        apply,
+        1,
+        {"vgg": features},
+        images.style_info,
+        _manifest("nst", "", None, record),
+        # NST optimises pixels: it needs autograd, which inference mode would forbid
+        inference_mode=False,
+    )

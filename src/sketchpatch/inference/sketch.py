@@ -1,0 +1,214 @@
+"""Restyle one whole sketch with a patch translator: stroke weight, grid, order, quilting,
+clean-up (paper Sec. 3.3).
+
+Pure orchestration over :mod:`sketchpatch.quilting` (numpy); the translator comes from
+:mod:`sketchpatch.inference.translator`. Images are ``(C, H, W)`` float32 ink (ink = 1).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
+from sketchpatch.quilting.grid import (
+    CANVAS_PAD,
+    OUTPUT_MARGIN,
+    OVERLAP,
+    PATCH_SIZE,
+    PatchGrid,
+    build_canvas,
+    place_back,
+)
+from sketchpatch.quilting.orders import Traversal, make_traversal
+from sketchpatch.quilting.quilt import MARGINS, MAX_BATCH, PASTE_KEEP, QuiltInfo, Translator, quilt
+from sketchpatch.strokes import adjust_stroke_weight, estimate_stroke_width, iterations_to_match
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class QuiltSettings:
+    """How a sketch is cut, ordered and stitched (paper Sec. 3.3 and the reference
+    implementation's inference).
+
+    Attributes:
+        order: ``"raster"``, ``"bfs"`` or ``"bfs_mst"``.
+        seed: seed of the traversal's random root choices.
+        overlap: strip shared by neighbouring patches (paper: o = 16, so stride 48).
+        pad: paper px around the ink box (reference: 40).
+        paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5).
+        wavefront: batch all patches whose earlier neighbours are done (exact).
+        max_batch: cap of patches per forward pass (memory).
+        margins: afterwards complete empty patches that ornaments spilled into (ink they
+            draw unconnected to the strokes is dropped).
+        clean_paper: output ink fainter than this, where the input is paper, becomes paper.
+        clean_detached: output ink wholly farther than this many px from every stroke (stray
+            fragments) becomes paper; ``"auto"``: max(12, 2 x the training stroke width);
+            0: off (see :func:`sketchpatch.quilting.cleanup.drop_detached`).
+        stroke_adjust: "auto" (match the training plain stroke width), or an int of
+            dilation (> 0) / erosion (< 0) iterations, 0 for none.
+        seed_orientation: paste an exemplar sub-patch into each root's empty area.
+        crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.
+        crop_margin: see ``crop`` (reference: 4).
+        record_frames: keep the canvas after each wavefront / patch (for the GIF).
+    """
+
+    order: str = "bfs"
+    seed: int = 0
+    overlap: int = OVERLAP
+    pad: int = CANVAS_PAD
+    paste_keep: float = PASTE_KEEP
+    wavefront: bool = True
+    max_batch: int = MAX_BATCH
+    margins: bool = MARGINS
+    clean_paper: float = CLEAN_PAPER
+    clean_detached: float | str = "auto"
+    stroke_adjust: int | str = 0
+    seed_orientation: bool = False
+    crop: bool = False
+    crop_margin: int = OUTPUT_MARGIN
+    record_frames: bool = False
+
+    def __post_init__(self) -> None:
+        # values from a config: "auto" or a number (clear error otherwise)
+        object.__setattr__(self, "clean_detached", _reach_setting(self.clean_detached))
+        adjust = self.stroke_adjust
+        object.__setattr__(self, "stroke_adjust", adjust if adjust == "auto" else int(adjust))
+
+
+@dataclass
+class StylizeResult:
+    """Output of :func:`stylize_array` (or of a baseline method): the styled image and what
+    happened on the way. ``grid`` is None for methods without patches; ``empty`` marks a
+    sketch without ink, returned unchanged."""
+
+    styled: np.ndarray
+    grid: PatchGrid | None = None
+    traversal: Traversal | None = None
+    info: QuiltInfo | None = None
+    canvas: np.ndarray | None = None
+    frames: list[np.ndarray] = field(default_factory=list)
+    stroke_iterations: int = 0
+    widths: dict[str, float] = field(default_factory=dict)
+    empty: bool = False
+
+
+# clean_detached="auto": the smallest reach, and the reach in training stroke widths (the
+# built-in styles reach at most one stroke width beyond the plain stroke's edge).
+DETACHED_REACH_MIN = 12.0
+DETACHED_REACH_WIDTHS = 2.0
+
+
+def detached_reach(setting: float | str, exemplar_width: float) -> float:
+    """The ``clean_detached`` reach in px: a number as given, ``"auto"`` from the training
+    stroke width (``exemplar_width`` px, 0 when unknown)."""
+    if setting == "auto":
+        return max(DETACHED_REACH_MIN, DETACHED_REACH_WIDTHS * exemplar_width)
+    return float(setting)
+
+
+def stroke_iterations(
+    sketch: np.ndarray, adjust: int | str, exemplar_width: float
+) -> tuple[int, dict[str, float]]:
+    """Iterations of dilation (> 0) / erosion (< 0) for ``stroke_adjust`` and the widths used."""
+    if adjust in (0, "0", None):
+        return 0, {}
+    if adjust != "auto":
+        return int(adjust), {}
+    if exemplar_width <= 0:
+        logger.warning("stroke.adjust=auto: the checkpoint has no exemplar stroke width; skipped")
+        return 0, {}
+    width = estimate_stroke_width(sketch)
+    n = iterations_to_match(width, exemplar_width)
+    logger.info(
+        "stroke width: sketch %.1f px, exemplar %.1f px -> %+d iteration(s)",
+        width,
+        exemplar_width,
+        n,
+    )
+    return n, {"sketch": width, "exemplar": exemplar_width}
+
+
+def stylize_array(
+    sketch: np.ndarray,
+    translate: Translator,
+    settings: QuiltSettings,
+    patch_size: int = PATCH_SIZE,
+    exemplar_width: float = 0.0,
+    seed_patch: np.ndarray | None = None,
+    on_step: Callable[[np.ndarray, int], None] | None = None,
+) -> StylizeResult:
+    """Restyle a whole sketch.
+
+    Args:
+        sketch: ``(C, H, W)`` float32 plain sketch in [0, 1], ink = 1.
+        translate: batch translator of hybrid patches (see
+            :func:`sketchpatch.inference.translator.torch_translator`).
+        settings: cutting, ordering and stitching settings.
+        patch_size: the translator's patch side (from the checkpoint).
+        exemplar_width: the training plain stroke width (for ``stroke_adjust="auto"``).
+        seed_patch: ``(C, p, p)`` styled exemplar patch for orientation seeding, or None.
+        on_step: extra progress callback ``(canvas, patches_done)``.
+
+    Returns:
+        A :class:`StylizeResult`; ``styled`` has the input's shape unless ``settings.crop``.
+        A sketch without ink comes back unchanged (``grid`` is None).
+    """
+    n_iter, widths = stroke_iterations(sketch, settings.stroke_adjust, exemplar_width)
+    plain = adjust_stroke_weight(sketch, n_iter) if n_iter else sketch
+    try:
+        canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
+    except ValueError:  # no ink: nothing to translate
+        return StylizeResult(
+            styled=sketch.copy(), stroke_iterations=n_iter, widths=widths, empty=True
+        )
+    traversal = make_traversal(settings.order, canvas, grid, settings.seed)
+    frames: list[np.ndarray] = []
+
+    def step(snapshot: np.ndarray, done: int) -> None:
+        if settings.record_frames:
+            frames.append(snapshot)
+        if on_step is not None:
+            on_step(snapshot, done)
+
+    styled_canvas, info = quilt(
+        canvas,
+        grid,
+        traversal,
+        translate,
+        paste_keep=settings.paste_keep,
+        wavefront=settings.wavefront,
+        max_batch=settings.max_batch,
+        margins=settings.margins,
+        seed_patch=seed_patch if settings.seed_orientation else None,
+        # no callback, no canvas copy per wavefront
+        on_step=step if settings.record_frames or on_step is not None else None,
+    )
+    styled_canvas = clean_paper(styled_canvas, canvas, settings.clean_paper)
+    reach = detached_reach(settings.clean_detached, exemplar_width)
+    styled_canvas = drop_detached(styled_canvas, canvas, reach)
+    styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)
+    return StylizeResult(
+        styled=styled,
+        grid=grid,
+        traversal=traversal,
+        info=info,
+        canvas=canvas,
+        frames=frames,
+        stroke_iterations=n_iter,
+        widths=widths,
+    )
+
+
+def _reach_setting(value: object) -> float | str:
+    """``clean_detached`` from a config: ``"auto"`` or a number of px (clear error otherwise)."""
+    if str(value) == "auto":
+        return "auto"
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"clean_detached must be auto or a number of px, got {value!r}") from None

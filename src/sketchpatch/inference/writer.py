@@ -1,0 +1,171 @@
+"""The files of a stylization run: sketches in, ``<stem>.png`` and ``manifest.json`` out.
+
+:class:`SketchFiles` reads the sketches (a bad file becomes an error item, never an
+exception); :class:`StylizedWriter` writes each result as soon as its batch is done:
+``<stem>.png`` (black on white, the input's size unless cropping is asked), optionally
+``<stem>.gif``, ``<stem>_order.png`` and ``<stem>_truth.png`` (a procedural style applied to
+the sketch), and ``manifest.json`` for ``python -m sketchpatch.evaluate`` at the end.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+import numpy as np
+from lightning.pytorch.callbacks import BasePredictionWriter
+from PIL import Image
+from torch.utils.data import Dataset
+
+from sketchpatch.data import io
+from sketchpatch.data.procedural import apply_style
+from sketchpatch.quilting.render import order_image, save_gif
+
+logger = logging.getLogger(__name__)
+
+
+class SketchFiles(Dataset):
+    """Sketch files as items ``{"stem", "path", "ink" (C, H, W) float32}`` or ``{"error"}``.
+
+    A file that cannot be read yields an item with an ``error`` message instead of raising,
+    so that one bad file of a folder does not stop the others.
+    """
+
+    def __init__(
+        self, paths: list[Path], channels: int = 1, max_pixels: int = io.DEFAULT_MAX_PIXELS
+    ) -> None:
+        self.paths, self.channels, self.max_pixels = paths, channels, max_pixels
+
+    def __len__(self) -> int:
+        return len(self.paths)
+
+    def __getitem__(self, i: int) -> dict[str, Any]:
+        path = self.paths[i]
+        item: dict[str, Any] = {"stem": path.stem, "path": str(path)}
+        try:
+            item["ink"] = io.read_sketch(path, self.channels, self.max_pixels)
+        except io.InputError as err:
+            item["error"] = str(err)
+        return item
+
+
+def as_list(batch: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Collate function keeping a batch as its list of items (sketches differ in size)."""
+    return batch
+
+
+def ground_truth(ink: np.ndarray, style_info: dict[str, Any]) -> np.ndarray | None:
+    """The procedural style applied to a ``(C, H, W)`` ink sketch (``(1, H, W)`` ink), or None
+    for styles that have no ground truth."""
+    if style_info.get("kind") != "procedural":
+        return None
+    return apply_style(ink[:1], style_info["pattern"])
+
+
+class StylizedWriter(BasePredictionWriter):
+    """Write each stylized sketch as soon as its batch is done; the manifest at the end.
+
+    Args:
+        output_dir: the run folder.
+        gif: also write ``<stem>.gif`` (needs results with frames).
+        order_png: also write ``<stem>_order.png`` (needs results with a traversal).
+        truth: also write ``<stem>_truth.png`` for procedural styles (never for crops).
+        manifest: the manifest's head (style, method, checkpoint, ...).
+    """
+
+    def __init__(
+        self,
+        output_dir: Path,
+        gif: bool = False,
+        order_png: bool = False,
+        truth: bool = False,
+        manifest: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(write_interval="batch")
+        self.output_dir, self.gif, self.order_png = Path(output_dir), gif, order_png
+        self.truth = truth
+        self.manifest = {"items": [], **(manifest or {})}
+        self.failures: list[str] = []
+
+    def write_on_batch_end(
+        self,
+        trainer: L.Trainer,
+        pl_module: L.LightningModule,
+        prediction: Any,
+        batch_indices: Any,
+        batch: Any,
+        batch_idx: int,
+        dataloader_idx: int = 0,
+    ) -> None:
+        style_info = getattr(pl_module, "style_info", {})
+        for item, out in zip(batch, prediction, strict=True):
+            if "error" in out:
+                self.failures.append(out["error"])
+                logger.error("%s", out["error"])
+                continue
+            truth = None
+            if self.truth and not out["cropped"]:
+                truth = ground_truth(item["ink"], style_info)
+            self.manifest["items"].append(self._write(item, out, truth))
+
+    def _write(
+        self, item: dict[str, Any], out: dict[str, Any], truth: np.ndarray | None
+    ) -> dict[str, Any]:
+        stem = item["stem"]
+        target = self.output_dir / f"{stem}.png"
+        result = out["result"]
+        io.write_ink(target, result.styled)
+        entry: dict[str, Any] = {
+            "stem": stem,
+            "input": item["path"],
+            "output": target.name,
+            "truth": None,
+            "stroke_iterations": result.stroke_iterations,
+        }
+        if result.empty:
+            logger.warning("%s: no ink; copied through unchanged", item["path"])
+            return entry
+        grid = result.grid
+        if grid is not None:  # methods without patches (fscg, image_analogies, nst) have none
+            entry["grid"] = {
+                "patch": grid.patch,
+                "overlap": grid.overlap,
+                "origin": [0, 0] if out["cropped"] else list(grid.origin),
+            }
+        if result.info is not None:
+            entry["patches"] = result.info.translated
+        if self.gif and result.frames:
+            save_gif([result.canvas, *result.frames], self.output_dir / f"{stem}.gif")
+        if self.order_png and grid is not None and result.traversal is not None:
+            picture = order_image(result.canvas, grid, result.traversal)
+            write_rgb(self.output_dir / f"{stem}_order.png", picture)
+        if truth is not None:
+            io.write_ink(self.output_dir / f"{stem}_truth.png", truth)
+            entry["truth"] = str(self.output_dir / f"{stem}_truth.png")
+        patches = f" ({result.info.translated} patches)" if result.info is not None else ""
+        logger.info("%s -> %s%s", item["path"], target, patches)
+        return entry
+
+    def on_predict_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        path = self.output_dir / "manifest.json"
+        path.write_text(json.dumps(self.manifest, indent=2))
+
+
+def write_rgb(path: Path, rgb_paper: np.ndarray) -> None:
+    """Write a ``(3, H, W)`` colour picture in [0, 1] (paper = 1) as an RGB PNG."""
+    img = (np.clip(rgb_paper, 0, 1) * 255).round().astype(np.uint8)
+    Image.fromarray(np.moveaxis(img, 0, -1)).save(path)
+
+
+def check_outputs(paths: list[Path], output_dir: Path) -> list[Path]:
+    """Refuse to overwrite inputs: drop (and report) inputs whose output path is the input."""
+    keep = []
+    for p in paths:
+        if (output_dir / f"{p.stem}.png").resolve() == p.resolve():
+            logger.error("%s: output would overwrite the input; choose another output=", p)
+        else:
+            keep.append(p)
+    return keep

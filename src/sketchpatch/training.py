@@ -1,0 +1,48 @@
+"""Lightning wiring shared by the training runs (the ST run, the CycleGAN stage, baselines):
+a Trainer from its config node, with the run's logger, callbacks and resolved precision."""
+
+from __future__ import annotations
+
+import hydra
+import lightning as L
+from omegaconf import DictConfig
+
+from sketchpatch.precision import trainer_precision
+
+
+def build_trainer(
+    cfg: DictConfig, trainer_cfg: DictConfig | None = None, output_dir: str | None = None
+) -> L.Trainer:
+    """Instantiate the Lightning Trainer with the configured logger and callbacks.
+
+    Args:
+        cfg: a node with optional ``callbacks`` (``_target_`` nodes) and ``logger``, and
+            ``trainer`` unless ``trainer_cfg`` is given.
+        trainer_cfg: the Trainer node (``precision: auto`` is resolved for its accelerator).
+        output_dir: the Trainer's ``default_root_dir``.
+    """
+    callbacks = [
+        hydra.utils.instantiate(c)
+        for c in (cfg.get("callbacks") or {}).values()
+        if c is not None and "_target_" in c
+    ]
+    loggers = hydra.utils.instantiate(cfg.logger) if cfg.get("logger") else False
+    trainer_cfg = trainer_cfg or cfg.trainer
+    precision = trainer_precision(
+        trainer_cfg.get("precision", "auto"), str(trainer_cfg.get("accelerator", "cpu"))
+    )
+    return hydra.utils.instantiate(
+        trainer_cfg,
+        callbacks=callbacks,
+        logger=loggers,
+        precision=precision,
+        **({"default_root_dir": output_dir} if output_dir else {}),
+    )
+
+
+def preview_precision(trainer_precision_setting: str) -> str:
+    """The stylization precision matching a training run's (``auto``, ``bf16`` or ``32``)."""
+    trained = str(trainer_precision_setting)
+    if trained == "auto":
+        return "auto"
+    return "bf16" if "bf16" in trained else "32"
