@@ -40,6 +40,24 @@ progress: true
 hydra:
   run:
     dir: ${output}
+  help:
+    app_name: sketchpatch.stylize
+    # only the groups stylization reads (Hydra's default lists every group of conf/, the
+    # training ones too); tests/test_layout.py checks the lists against conf/
+    template: |
+      ${hydra.help.header}
+      == Configuration groups ==
+      Compose your configuration from those groups (group=option)
+
+      method: fscg, image_analogies, nst, pbcg, pix2pix, st
+      order: bfs, bfs_mst, raster
+
+      == Config ==
+      Override anything in the config (foo.bar=value)
+
+      $CONFIG
+
+      ${hydra.help.footer}
   output_subdir: .hydra
   job:
     chdir: false

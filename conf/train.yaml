@@ -5,6 +5,7 @@ defaults:
   - pairing: default
   - loss: full
   - order: bfs
+  - net: paper
   - model: st
   - data: default
   - trainer: cpu

@@ -3,6 +3,7 @@
 # plus the baseline to train and the full-sketch CycleGAN's settings.
 defaults:
   - train
+  - cyclegan@fscg.model: default
   - _self_
 
 task: train_baseline
@@ -16,21 +17,13 @@ fscg:                    # paper Sec. 4.2: whole glyphs rotated in 1 degree step
   flip: false            # glyphs flipped are other shapes
   batch_size: 1          # CycleGAN's batch for whole images
   num_workers: ${data.num_workers}
-  model:
+  model:                 # the CycleGAN block (conf/cyclegan/default.yaml) plus:
     _target_: sketchpatch.models.fscg.FullSketchCycleGAN
-    _convert_: all
-    generator: {ngf: 64, n_blocks: 9, norm: instance, dropout: 0.0}
-    discriminator: {ndf: 64, n_layers: 3, norm: instance}
-    loss: {lambda_a: 10.0, lambda_b: 10.0, lambda_identity: 0.5, gan_mode: lsgan}
-    optim: {lr: 2.0e-4, beta1: 0.5, beta2: 0.999}
     # the paper gives no length; CycleGAN's constant + linear decay, in epochs of ~13k images
     schedule: {n_constant: 5, n_decay: 5, unit: epoch}
-    pool_size: 50
     resolution: ${fscg.resolution}
     fill: ${fscg.fill}
-    channels: ${data.channels}
     log_images_every_n_steps: 500
-    channels_last: true
   trainer:               # merged over the top-level trainer
     max_epochs: 10
     max_steps: -1        # optimiser steps (G and D both count: 2 per batch); -1 = epochs

@@ -40,8 +40,8 @@ from omegaconf import OmegaConf
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.report import (
-    Grid,
     contact_sheet,
+    grid_on,
     load_run,
     score_run,
     write_json,
@@ -299,13 +299,12 @@ def score(
     style_kwargs = OmegaConf.to_container(metrics_cfg.style, resolve=True)
     style_kwargs["scales"] = tuple(style_kwargs["scales"])
     loaded = {m: load_run(d, exemplar=exemplar, truth=truth) for m, d in runs.items()}
-    st_grids: dict[str, Grid] = {}
+    st_grids: dict[str, dict[str, Any]] = {}
     if "st" in loaded:
         manifest = json.loads((runs["st"] / "manifest.json").read_text())
         for entry in manifest["items"]:
-            g = entry.get("grid")
-            if g:
-                st_grids[entry["stem"]] = Grid(g["patch"], g["overlap"], tuple(g["origin"]))
+            if entry.get("grid"):
+                st_grids[entry["stem"]] = entry["grid"]
     results = {}
     for method, run in loaded.items():
         manifest = json.loads((runs[method] / "manifest.json").read_text())
@@ -314,7 +313,8 @@ def score(
             if not has_grid.get(item.stem) and item.stem in st_grids:
                 oy, ox = item.offsets.get("output", [0, 0])
                 g = st_grids[item.stem]
-                item.grid = Grid(g.patch, g.overlap, (g.origin[0] + oy, g.origin[1] + ox))
+                origin = (g["origin"][0] + oy, g["origin"][1] + ox)
+                item.grid = grid_on(item.output.shape[1:], g["patch"], g["overlap"], origin)
         results[method] = score_run(
             run, style_kwargs=style_kwargs, sigma=float(metrics_cfg.blur_sigma)
         )

@@ -1,10 +1,10 @@
 # @package _global_
 # A small ST network that learns a built-in style on a 2-core CPU in a few minutes (make demo).
+defaults:
+  - override /net: demo
 style:
   size: 384
 model:
-  generator: {ngf: 16, n_blocks: 3}
-  discriminator: {ndf: 16, n_layers: 3}
   schedule: {n_constant: 3000, n_decay: 1000, unit: step}
   log_images_every_n_steps: 50
 data:
@@ -21,8 +21,6 @@ preview:
 # unpaired styles (style=unpaired / typeface): a CPU-sized patch CycleGAN as well
 pairing:
   model:
-    generator: {ngf: 16, n_blocks: 3}
-    discriminator: {ndf: 16, n_layers: 3}
     schedule: {n_constant: 1200, n_decay: 400, unit: step}
     log_images_every_n_steps: 100
   trainer: {max_epochs: 1000, max_steps: 1600}

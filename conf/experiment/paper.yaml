@@ -1,9 +1,10 @@
 # @package _global_
-# The paper's recipe (Sec. 4, REFERENCE.md): ResNet-9 ngf 64, PatchGAN ndf 64, batch 64,
-# d = 8 degrees, p = 8 px, 100 epochs constant + 100 epochs linear decay. GPU-sized.
+# The paper's recipe (Sec. 4 and the reference implementation): ResNet-9 ngf 64, PatchGAN
+# ndf 64, batch 64, d = 8 degrees, p = 8 px, 100 epochs constant + 100 epochs linear decay.
+# GPU-sized.
+defaults:
+  - override /net: paper
 model:
-  generator: {ngf: 64, n_blocks: 9}
-  discriminator: {ndf: 64, n_layers: 3}
   schedule: {n_constant: 100, n_decay: 100, unit: epoch}
 data:
   batch_size: 64

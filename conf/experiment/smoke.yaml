@@ -1,8 +1,8 @@
 # @package _global_
 # Tiny networks, few patches, a few steps: a CPU check of the whole path in seconds.
+defaults:
+  - override /net: tiny
 model:
-  generator: {ngf: 8, n_blocks: 1}
-  discriminator: {ndf: 8, n_layers: 2}
   schedule: {n_constant: 1, n_decay: 1, unit: epoch}
   log_images_every_n_steps: 2
   channels_last: false
@@ -19,8 +19,6 @@ callbacks:
 pairing:
   batch_size: 8
   model:
-    generator: {ngf: 8, n_blocks: 1}
-    discriminator: {ndf: 8, n_layers: 2}
     schedule: {n_constant: 1, n_decay: 1, unit: epoch}
     log_images_every_n_steps: 2
     channels_last: false

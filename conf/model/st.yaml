@@ -1,15 +1,15 @@
-# Seamless-translation GAN at the paper's sizes (Sec. 3.2-3.4; REFERENCE.md "Networks").
+# Seamless-translation GAN (Sec. 3.2-3.4), networks of the sizes of net=paper|demo|tiny.
 _target_: sketchpatch.models.st_gan.SeamlessTranslationGAN
 _convert_: all
 generator:
-  ngf: 64
-  n_blocks: 9
-  norm: instance
-  dropout: 0.0
+  ngf: ${net.generator.ngf}
+  n_blocks: ${net.generator.n_blocks}
+  norm: ${net.generator.norm}
+  dropout: ${net.generator.dropout}
 discriminator:
-  ndf: 64
-  n_layers: 3
-  norm: instance
+  ndf: ${net.discriminator.ndf}
+  n_layers: ${net.discriminator.n_layers}
+  norm: ${net.discriminator.norm}
 loss: ${loss}
 optim:
   lr: 2.0e-4

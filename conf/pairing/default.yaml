@@ -2,24 +2,20 @@
 # patches (domain A) and the plain domain (B), then every styled patch through G_ab.
 # Paper recipe: 50 epochs constant + 50 linear decay at batch 32 (hours on a GPU; on a CPU
 # use fewer epochs or pairing.trainer.max_steps). Each stage is cached in paths.cache_dir.
+defaults:
+  - /cyclegan@model: default
+  - _self_
+
 force: false             # true: rerun width, mining, CycleGAN and pairing stages
 batch_size: 32
 flip: true               # random flips of both domains' patches
 checkpoint_every_n_steps: 1000  # last.ckpt of the stage also every N optimiser steps
 num_workers: ${data.num_workers}
-model:
+model:                   # the CycleGAN block (conf/cyclegan/default.yaml) plus:
   _target_: sketchpatch.models.cyclegan.PatchCycleGAN
-  _convert_: all
-  generator: {ngf: 64, n_blocks: 9, norm: instance, dropout: 0.0}
-  discriminator: {ndf: 64, n_layers: 3, norm: instance}
-  loss: {lambda_a: 10.0, lambda_b: 10.0, lambda_identity: 0.5, gan_mode: lsgan}
-  optim: {lr: 2.0e-4, beta1: 0.5, beta2: 0.999}
   schedule: {n_constant: 50, n_decay: 50, unit: epoch}   # unit: step to count in batches
-  pool_size: 50
   patch_size: ${data.mining.patch_size}
-  channels: ${data.channels}
   log_images_every_n_steps: 200
-  channels_last: true
   compile: false
 # merged over the top-level trainer (accelerator, precision, ... are shared)
 trainer:

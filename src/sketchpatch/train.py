@@ -23,7 +23,7 @@ from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
-from sketchpatch.stages.pairing import pair_unpaired_style
+from sketchpatch.stages.pairing import pair_from_config
 from sketchpatch.training import build_trainer, preview_precision
 
 logger = logging.getLogger(__name__)
@@ -47,7 +47,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)
         stroke_width = plain_stroke_width(exemplars)
     else:
-        pairs_path, stroke_width = pair_unpaired_style(exemplars, cfg)
+        pairs_path, stroke_width = pair_from_config(exemplars, cfg)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
 
     datamodule = PairedPatchDataModule(

@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 
 from sketchpatch.baselines.fscg import translate_whole
-from sketchpatch.data import io
+from sketchpatch.data import io, typeface
+from sketchpatch.data.procedural import paired_exemplar
 from sketchpatch.data.whole_images import aligned_grid, procedural_glyphs
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
@@ -56,8 +57,6 @@ def _given(value: Any) -> bool:
 
 
 def _font_grids(spec: Mapping[str, Any], channels: int) -> StyleImages:
-    from sketchpatch.data import typeface
-
     canvas, cap = int(spec.get("canvas", 400)), int(spec.get("cap_height", 200))
     charset = str(spec.get("charset") or typeface.DEFAULT_CHARSET)
     styled = list(typeface.render_glyphs(spec["font"], charset, canvas, cap).values())
@@ -111,8 +110,6 @@ def style_images(spec: Mapping[str, Any], channels: int = 1) -> StyleImages:
             )
         return StyleImages(styled, plain, plain is not None, {}, f"files {spec['styled']}")
     if _given(spec.get("builtin")):
-        from sketchpatch.data.procedural import paired_exemplar
-
         name = str(spec["builtin"])
         width, seed = float(spec.get("stroke_width", 6)), int(spec.get("seed", 0))
         info = {"kind": "procedural", "pattern": name}

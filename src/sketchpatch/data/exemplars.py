@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from sketchpatch.data import io
+from sketchpatch.data import io, typeface
+from sketchpatch.data.procedural import paired_exemplar
 
 logger = logging.getLogger(__name__)
 
@@ -60,8 +61,6 @@ def load_exemplars(
     kind = style.get("kind")
     name = str(style.get("name", kind))
     if kind == "procedural":
-        from sketchpatch.data.procedural import paired_exemplar
-
         styled, plain = paired_exemplar(
             style["pattern"],
             size=int(style.get("size", 512)),
@@ -85,8 +84,6 @@ def load_exemplars(
         return Exemplars(name, styled, None)
     if kind == "typeface":
         _require(style, "font")
-        from sketchpatch.data import typeface
-
         font = typeface.find_font(style["font"], style.get("fonts_dir"))
         glyphs = typeface.render_glyphs(
             font,

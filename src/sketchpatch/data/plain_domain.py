@@ -27,8 +27,9 @@ import numpy as np
 from scipy import ndimage as ndi
 from skimage.morphology import disk
 
-from sketchpatch.data import io
+from sketchpatch.data import io, typeface
 from sketchpatch.data.exemplars import repeat_channels
+from sketchpatch.data.procedural import stroke_library
 from sketchpatch.ink import crop_to_ink
 from sketchpatch.strokes import estimate_stroke_width
 
@@ -149,8 +150,6 @@ def build_plain_domain(
     """
     kind = plain.get("kind")
     if kind == "strokes":
-        from sketchpatch.data.procedural import stroke_library
-
         if not target_width > 0:
             raise ValueError(f"plain stroke width must be positive, got {target_width}")
         seed, n = int(plain.get("seed", 0)), int(plain.get("n_images", 4))
@@ -160,8 +159,6 @@ def build_plain_domain(
         ]
         name = "strokes"
     elif kind == "typeface":
-        from sketchpatch.data import typeface
-
         font = plain.get("font")
         is_typeface = style.get("kind") == "typeface"
 

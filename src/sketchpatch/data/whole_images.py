@@ -24,7 +24,9 @@ from typing import Any
 import numpy as np
 
 from sketchpatch.data import io
-from sketchpatch.data.exemplars import repeat_channels
+from sketchpatch.data import plain_domain as pd
+from sketchpatch.data.exemplars import load_exemplars, repeat_channels
+from sketchpatch.data.procedural import apply_style, glyph_sheet
 from sketchpatch.ink import INK_THRESHOLD, ink_bbox
 
 # The paper's glyph set: 26 capital letters and 10 digits.
@@ -72,8 +74,6 @@ def procedural_glyphs(
     Returns:
         ``(styled, plain)``: lists of ``(1, canvas, canvas)`` float32 ink, ink = 1.
     """
-    from sketchpatch.data.procedural import apply_style, glyph_sheet
-
     side = int(canvas or round(GLYPH_CANVAS_WIDTHS * stroke_width))
     plain = [glyph_sheet(ch, width=side, stroke_width=stroke_width, height=side) for ch in charset]
     styled = [apply_style(p, pattern, stroke_width=stroke_width, seed=seed) for p in plain]
@@ -99,8 +99,6 @@ def whole_images(
     Raises:
         io.InputError: bad files or fonts, or no ``plain`` node where one is needed.
     """
-    from sketchpatch.data.exemplars import load_exemplars
-
     kind = style.get("kind")
     name = str(style.get("name", kind))
     if kind == "procedural":
@@ -124,8 +122,6 @@ def whole_images(
         return WholeImages(name, exemplars.styled, exemplars.plain, True, info)
     if plain is None:
         raise io.InputError(f"style '{name}' is unpaired: it needs a plain domain (plain=...)")
-    from sketchpatch.data import plain_domain as pd
-
     measure = str(plain.get("width_measure", "body"))
     styled_width = pd.styled_stroke_width(exemplars.styled, measure, pd.close_radius(plain))
     width = pd.target_stroke_width(plain, styled_width)

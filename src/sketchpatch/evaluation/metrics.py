@@ -28,12 +28,11 @@ from skimage.metrics import structural_similarity
 from skimage.morphology import skeletonize
 
 from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE
 from sketchpatch.strokes import estimate_stroke_width
 
-# Paper, Sec. 3.3 "Inference time": patch size p = 64 and overlap o = 16, hence stride 48.
-PATCH = 64
-OVERLAP = 16
-STRIDE = PATCH - OVERLAP
+# The quilting grid (paper Sec. 3.3): stride 48 = patch 64 - overlap 16.
+STRIDE = PATCH_SIZE - OVERLAP
 
 
 def to_grey(image: np.ndarray) -> np.ndarray:

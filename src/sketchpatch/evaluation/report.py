@@ -25,8 +25,9 @@ from PIL import Image, ImageDraw, ImageFont
 from scipy import ndimage, signal
 
 from sketchpatch.data.io import SKETCH_SUFFIXES, InputError, read_ink, read_sketch
-from sketchpatch.evaluation.metrics import OVERLAP, PATCH, score_all, to_grey
+from sketchpatch.evaluation.metrics import score_all, to_grey
 from sketchpatch.ink import ink_mask, to_paper
+from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE, PatchGrid
 
 MANIFEST = "manifest.json"
 # Blur (px) of the images matched when an output and its input differ in size: it makes
@@ -47,18 +48,18 @@ METRIC_NOTES: dict[str, str] = {
 }
 
 
-@dataclass(frozen=True)
-class Grid:
-    """The patch grid of one output: ``origin`` = ``(y, x)`` of the first patch's corner."""
-
-    patch: int = PATCH
-    overlap: int = OVERLAP
-    origin: tuple[int, int] = (0, 0)
-
-    @property
-    def stride(self) -> int:
-        """Distance in px between neighbouring patch corners."""
-        return self.patch - self.overlap
+def grid_on(
+    shape: tuple[int, int],
+    patch: int = PATCH_SIZE,
+    overlap: int = OVERLAP,
+    origin: tuple[int, int] = (0, 0),
+) -> PatchGrid:
+    """The patch grid of an output of ``shape`` ``(H, W)``: its first patch's corner at
+    ``origin`` ``(y, x)``, enough rows and columns to reach the image's far edges."""
+    stride = patch - overlap
+    rows = max(1, math.ceil((shape[0] - origin[0]) / stride))
+    cols = max(1, math.ceil((shape[1] - origin[1]) / stride))
+    return PatchGrid(patch, overlap, rows, cols, (int(origin[0]), int(origin[1])), shape)
 
 
 @dataclass
@@ -79,7 +80,7 @@ class RunItem:
     output: np.ndarray
     sketch: np.ndarray
     truth: np.ndarray | None
-    grid: Grid
+    grid: PatchGrid
     paths: dict[str, str | None] = field(default_factory=dict)
     offsets: dict[str, list[int]] = field(default_factory=dict)
 
@@ -169,15 +170,19 @@ def _read_manifest(run_dir: Path) -> dict[str, Any]:
     return manifest
 
 
-def _grid(entry: Any, where: str) -> Grid:
-    if entry is None:
-        return Grid()
+def _grid(
+    entry: Any, where: str, shape: tuple[int, int], shift: tuple[int, int] = (0, 0)
+) -> PatchGrid:
+    """The grid of a manifest entry (None: the paper's) on an output of ``shape``, its
+    origin moved by ``shift``."""
+    entry = {} if entry is None else entry
     try:
         origin = entry.get("origin", (0, 0))
-        return Grid(
-            int(entry.get("patch", PATCH)),
+        return grid_on(
+            shape,
+            int(entry.get("patch", PATCH_SIZE)),
             int(entry.get("overlap", OVERLAP)),
-            (int(origin[0]), int(origin[1])),
+            (int(origin[0]) + shift[0], int(origin[1]) + shift[1]),
         )
     except (AttributeError, TypeError, ValueError, IndexError) as err:
         raise InputError(f"{where}: bad 'grid' entry {entry!r}") from err
@@ -281,9 +286,9 @@ def load_run(
             else:
                 others["truth"] = (gt, align_offset(output, gt))
         placed = _common_canvas(output, others)
-        grid = _grid(entry.get("grid"), f"{run_dir / MANIFEST}: item {stem!r}")
-        oy, ox = placed["output"][1]
-        grid = Grid(grid.patch, grid.overlap, (grid.origin[0] + oy, grid.origin[1] + ox))
+        where = f"{run_dir / MANIFEST}: item {stem!r}"
+        canvas = placed["output"][0].shape[1:]
+        grid = _grid(entry.get("grid"), where, canvas, tuple(placed["output"][1]))
         items.append(
             RunItem(
                 stem=stem,

@@ -1,19 +1,15 @@
-"""Pairing stage: an unpaired style and a plain domain through a patch CycleGAN (Sec. 3.6).
+"""Pairing of an unpaired style (paper Sec. 3.6): every styled patch gets a generated plain
+partner from a patch CycleGAN, and the ST network trains on the pairs as in the paired case.
 
-Stages, each cached in ``cfg.paths.cache_dir`` under a key of its inputs and settings:
+Stages, each cached in the cache folder under a key of its inputs and settings:
 
-1. stroke width of the styled exemplars (``widths-<key>.json``), which sets the plain
-   domain's width when ``plain.stroke_width=auto``;
-2. styled patches and plain-domain patches, mined with ``cfg.data.mining`` (``K = 1``; each
-   domain's own ink test and crop): ``styled-<style>-<key>.npy``, ``plain-<domain>-<key>.npy``;
-3. the patch CycleGAN (:class:`sketchpatch.models.cyclegan.PatchCycleGAN`) in
-   ``cyclegan-<style>-<key>/``: ``last.ckpt`` after every epoch and on interruption (a rerun
-   resumes from it) and ``done.json`` once finished (a rerun skips the stage). The key leaves
-   out the run length (``max_epochs`` / ``max_steps``): a rerun asking for a longer run
-   continues the finished one from its ``last.ckpt``;
+1. stroke width of the styled exemplars (:mod:`sketchpatch.stages.width`), which sets the
+   plain domain's width when ``plain.stroke_width=auto``;
+2. styled patches and plain-domain patches (:func:`sketchpatch.stages.mining.mine_domain`,
+   ``K = 1``; each domain's own ink test and crop);
+3. the patch CycleGAN (:mod:`sketchpatch.stages.cyclegan`);
 4. every styled patch through ``g_ab`` (styled -> plain): ``pairs-<style>-<key>.npy``, a
-   ``(N, 2, C, p, p)`` uint8 stack (styled, generated plain), ink = 255, that the ST network
-   trains on as in the paired case.
+   ``(N, 2, C, p, p)`` uint8 stack (styled, generated plain), ink = 255.
 
 ``pairing.force=true`` reruns every stage.
 """
@@ -21,22 +17,22 @@ Stages, each cached in ``cfg.paths.cache_dir`` under a key of its inputs and set
 from __future__ import annotations
 
 import logging
-import shutil
 import time
-from dataclasses import asdict
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import hydra
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from PIL import Image
 from tqdm.auto import tqdm
 
 from sketchpatch.config_utils import file_tag, to_container
-from sketchpatch.data.datamodule import UnpairedPatchDataModule, load_patches
+from sketchpatch.data.datamodule import load_patches
 from sketchpatch.data.exemplars import Exemplars
+from sketchpatch.data.io import DEFAULT_MAX_PIXELS
 from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
@@ -47,182 +43,58 @@ from sketchpatch.data.plain_domain import (
 from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.precision import inference_precision
-from sketchpatch.stages.cache import (
-    clear_done,
-    mark_done,
-    read_done,
-    save_npy,
-    stage_key,
-    write_json,
-)
+from sketchpatch.stages.cache import save_npy, stage_key, write_json
+from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain
 from sketchpatch.stages.width import styled_width_cached
 from sketchpatch.strokes import estimate_stroke_width
-from sketchpatch.training import build_trainer
 from sketchpatch.viz import make_grid
 
 logger = logging.getLogger(__name__)
 
-# Settings that change how long a CycleGAN runs, not what it learns per step: left out of the
-# stage key so that a longer run continues a shorter finished one.
-_LENGTH_KEYS = ("max_epochs", "max_steps")
-# Trainer settings that change the trained model (all others, e.g. devices or the progress
-# bar, do not enter the stage key).
-_TRAINER_KEYS = ("limit_train_batches", "accumulate_grad_batches", "gradient_clip_val")
-# Model settings that only change logging or speed.
-_COSMETIC_MODEL_KEYS = ("log_images_every_n_steps", "channels_last")
 
+@dataclass(frozen=True)
+class PairingSettings:
+    """How stage 4 translates the styled patches, and whether to rerun the stages.
 
-# -- stage 3: CycleGAN ---------------------------------------------------------------------------
-def cyclegan_trainer_cfg(cfg: DictConfig) -> DictConfig:
-    """``cfg.trainer`` with ``cfg.pairing.trainer`` merged over it."""
-    return OmegaConf.merge(cfg.trainer, cfg.pairing.get("trainer") or {})
-
-
-def cyclegan_stage_key(
-    styled_path: Path, plain_path: Path, cfg: DictConfig, trainer_cfg: DictConfig
-) -> str:
-    """Key of the CycleGAN stage: data files, model settings, batching, seed (not length)."""
-    model = {
-        k: v for k, v in to_container(cfg.pairing.model).items() if k not in _COSMETIC_MODEL_KEYS
-    }
-    trainer = {k: to_container(trainer_cfg.get(k)) for k in _TRAINER_KEYS}
-    return stage_key(
-        {
-            "styled": styled_path.name,
-            "plain": plain_path.name,
-            "model": model,
-            "trainer": trainer,
-            "batch_size": int(cfg.pairing.batch_size),
-            "flip": bool(cfg.pairing.get("flip", True)),
-            "seed": int(cfg.seed),
-        }
-    )
-
-
-def _stage_logger_cfg(cfg: DictConfig, output_dir: Path) -> Any:
-    """The run's logger config, writing under ``<output_dir>/cyclegan``."""
-    if not cfg.get("logger"):
-        return None
-    node = OmegaConf.to_container(cfg.logger, resolve=True)
-    if "save_dir" in node:
-        node["save_dir"] = str(output_dir)
-    if "name" in node:
-        node["name"] = "cyclegan"
-    if "version" in node:
-        node["version"] = ""
-    return node
-
-
-def train_cyclegan(
-    styled_path: Path,
-    plain_path: Path,
-    cfg: DictConfig,
-    stroke_width: float,
-    style: str,
-    force: bool = False,
-) -> tuple[Path, dict[str, Any]]:
-    """Train (or reuse, or resume) the patch CycleGAN of a style.
-
-    Args:
-        styled_path, plain_path: mined ``(N, 1, C, p, p)`` stacks of domains A and B.
-        cfg: the run's config (``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``).
-        stroke_width: plain-domain stroke width, stored in the checkpoint metadata.
-        style: style name.
-        force: delete the stage's checkpoint and marker and train from scratch.
-
-    Returns:
-        ``(path of last.ckpt, contents of done.json)``.
+    Attributes:
+        batch_size: patches per forward pass.
+        precision: ``"auto"`` (bf16 where native), ``"bf16"`` or ``"32"``.
+        clean: generated plain ink below this becomes paper (faint smudges; 0: keep).
+        accelerator: the training run's accelerator (``"gpu"``/``"cuda"``/``"auto"`` use
+            CUDA when there is one).
+        progress: show a progress bar.
+        force: rerun every stage.
     """
-    trainer_cfg = cyclegan_trainer_cfg(cfg)
-    key = cyclegan_stage_key(styled_path, plain_path, cfg, trainer_cfg)
-    stage = Path(cfg.paths.cache_dir) / f"cyclegan-{file_tag(style)}-{key}"
-    last = stage / "last.ckpt"
-    length = {k: to_container(trainer_cfg.get(k)) for k in _LENGTH_KEYS}
-    if force and stage.exists():
-        logger.info("pairing.force: training the CycleGAN again in %s", stage)
-        shutil.rmtree(stage)
-    ckpt_path = None
-    info = read_done(stage)
-    if info is not None:
-        if info.get("length") == length:
-            logger.info(
-                "reusing finished CycleGAN stage %s (epoch %d, step %d)",
-                last,
-                info["epoch"],
-                info["global_step"],
-            )
-            return last, info
-        logger.info(
-            "CycleGAN stage %s finished with %s; continuing from its last.ckpt to %s",
-            stage,
-            info.get("length"),
-            length,
+
+    batch_size: int = 256
+    precision: str = "auto"
+    clean: float = 0.0
+    accelerator: str = "cpu"
+    progress: bool = True
+    force: bool = False
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig) -> PairingSettings:
+        """From a ``train.yaml``-shaped config (``pairing.infer``, ``pairing.force``,
+        ``trainer``)."""
+        infer = cfg.pairing.get("infer") or {}
+        return cls(
+            batch_size=int(infer.get("batch_size", 256)),
+            precision=str(infer.get("precision", "auto")),
+            clean=float(infer.get("clean", 0.0)),
+            accelerator=str(cfg.trainer.get("accelerator", "cpu")),
+            progress=bool(cfg.trainer.get("enable_progress_bar", True)),
+            force=bool(cfg.pairing.get("force", False)),
         )
-        clear_done(stage)
-        ckpt_path = last
-    elif last.exists():
-        step = int(torch.load(last, map_location="cpu", weights_only=True)["global_step"])
-        logger.info("resuming the interrupted CycleGAN stage from %s (step %d)", last, step)
-        ckpt_path = last
 
-    output_dir = Path(cfg.paths.output_dir)
-    model = hydra.utils.instantiate(
-        cfg.pairing.model, exemplar_stroke_width=stroke_width, style=style, seed=int(cfg.seed)
-    )
-    datamodule = UnpairedPatchDataModule(
-        str(styled_path),
-        str(plain_path),
-        flip=bool(cfg.pairing.get("flip", True)),
-        batch_size=int(cfg.pairing.batch_size),
-        num_workers=cfg.pairing.get("num_workers", cfg.data.num_workers),
-        seed=int(cfg.seed),
-    )
-    stage_cfg = OmegaConf.create(
-        {
-            "callbacks": {
-                "last_checkpoint": {
-                    "_target_": "sketchpatch.callbacks.LastCheckpoint",
-                    "dirpath": str(stage),
-                    "every_n_steps": int(cfg.pairing.get("checkpoint_every_n_steps", 1000)),
-                }
-            },
-            "logger": _stage_logger_cfg(cfg, output_dir),
-        }
-    )
-    trainer = build_trainer(stage_cfg, trainer_cfg, output_dir=str(output_dir / "cyclegan"))
-    start = time.perf_counter()
-    trainer.fit(model, datamodule=datamodule, ckpt_path=str(ckpt_path) if ckpt_path else None)
-    if trainer.interrupted or not last.exists():
-        raise RuntimeError(f"CycleGAN training did not finish; rerun to resume from {last}")
-    info = {
-        "global_step": int(trainer.global_step),
-        "epoch": int(trainer.current_epoch),
-        "length": length,
-        "seconds": round(time.perf_counter() - start, 1),
-        "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
-        "styled": styled_path.name,
-        "plain": plain_path.name,
-    }
-    if trainer.is_global_zero:
-        mark_done(stage, info)
-        logger.info(
-            "CycleGAN stage done in %.1f s (epoch %d, step %d): %s",
-            info["seconds"],
-            info["epoch"],
-            info["global_step"],
-            last,
-        )
-    return last, info
+    def device(self) -> torch.device:
+        """Where stage 4 runs."""
+        use_cuda = self.accelerator in ("gpu", "cuda", "auto") and torch.cuda.is_available()
+        return torch.device("cuda" if use_cuda else "cpu")
 
 
-# -- stage 4: pairing ---------------------------------------------------------------------------
-def _device(cfg: DictConfig) -> torch.device:
-    accel = str(cfg.trainer.get("accelerator", "cpu"))
-    use_cuda = accel in ("gpu", "cuda", "auto") and torch.cuda.is_available()
-    return torch.device("cuda" if use_cuda else "cpu")
-
-
+# -- stage 4: generated plain partners ------------------------------------------------------------
 def generate_plain(
     ckpt: Path,
     styled: np.ndarray,
@@ -269,21 +141,33 @@ def generate_plain(
 def pair_patches(
     ckpt: Path,
     styled_path: Path,
-    cfg: DictConfig,
-    stage_key: str,
+    cyclegan_key: str,
     style: str,
-    force: bool = False,
+    settings: PairingSettings,
+    cache_dir: Path,
 ) -> Path:
-    """Stage 4: the paired stack ``pairs-<style>-<key>.npy`` (styled, generated plain)."""
-    infer = cfg.pairing.get("infer") or {}
-    device = _device(cfg)
-    bf16 = inference_precision(str(infer.get("precision", "auto")), device) == "bf16"
-    clean = float(infer.get("clean", 0.0))
+    """Stage 4: the paired stack ``pairs-<style>-<key>.npy`` (styled, generated plain).
+
+    Args:
+        ckpt: the CycleGAN checkpoint.
+        styled_path: the mined ``(N, 1, C, p, p)`` styled stack.
+        cyclegan_key: names the CycleGAN's stage and step (enters the key).
+        style: style name.
+        settings: translation settings.
+        cache_dir: cache folder.
+    """
+    device = settings.device()
+    bf16 = inference_precision(settings.precision, device) == "bf16"
     key = stage_key(
-        {"styled": styled_path.name, "cyclegan": stage_key, "bf16": bf16, "clean": clean}
+        {
+            "styled": styled_path.name,
+            "cyclegan": cyclegan_key,
+            "bf16": bf16,
+            "clean": settings.clean,
+        }
     )
-    path = Path(cfg.paths.cache_dir) / f"pairs-{file_tag(style)}-{key}.npy"
-    if path.exists() and not force:
+    path = Path(cache_dir) / f"pairs-{file_tag(style)}-{key}.npy"
+    if path.exists() and not settings.force:
         logger.info("reusing %d paired patches from %s", len(load_patches(path)), path)
         return path
     styled = load_patches(styled_path)
@@ -291,11 +175,11 @@ def pair_patches(
     pairs = generate_plain(
         ckpt,
         styled,
-        batch_size=int(infer.get("batch_size", 256)),
+        batch_size=settings.batch_size,
         bf16=bf16,
         device=device,
-        progress=bool(cfg.trainer.get("enable_progress_bar", True)),
-        clean=clean,
+        progress=settings.progress,
+        clean=settings.clean,
     )
     save_npy(pairs, path)
     logger.info(
@@ -343,46 +227,62 @@ def save_pairs_preview(pairs: np.ndarray, path: Path, n: int = 32, seed: int = 0
 
 
 # -- all stages ---------------------------------------------------------------------------------
-def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, float]:
+def pair_unpaired_style(
+    exemplars: Exemplars,
+    plain: Mapping[str, Any],
+    style: Mapping[str, Any],
+    mining: MiningConfig,
+    stage: CycleGANStage,
+    settings: PairingSettings,
+    cache_dir: Path,
+    output_dir: Path,
+    channels: int = 1,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+) -> tuple[Path, float]:
     """Run the pairing stages for an unpaired style (see the module docstring).
 
     Args:
         exemplars: the styled exemplars (``exemplars.plain`` is None).
-        cfg: the training config (``plain``, ``pairing``, ``data``, ``trainer``, ``paths``).
+        plain: the plain domain's node (``conf/plain/``).
+        style: the style's node (``conf/style/``).
+        mining: mining settings of both domains.
+        stage: how the CycleGAN trains.
+        settings: stage 4 settings and ``force``.
+        cache_dir: cache folder of every stage.
+        output_dir: the run folder (``cyclegan/pairing.json``, ``cyclegan/pairs.png``).
+        channels, max_pixels: how the plain domain's images are read.
 
     Returns:
         ``(path of the (N, 2, C, p, p) uint8 pairs, stroke width in px of the generated plain
         patches)``: what the ST network is trained on, so what ``stroke.adjust=auto``
         matches a sketch to (the plain domain's width when it cannot be measured).
     """
-    cache_dir = Path(cfg.paths.cache_dir)
-    output_dir = Path(cfg.paths.output_dir)
-    force = bool(cfg.pairing.get("force", False))
-    plain_cfg, style_cfg = to_container(cfg.plain), to_container(cfg.style)
-    mining = MiningConfig(**to_container(cfg.data.mining))
-    style = exemplars.name
+    cache_dir, output_dir, force = Path(cache_dir), Path(output_dir), settings.force
+    plain_cfg, style_cfg = dict(plain), dict(style)
+    name = exemplars.name
+    seed = stage.seed
 
     measure = str(plain_cfg.get("width_measure", "body"))
     radius = close_radius(plain_cfg, mining.patch_size)
     styled_width = styled_width_cached(exemplars.styled, measure, radius, cache_dir, force)
     target = target_stroke_width(plain_cfg, styled_width)
-    domain = build_plain_domain(
-        plain_cfg, style_cfg, target, int(cfg.data.channels), int(cfg.data.max_pixels)
-    )
+    domain = build_plain_domain(plain_cfg, style_cfg, target, channels, max_pixels)
     check_widths(target, domain.stroke_width, float(plain_cfg.get("max_width_ratio", 1.5)))
 
     styled_path = mine_domain(
-        exemplars.styled, mining, cache_dir, f"styled-{file_tag(style)}", force
+        exemplars.styled, mining, cache_dir, f"styled-{file_tag(name)}", force
     )
     plain_path = mine_domain(
         domain.images, mining, cache_dir, f"plain-{file_tag(domain.name)}", force
     )
-    ckpt, info = train_cyclegan(styled_path, plain_path, cfg, domain.stroke_width, style, force)
-    stage_key = f"{ckpt.parent.name}:{info['global_step']}"
-    pairs_path = pair_patches(ckpt, styled_path, cfg, stage_key, style, force)
+    ckpt, info = train_cyclegan(
+        styled_path, plain_path, stage, cache_dir, output_dir, domain.stroke_width, name, force
+    )
+    cyclegan_key = f"{ckpt.parent.name}:{info['global_step']}"
+    pairs_path = pair_patches(ckpt, styled_path, cyclegan_key, name, settings, cache_dir)
 
     pairs = load_patches(pairs_path)
-    stats = pair_statistics(pairs, seed=int(cfg.seed))
+    stats = pair_statistics(pairs, seed=seed)
     logger.info(
         "pairs: %d; ink fraction styled %.3f, generated plain %.3f; generated plain stroke "
         "width %.1f px (plain domain %.1f px)",
@@ -392,7 +292,7 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
         stats["width_plain"],
         domain.stroke_width,
     )
-    preview = save_pairs_preview(pairs, output_dir / "cyclegan" / "pairs.png", seed=int(cfg.seed))
+    preview = save_pairs_preview(pairs, output_dir / "cyclegan" / "pairs.png", seed=seed)
     logger.info("pair preview (styled | generated plain): %s", preview)
     write_json(
         {
@@ -416,13 +316,18 @@ def pair_unpaired_style(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, fl
     return pairs_path, stats["width_plain"] or domain.stroke_width
 
 
-__all__ = [
-    "cyclegan_stage_key",
-    "cyclegan_trainer_cfg",
-    "generate_plain",
-    "pair_patches",
-    "pair_statistics",
-    "pair_unpaired_style",
-    "save_pairs_preview",
-    "train_cyclegan",
-]
+def pair_from_config(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, float]:
+    """:func:`pair_unpaired_style` with its arguments read from a ``train.yaml``-shaped config
+    (``plain``, ``style``, ``data``, ``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``)."""
+    return pair_unpaired_style(
+        exemplars,
+        to_container(cfg.plain),
+        to_container(cfg.style),
+        MiningConfig(**to_container(cfg.data.mining)),
+        CycleGANStage.from_config(cfg),
+        PairingSettings.from_config(cfg),
+        Path(cfg.paths.cache_dir),
+        Path(cfg.paths.output_dir),
+        channels=int(cfg.data.channels),
+        max_pixels=int(cfg.data.max_pixels),
+    )
