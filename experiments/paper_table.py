@@ -55,8 +55,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data import io
-from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
+from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import contact_sheet, mean_metrics
 from sketchpatch.inference.methods import load_st_generator

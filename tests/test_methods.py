@@ -26,7 +26,7 @@ from sketchpatch.baselines.nst import (
     vgg_features,
 )
 from sketchpatch.baselines.patchwise import cut_tiles, join_tiles, translate_tiles
-from sketchpatch.data.whole_images import aligned_grid, procedural_glyphs
+from sketchpatch.data.glyph_grids import aligned_grid, procedural_glyphs
 from sketchpatch.inference.methods import MethodUnavailable, build_method
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
@@ -212,8 +212,8 @@ def test_rotated_stack_and_glyph_sets():
 
 
 def test_style_image_sources(tmp_path, paired_images):
-    from sketchpatch.baselines.style_images import style_images
     from sketchpatch.data.io import InputError
+    from sketchpatch.data.style_source import style_images
 
     styled, plain = paired_images
     files = {
@@ -221,9 +221,9 @@ def test_style_image_sources(tmp_path, paired_images):
         "plain": str(write_paper_png(tmp_path / "p.png", plain)),
     }
     pair = style_images(files)
-    assert pair.aligned and pair.styled.shape == pair.plain.shape == styled.shape
+    assert pair.aligned and pair.styled[0].shape == pair.plain[0].shape == styled.shape
     grids = style_images({"builtin": "double", "glyphs": True, "stroke_width": 3})
-    assert grids.aligned and grids.styled.shape == grids.plain.shape
+    assert grids.aligned and grids.styled[0].shape == grids.plain[0].shape
     assert grids.style_info == PROCEDURAL
     with pytest.raises(InputError, match="no style exemplar"):
         style_images({})

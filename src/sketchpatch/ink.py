@@ -5,6 +5,8 @@ Convention: ``float32`` arrays ``(C, H, W)`` in ``[0, 1]``, ink = 1, paper = 0.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import torch
 
@@ -85,3 +87,12 @@ def to_paper(ink: np.ndarray) -> np.ndarray:
     """Internal ``(C, H, W)`` ink -> ``(H, W)`` or ``(H, W, 3)`` uint8 black-on-white image."""
     img = 255 - to_uint8(ink)
     return img[0] if img.shape[0] == 1 else np.moveaxis(img, 0, -1)
+
+
+def repeat_channels(images: Sequence[np.ndarray], channels: int) -> list[np.ndarray]:
+    """Repeat single-channel ``(1, H, W)`` images to ``channels`` (procedural and glyph images
+    are grey); others are returned as they are."""
+    return [
+        np.repeat(im, channels, axis=0) if im.shape[0] == 1 and channels > 1 else im
+        for im in images
+    ]

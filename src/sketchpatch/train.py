@@ -19,8 +19,8 @@ from omegaconf import DictConfig
 from sketchpatch.cli import exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data.datamodule import PairedPatchDataModule
-from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
+from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config

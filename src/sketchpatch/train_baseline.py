@@ -1,7 +1,7 @@
 """``python -m sketchpatch.train_baseline baseline=fscg|pbcg style=<name>``: train a baseline.
 
 * ``fscg``: the full-sketch CycleGAN (paper Sec. 4.2) on whole styled and plain glyphs
-  (:mod:`sketchpatch.data.whole_images`), each rotated in ``fscg.rotation_step`` degree steps
+  (:mod:`sketchpatch.data.style_source`), each rotated in ``fscg.rotation_step`` degree steps
   and normalised to ``fscg.resolution`` px (:mod:`sketchpatch.baselines.fscg`); checkpoint in
   ``<output_dir>/checkpoints/last.ckpt`` (kind ``fscg``).
 * ``pbcg``: the patch CycleGAN whose plain-to-styled generator is the PBCG baseline. For an

@@ -18,9 +18,8 @@ from omegaconf import DictConfig, OmegaConf
 from sketchpatch.baselines.fscg import rotated_stack_cached
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
-from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.mining import MiningConfig
-from sketchpatch.data.whole_images import whole_images
+from sketchpatch.data.style_source import load_exemplars, whole_images
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config

@@ -28,9 +28,8 @@ from scipy import ndimage as ndi
 from skimage.morphology import disk
 
 from sketchpatch.data import io, typeface
-from sketchpatch.data.exemplars import repeat_channels
 from sketchpatch.data.procedural import stroke_library
-from sketchpatch.ink import crop_to_ink
+from sketchpatch.ink import crop_to_ink, repeat_channels
 from sketchpatch.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)

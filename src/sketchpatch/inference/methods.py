@@ -36,10 +36,10 @@ from sketchpatch.baselines.nst import (
     style_transfer,
 )
 from sketchpatch.baselines.patchwise import translate_tiles
-from sketchpatch.baselines.style_images import style_images
 from sketchpatch.config_utils import to_container
 from sketchpatch.data.io import InputError
 from sketchpatch.data.procedural import STYLE_NAMES
+from sketchpatch.data.style_source import style_images
 from sketchpatch.inference.predict import StylizeModule
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.inference.translator import torch_translator
@@ -123,6 +123,15 @@ def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any]
     if seed is None:
         seed = torch.zeros(channels, patch, patch, dtype=torch.uint8)
     return generator.eval(), meta, seed.float().div(255).cpu().numpy()
+
+
+def fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
+    """Plain version of each styled glyph by a full-sketch CycleGAN's ``g_ab`` (the plain grid
+    of an Image Analogies / NST exemplar ``font=... fscg=CKPT``)."""
+    g_ab, meta = load_generator(ckpt, kind="fscg", prefix="g_ab.")
+    translate = torch_translator(g_ab)
+    res, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
+    return [translate_whole(g, translate, res, fill).styled for g in styled]
 
 
 def _style_info(meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -282,7 +291,7 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
     """
     opts = dict(options or {})
     channels = int(opts.get("channels", 1))
-    images = style_images(opts.get("exemplar") or {}, channels)
+    images = style_images(opts.get("exemplar") or {}, channels, fscg_plain)
     if images.plain is None:
         raise InputError(
             "method image_analogies needs A and A': image_analogies.exemplar.plain=FILE "
@@ -298,7 +307,7 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
         if not ink_mask(ink).any():
             return StylizeResult(styled=ink.copy(), empty=True)
         return StylizeResult(
-            styled=run_image_analogies(images.plain, images.styled, ink, **params)
+            styled=run_image_analogies(images.plain[0], images.styled[0], ink, **params)
         )
 
     settings = {"exemplar_source": images.source, "aligned": images.aligned, **params}
@@ -322,7 +331,7 @@ def nst(options: Mapping[str, Any]) -> StylizeModule:
         features = load_vgg19_features(opts.get("weights"))
     except NSTUnavailable as err:
         raise MethodUnavailable(str(err)) from None
-    images = style_images(opts.get("exemplar") or {}, 1)
+    images = style_images(opts.get("exemplar") or {}, 1, fscg_plain)
     fields = NSTSettings.__dataclass_fields__
     settings = NSTSettings(
         **{k: (tuple(v) if k.endswith("_layers") else v) for k, v in opts.items() if k in fields}
@@ -332,7 +341,7 @@ def nst(options: Mapping[str, Any]) -> StylizeModule:
         if not ink_mask(ink).any():
             return StylizeResult(styled=ink.copy(), empty=True)
         with torch.autocast(device.type, enabled=False):
-            out = style_transfer(ink, images.styled, features, settings, device=device)
+            out = style_transfer(ink, images.styled[0], features, settings, device=device)
         return StylizeResult(styled=np.repeat(out, ink.shape[0], axis=0))
 
     record = {"exemplar_source": images.source, "weights": str(opts.get("weights"))}

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from sketchpatch.data.datamodule import load_patches
-from sketchpatch.data.exemplars import Exemplars
 from sketchpatch.data.mining import MiningConfig, mine_exemplars
+from sketchpatch.data.style_source import StyleSource
 from sketchpatch.stages.cache import content_key, save_npy
 from sketchpatch.strokes import estimate_stroke_width
 
@@ -63,7 +63,7 @@ def mine_cached(
     return path
 
 
-def mine_paired(exemplars: Exemplars, mining: MiningConfig, cache_dir: str | Path) -> Path:
+def mine_paired(exemplars: StyleSource, mining: MiningConfig, cache_dir: str | Path) -> Path:
     """Mine (styled, plain) patch pairs with identical transforms; cached."""
     assert exemplars.plain is not None
     pairs = list(zip(exemplars.styled, exemplars.plain, strict=True))
@@ -114,7 +114,7 @@ def mine_domain(
     return path
 
 
-def plain_stroke_width(exemplars: Exemplars) -> float:
+def plain_stroke_width(exemplars: StyleSource) -> float:
     """Median stroke width (px) of the plain exemplars (styled ones when unpaired)."""
     images = exemplars.plain if exemplars.plain is not None else exemplars.styled
     return float(np.median([estimate_stroke_width(im) for im in images]))

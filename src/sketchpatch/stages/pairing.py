@@ -31,7 +31,6 @@ from tqdm.auto import tqdm
 
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import load_patches
-from sketchpatch.data.exemplars import Exemplars
 from sketchpatch.data.io import DEFAULT_MAX_PIXELS
 from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.plain_domain import (
@@ -40,6 +39,7 @@ from sketchpatch.data.plain_domain import (
     close_radius,
     target_stroke_width,
 )
+from sketchpatch.data.style_source import StyleSource
 from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.precision import inference_precision
@@ -228,7 +228,7 @@ def save_pairs_preview(pairs: np.ndarray, path: Path, n: int = 32, seed: int = 0
 
 # -- all stages ---------------------------------------------------------------------------------
 def pair_unpaired_style(
-    exemplars: Exemplars,
+    exemplars: StyleSource,
     plain: Mapping[str, Any],
     style: Mapping[str, Any],
     mining: MiningConfig,
@@ -316,7 +316,7 @@ def pair_unpaired_style(
     return pairs_path, stats["width_plain"] or domain.stroke_width
 
 
-def pair_from_config(exemplars: Exemplars, cfg: DictConfig) -> tuple[Path, float]:
+def pair_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float]:
     """:func:`pair_unpaired_style` with its arguments read from a ``train.yaml``-shaped config
     (``plain``, ``style``, ``data``, ``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``)."""
     return pair_unpaired_style(

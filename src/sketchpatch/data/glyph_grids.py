@@ -1,15 +1,5 @@
-"""Whole-image exemplars of a style for the baselines that see whole sketches.
-
-The full-sketch CycleGAN trains on whole glyphs; Image Analogies and neural style transfer take
-a styled image (and a plain one) such as a 6x6 glyph grid (paper, Sec. 4.2). This module turns
-a ``style`` (+ ``plain``) config node into such images:
-
-* ``procedural``: the 36 glyphs A-Z, 0-9 drawn as monoline strokes
-  (:func:`sketchpatch.data.procedural.glyph_sheet`) and decorated by the style, so plain and
-  styled glyphs are aligned;
-* ``typeface`` / ``unpaired``: the styled glyphs or images, and the plain domain of the
-  ``plain`` node (plain typeface glyphs, stroke library, folder), not aligned;
-* ``paired``: the exemplar images themselves, aligned.
+"""Glyph images for the baselines that see whole sketches (paper Sec. 4.2): the 36 glyphs
+A-Z, 0-9 of a built-in style, and the 6x6 grid they are shown in.
 
 Images are ``float32`` ``(C, H, W)`` in [0, 1], ink = 1.
 """
@@ -17,15 +7,10 @@ Images are ``float32`` ``(C, H, W)`` in [0, 1], ink = 1.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
-from sketchpatch.data import io
-from sketchpatch.data import plain_domain as pd
-from sketchpatch.data.exemplars import load_exemplars, repeat_channels
 from sketchpatch.data.procedural import apply_style, glyph_sheet
 from sketchpatch.ink import INK_THRESHOLD, ink_bbox
 
@@ -34,25 +19,6 @@ GLYPHS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
 # Side of the square canvas of one drawn glyph, in stroke widths (glyphs are at most 20 w
 # tall, see glyph_sheet; the rest is room for the style's ornaments).
 GLYPH_CANVAS_WIDTHS = 28
-
-
-@dataclass
-class WholeImages:
-    """Styled and plain whole images of one style.
-
-    Attributes:
-        name: style name.
-        styled: ``(C, H, W)`` ink images of the styled domain.
-        plain: those of the plain domain.
-        aligned: True when ``plain[i]`` is the plain version of ``styled[i]``.
-        style_info: ``{"kind", "pattern"}`` (ground truth of procedural styles).
-    """
-
-    name: str
-    styled: list[np.ndarray]
-    plain: list[np.ndarray]
-    aligned: bool
-    style_info: dict[str, Any] = field(default_factory=dict)
 
 
 def procedural_glyphs(
@@ -78,55 +44,6 @@ def procedural_glyphs(
     plain = [glyph_sheet(ch, width=side, stroke_width=stroke_width, height=side) for ch in charset]
     styled = [apply_style(p, pattern, stroke_width=stroke_width, seed=seed) for p in plain]
     return styled, plain
-
-
-def whole_images(
-    style: Mapping[str, Any],
-    plain: Mapping[str, Any] | None = None,
-    channels: int = 1,
-    max_pixels: int = io.DEFAULT_MAX_PIXELS,
-    glyph_canvas: int | None = None,
-) -> WholeImages:
-    """The whole styled and plain images that a ``style`` (+ ``plain``) config describes.
-
-    Args:
-        style: the ``style`` node (``kind`` procedural, paired, unpaired or typeface).
-        plain: the ``plain`` node, needed for unpaired and typeface styles.
-        channels: channels of the returned images.
-        max_pixels: largest image read.
-        glyph_canvas: side of a drawn glyph for procedural styles (None: from the stroke width).
-
-    Raises:
-        io.InputError: bad files or fonts, or no ``plain`` node where one is needed.
-    """
-    kind = style.get("kind")
-    name = str(style.get("name", kind))
-    if kind == "procedural":
-        styled, plain_images = procedural_glyphs(
-            str(style["pattern"]),
-            float(style.get("stroke_width", 6)),
-            canvas=glyph_canvas,
-            seed=int(style.get("seed", 0)),
-        )
-        info = {"kind": "procedural", "pattern": str(style["pattern"])}
-        return WholeImages(
-            name,
-            repeat_channels(styled, channels),
-            repeat_channels(plain_images, channels),
-            True,
-            info,
-        )
-    exemplars = load_exemplars(style, channels, max_pixels)
-    info = {"kind": str(kind), "pattern": None}
-    if exemplars.plain is not None:
-        return WholeImages(name, exemplars.styled, exemplars.plain, True, info)
-    if plain is None:
-        raise io.InputError(f"style '{name}' is unpaired: it needs a plain domain (plain=...)")
-    measure = str(plain.get("width_measure", "body"))
-    styled_width = pd.styled_stroke_width(exemplars.styled, measure, pd.close_radius(plain))
-    width = pd.target_stroke_width(plain, styled_width)
-    domain = pd.build_plain_domain(plain, style, width, channels, max_pixels)
-    return WholeImages(name, exemplars.styled, domain.images, False, info)
 
 
 def aligned_grid(
