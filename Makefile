@@ -31,10 +31,10 @@ format: install  ## apply ruff fixes and formatting
 	$(BIN)/ruff format src tests experiments
 
 demo: install  ## train a small model on a built-in style and stylize the sample sketches
-	$(BIN)/python experiments/demo.py
+	$(BIN)/python -m experiments.demo.demo.run
 
-bench: install  ## training and stylization speed benchmarks -> experiments/results/bench.{json,md}
-	$(BIN)/python experiments/bench.py
+bench: install  ## training and stylization speed benchmarks -> experiments/speed/bench/bench.{json,md}
+	$(BIN)/python -m experiments.speed.bench.run
 
 clean:  ## remove build products and caches (keeps .venv)
 	rm -rf build dist *.egg-info .pytest_cache .ruff_cache outputs multirun

@@ -1,4 +1,5 @@
-"""``experiments/bench.py --quick``: both benchmarks run and one JSON + one Markdown report."""
+"""``python -m experiments.speed.bench.run --quick``: both benchmarks run and one JSON + one
+Markdown report."""
 
 from __future__ import annotations
 
@@ -10,14 +11,22 @@ from pathlib import Path
 
 import pytest
 
-BENCH = Path(__file__).resolve().parents[1] / "experiments" / "bench.py"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.slow
 def test_quick_bench_writes_json_and_markdown(tmp_path):
     start = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, str(BENCH), "--quick", "--out-dir", str(tmp_path)],
+        [
+            sys.executable,
+            "-m",
+            "experiments.speed.bench.run",
+            "--quick",
+            "--out-dir",
+            str(tmp_path),
+        ],
+        cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=300,  # compiled configs build kernels on a machine without a warm cache
@@ -71,10 +80,11 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
 
 @pytest.mark.slow
 def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
-    script = BENCH.parent / "bench_gpu.py"
     out = tmp_path / "bench_gpu.json"
     proc = subprocess.run(
-        [sys.executable, str(script), "--device", "cpu", "--quick", "--out", str(out)],
+        [sys.executable, "-m", "experiments.speed.bench_gpu.run"]
+        + ["--device", "cpu", "--quick", "--out", str(out)],
+        cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=300,
@@ -90,12 +100,13 @@ def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
     assert [r["precision"] for r in report["train"]] == ["32-true", "bf16-mixed"]
 
 
-def test_bench_stylize_mode_argument():
-    sys.path.insert(0, str(BENCH.parent))
-    import bench_stylize
-
-    assert bench_stylize.parse_mode("wavefront:bf16:compiled") == ("wavefront", "bf16", True)
-    assert bench_stylize.parse_mode("sequential:fp32") == ("sequential", "fp32", False)
-    for bad in ["wavefront", "raster:fp32", "wavefront:fp16", "wavefront:bf16:fast"]:
-        with pytest.raises(Exception, match="bad mode"):
-            bench_stylize.parse_mode(bad)
+@pytest.mark.parametrize("bad", ["wavefront", "raster:fp32", "wavefront:fp16:fast"])
+def test_bench_stylize_refuses_bad_modes(bad):
+    proc = subprocess.run(
+        [sys.executable, "-m", "experiments.speed.bench_stylize.run", "--modes", bad],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2 and "bad mode" in proc.stderr

@@ -16,6 +16,7 @@ import numpy as np
 
 from sketchpatch.inference.sketch import StylizeResult, stroke_iterations
 from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.quilting.cleanup import clean_paper
 from sketchpatch.quilting.grid import CANVAS_PAD, PATCH_SIZE, PatchGrid, build_canvas, place_back
 from sketchpatch.quilting.quilt import QuiltInfo, Translator
 from sketchpatch.strokes import adjust_stroke_weight
@@ -57,6 +58,8 @@ def translate_tiles(
     stroke_adjust: int | str = 0,
     exemplar_width: float = 0.0,
     threshold: float = INK_THRESHOLD,
+    blank_empty: bool = False,
+    clean_level: float = 0.0,
 ) -> StylizeResult:
     """Translate every patch of a non-overlapping grid independently (PBCG / pix2pix).
 
@@ -71,6 +74,10 @@ def translate_tiles(
         stroke_adjust: ``"auto"`` or dilation (> 0) / erosion (< 0) iterations, as for ST.
         exemplar_width: the training plain stroke width (for ``stroke_adjust="auto"``).
         threshold: a patch is non-empty when some pixel exceeds this.
+        blank_empty: untranslated patches become paper (their faint ink below ``threshold``
+            is dropped) instead of staying as they are.
+        clean_level: output ink fainter than this where the sketch is paper becomes paper
+            (:func:`sketchpatch.quilting.cleanup.clean_paper`, as after quilting); 0: off.
 
     Returns:
         A :class:`~sketchpatch.inference.sketch.StylizeResult` with the input's shape; ``grid`` has
@@ -89,7 +96,7 @@ def translate_tiles(
     todo = np.arange(len(tiles))
     if not translate_empty:
         todo = todo[(tiles.max(axis=(1, 2, 3)) > threshold)]
-    out = tiles.copy()
+    out = np.zeros_like(tiles) if blank_empty else tiles.copy()
     calls = 0
     for start in range(0, len(todo), max(1, max_batch)):
         idx = todo[start : start + max_batch]
@@ -99,8 +106,11 @@ def translate_tiles(
     level_map = np.full((grid.rows, grid.cols), -1, dtype=np.int64)
     level_map.flat[todo] = 0
     info = QuiltInfo(translated=len(todo), levels=1, calls=calls, level_map=level_map)
+    styled = place_back(styled_canvas, grid)
+    if clean_level > 0:
+        styled = clean_paper(styled, sketch, clean_level)
     return StylizeResult(
-        styled=place_back(styled_canvas, grid),
+        styled=styled,
         grid=grid,
         info=info,
         canvas=canvas,
