@@ -1,6 +1,6 @@
 channels: 1              # 3 keeps colour end to end (natural media, paper Fig. 12)
 max_pixels: 40000000     # refuse larger images (decompression bombs)
-mining:                  # paper Sec. 3.1 / REFERENCE.md "Patch mining"
+mining:                  # paper Sec. 3.1 / the reference implementation's mining
   patch_size: 64
   stride: 8              # p = 8
   rotation_step: 8.0     # d = 8 degrees

@@ -7,7 +7,8 @@ pix2pix:
   pad: ${grid.pad}
   translate_empty: false
 stylizer:
-  _target_: sketchpatch.inference.methods.pix2pix
+  _target_: sketchpatch.inference.methods.patchwise
+  name: pix2pix
   ckpt: ${oc.select:ckpt,null}
   pad: ${pix2pix.pad}
   max_batch: ${batch}

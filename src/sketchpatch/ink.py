@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 # Reference behaviour: a pixel counts as ink above 50 / 255 on the inverted image when
-# cropping (REFERENCE.md, "Image conventions").
+# cropping (the reference implementation's image conventions).
 INK_THRESHOLD = 50 / 255
 
 

@@ -37,7 +37,7 @@ MODES = [
     ("wavefront", "bf16"),
     ("wavefront", "bf16", True),
 ]
-# The paper's generator (REFERENCE.md "Networks and losses").
+# The paper's generator (the reference implementation's networks).
 PAPER_NGF, PAPER_BLOCKS = 64, 9
 
 

@@ -71,7 +71,7 @@ class PairedPatchDataModule(_PatchDataModule):
 
     Args:
         patches_path: ``.npy`` of ``(N, 2, C, p, p)`` uint8 (styled, plain), ink = 255, as
-            written by :func:`sketchpatch.data.mining.mine_cached` or by the pairing stage.
+            written by :func:`sketchpatch.stages.mining.mine_cached` or by the pairing stage.
         hybrid_rule, delta, flip: see :class:`HybridPatchDataset`.
         batch_size, num_workers, seed: loader settings.
     """

@@ -4,10 +4,10 @@
 names one of the builders below as the ``stylizer`` node's ``_target_``.
 
 * :func:`st`: ST checkpoint, hybrid quilting over overlapping patches (the paper's method);
-* :func:`pbcg`: patch CycleGAN checkpoint, its plain-to-styled ``g_ba`` on independent
-  non-overlapping patches (Sec. 4.2);
-* :func:`pix2pix`: ST checkpoint (typically trained with ``data.hybrid.rule=none``) on
-  independent non-overlapping patches (supplementary);
+* :func:`patchwise` ``pbcg``: patch CycleGAN checkpoint, its plain-to-styled ``g_ba`` on
+  independent non-overlapping patches (Sec. 4.2);
+* :func:`patchwise` ``pix2pix``: ST checkpoint (typically trained with
+  ``data.hybrid.rule=none``) on independent non-overlapping patches (supplementary);
 * :func:`fscg`: full-sketch CycleGAN checkpoint on the whole sketch (Sec. 4.2);
 * :func:`image_analogies`: Hertzmann et al. 2001 with A / A' from ``image_analogies.exemplar``;
 * :func:`nst`: Gatys et al. 2016, only with local VGG-19 weights (``nst.weights=PATH``).
@@ -206,15 +206,16 @@ def st(
     )
 
 
-def _patchwise(
+def patchwise(
     name: str,
     ckpt: str | Path | None,
-    pad: int,
-    max_batch: int,
-    translate_empty: bool,
-    stroke_adjust: int | str,
+    pad: int = CANVAS_PAD,
+    max_batch: int = MAX_BATCH,
+    translate_empty: bool = False,
+    stroke_adjust: int | str = 0,
 ) -> StylizeModule:
-    """PBCG / pix2pix: a generator on independent non-overlapping patches."""
+    """A generator on independent non-overlapping patches: ``name="pbcg"`` (the patch
+    CycleGAN's ``g_ba``, Sec. 4.2) or ``"pix2pix"`` (an ST generator, supplementary)."""
     ckpt = _require_ckpt(ckpt, name)
     generator, meta = load_generator(ckpt, kind=CHECKPOINT_KIND[name])
     adjust = stroke_adjust if stroke_adjust == "auto" else int(stroke_adjust)
@@ -239,28 +240,6 @@ def _patchwise(
         _style_info(meta),
         _manifest(name, meta.get("style", ""), ckpt, {"grid_pad": int(pad)}),
     )
-
-
-def pbcg(
-    ckpt: str | Path | None,
-    pad: int = CANVAS_PAD,
-    max_batch: int = MAX_BATCH,
-    translate_empty: bool = False,
-    stroke_adjust: int | str = 0,
-) -> StylizeModule:
-    """Patch CycleGAN baseline (Sec. 4.2): its ``g_ba`` on independent patches."""
-    return _patchwise("pbcg", ckpt, pad, max_batch, translate_empty, stroke_adjust)
-
-
-def pix2pix(
-    ckpt: str | Path | None,
-    pad: int = CANVAS_PAD,
-    max_batch: int = MAX_BATCH,
-    translate_empty: bool = False,
-    stroke_adjust: int | str = 0,
-) -> StylizeModule:
-    """Patch pix2pix baseline (supplementary): an ST generator on independent patches."""
-    return _patchwise("pix2pix", ckpt, pad, max_batch, translate_empty, stroke_adjust)
 
 
 def fscg(ckpt: str | Path | None) -> StylizeModule:

@@ -33,8 +33,8 @@ StepCallback = Callable[[np.ndarray, int], None]
 # Reference behaviour ("Inference (full sketch)"): about half the overlap (8 of 16 px) of a
 # side whose neighbour was styled first keeps the neighbour's pixels.
 PASTE_KEEP = 0.5
-# Most hybrids per translate call; the reference batch size (REFERENCE.md, "Networks and
-# losses": 64), chosen here to bound memory, it never changes the result.
+# Most hybrids per translate call; the reference implementation's batch size (64), chosen here
+# to bound memory, it never changes the result.
 MAX_BATCH = 64
 # Orientation seeding (paper, Sec. 5, future work; no value given there): the exemplar sub-patch
 # is pasted only on root-patch pixels farther than this many px from the plain stroke.
