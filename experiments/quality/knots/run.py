@@ -7,7 +7,7 @@ oriented step across the lines of that phase (``evaluation.metrics.seam_profile`
 made at the same place of every patch is a peak of that profile, whatever the cut. Also the
 usual scores (seams at the cut, GT SSIM, spurious ink) against the procedural ground truth.
 
-    python experiments/quality/knots/run.py --ckpt CKPT --style double [--variants ...]
+    python -m experiments.quality.knots.run --ckpt CKPT --style double [--variants ...]
 
 Writes ``<out>/results.json``, ``<out>/profile_<style>.png`` and ``<out>/detail_<style>.png``.
 """
@@ -17,11 +17,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import torch
+from experiments.quality.learning_curve.run import lines_sketch
 
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import (
@@ -31,11 +31,9 @@ from sketchpatch.evaluation.metrics import (
     seam_profile,
     seam_visibility,
 )
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
-from sketchpatch.stylization import QuiltSettings, stylize_array, torch_translator
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "learning_curve"))
-from run import lines_sketch  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 VARIANTS: dict[str, dict] = {

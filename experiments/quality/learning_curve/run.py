@@ -6,7 +6,7 @@ seconds); every checkpoint stylizes a fixed sketch set (the bundled samples plus
 long straight strokes) and is scored against the procedural ground truth with the project's
 evaluator. Everything is an ordinary command (printed before it runs).
 
-    python experiments/quality/learning_curve/run.py --styles double hatched \
+    python -m experiments.quality.learning_curve.run --styles double hatched \
         --sizes small medium --budgets 250 1000 2000 4000 --threads 1
 
 Writes ``<out>/<style>/<size>/`` (checkpoints, stylized folders) and, next to this script,
@@ -96,9 +96,9 @@ def train(style: str, size: str, budgets: list[int], out: Path, env: dict[str, s
             "sketchpatch.train",
             f"style={style}",
             "experiment=demo",
-            f"model.generator.ngf={ngf}",
-            f"model.generator.n_blocks={blocks}",
-            f"model.discriminator.ndf={ndf}",
+            f"net.generator.ngf={ngf}",
+            f"net.generator.n_blocks={blocks}",
+            f"net.discriminator.ndf={ndf}",
             f"trainer.max_steps={total}",
             # constant rate, linear decay over the last quarter (only the last budget decays)
             f"model.schedule.n_constant={total * 3 // 4}",

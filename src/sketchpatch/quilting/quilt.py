@@ -38,12 +38,16 @@ PASTE_KEEP = 0.5
 # straight line ``paste_keep`` of the way in) or "mincut" (a minimum-error boundary cut,
 # see :mod:`sketchpatch.quilting.seams`).
 SEAMS = ("straight", "mincut")
-# Most hybrids per translate call; the reference batch size (REFERENCE.md, "Networks and
-# losses": 64), chosen here to bound memory, it never changes the result.
+SEAM = "straight"
+# Most hybrids per translate call; the reference implementation's batch size (64), chosen here
+# to bound memory, it never changes the result.
 MAX_BATCH = 64
 # Orientation seeding (paper, Sec. 5, future work; no value given there): the exemplar sub-patch
 # is pasted only on root-patch pixels farther than this many px from the plain stroke.
 SEED_CLEARANCE = 8
+# Complete, after the traversal, the empty patches that ornaments spilled into (ink they draw
+# unconnected to the strokes is dropped): on in stylization, off only to test the traversal.
+MARGINS = True
 
 
 @dataclass
@@ -260,12 +264,12 @@ def quilt(
     paste_keep: float = PASTE_KEEP,
     wavefront: bool = True,
     max_batch: int = MAX_BATCH,
-    margins: bool = False,
+    margins: bool = MARGINS,
     seed_patch: np.ndarray | None = None,
     seed_clearance: int = SEED_CLEARANCE,
     threshold: float = INK_THRESHOLD,
     on_step: StepCallback | None = None,
-    seam: str = "straight",
+    seam: str = SEAM,
     strip: int | None = None,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
