@@ -25,7 +25,6 @@ import json
 import logging
 import os
 import shutil
-import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import asdict
@@ -41,7 +40,13 @@ from PIL import Image
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule, load_patches
 from sketchpatch.data.exemplars import Exemplars
-from sketchpatch.data.mining import MiningConfig, cache_key, mine_exemplars, save_atomic
+from sketchpatch.data.mining import (
+    MiningConfig,
+    cache_key,
+    mine_exemplars,
+    save_atomic,
+    temp_path,
+)
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
     check_widths,
@@ -76,13 +81,15 @@ def _digest(payload: Any) -> str:
 def _write_json_atomic(data: dict[str, Any], path: Path) -> None:
     """Write ``data`` as JSON via a temp file and rename (never a partial file)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    tmp = temp_path(path)  # unique across hosts, umask permissions (see save_atomic)
     try:
-        with os.fdopen(fd, "w") as f:
+        with open(tmp, "x") as f:
             json.dump(data, f, indent=2, sort_keys=True)
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 

@@ -50,12 +50,19 @@ class _PatchDataModule(L.LightningDataModule):
 
     def _loader(self) -> DataLoader:
         assert self.dataset is not None, "call setup('fit') first"
-        if len(self.dataset) < self.batch_size and self.drop_last:
-            raise ValueError(f"only {len(self.dataset)} patches for batch size {self.batch_size}")
+        # one shard of the seeded permutation per DDP rank (1 of 1 without a trainer)
+        world = self.trainer.world_size if self.trainer is not None else 1
+        rank = self.trainer.global_rank if self.trainer is not None else 0
+        sampler = SeededSampler(len(self.dataset), self.seed, num_replicas=world, rank=rank)
+        if len(sampler) < self.batch_size and self.drop_last:
+            raise ValueError(
+                f"only {len(sampler)} patches per rank ({len(self.dataset)} on {world} ranks)"
+                f" for batch size {self.batch_size}"
+            )
         return DataLoader(
             self.dataset,
             batch_size=self.batch_size,
-            sampler=SeededSampler(len(self.dataset), self.seed),
+            sampler=sampler,
             num_workers=self.num_workers,
             drop_last=self.drop_last,
             persistent_workers=self.num_workers > 0,

@@ -11,7 +11,7 @@ from collections.abc import Iterator
 
 import numpy as np
 import torch
-from torch.utils.data import Dataset, Sampler
+from torch.utils.data import Dataset, DistributedSampler
 
 from sketchpatch.data.hybrid import (
     apply_flip,
@@ -22,26 +22,34 @@ from sketchpatch.data.hybrid import (
 )
 
 
-class SeededSampler(Sampler[tuple[int, int]]):
+class SeededSampler(DistributedSampler):
     """Yields ``(index, draw_seed)`` over a permutation of ``range(n)`` that changes per epoch.
 
     Lightning calls :meth:`set_epoch` at every epoch start (as for ``DistributedSampler``).
+    Under DDP, rank ``r`` of ``num_replicas`` takes items ``r, r + num_replicas, ...`` of the
+    same permutation, which with each item's draw seed depends only on ``seed`` and the epoch,
+    never on the number of ranks; the last ``n % num_replicas`` items of an epoch are left out
+    so that the ranks stay disjoint and equally long. Being a ``DistributedSampler`` tells
+    Lightning that the loader is sharded already (it wraps nothing around it).
     """
 
-    def __init__(self, n: int, seed: int = 0, shuffle: bool = True) -> None:
-        self.n, self.seed, self.shuffle, self.epoch = n, seed, shuffle, 0
-
-    def set_epoch(self, epoch: int) -> None:
-        self.epoch = epoch
+    def __init__(
+        self, n: int, seed: int = 0, shuffle: bool = True, num_replicas: int = 1, rank: int = 0
+    ) -> None:
+        super().__init__(
+            range(n), num_replicas=num_replicas, rank=rank, shuffle=shuffle, seed=seed
+        )
+        self.n = n
 
     def __len__(self) -> int:
-        return self.n
+        return self.n // self.num_replicas
 
     def __iter__(self) -> Iterator[tuple[int, int]]:
         rng = np.random.default_rng([self.seed, self.epoch])
         order = rng.permutation(self.n) if self.shuffle else np.arange(self.n)
         seeds = rng.integers(0, 2**62, size=self.n)
-        return iter(zip(order.tolist(), seeds.tolist(), strict=True))
+        mine = slice(self.rank, len(self) * self.num_replicas, self.num_replicas)
+        return iter(zip(order[mine].tolist(), seeds[mine].tolist(), strict=True))
 
 
 def _key(item: int | tuple[int, int]) -> tuple[int, int]:

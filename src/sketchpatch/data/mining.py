@@ -11,8 +11,9 @@ import hashlib
 import json
 import logging
 import os
-import tempfile
+import socket
 import time
+import uuid
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -209,16 +210,32 @@ def cache_key(
     return h.hexdigest()[:20]
 
 
+def temp_path(path: Path) -> Path:
+    """A fresh temp name beside ``path``, unique across processes and hosts sharing a folder."""
+    return path.with_name(
+        f"{path.name}.{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex}.tmp"
+    )
+
+
 def save_atomic(array: np.ndarray, path: Path) -> None:
-    """Write ``array`` as ``.npy`` to ``path`` via a temp file and rename (no partial files)."""
+    """Write ``array`` as ``.npy`` to ``path`` via a temp file and rename (no partial files).
+
+    Readers see either no file or a complete one, however many processes write the same path
+    at once (the last rename wins; equal keys mean equal content). The temp file is created
+    exclusively with the umask's permissions (a shared cache stays readable by the group),
+    and flushed to disk before the rename so that other hosts of a network file system never
+    see a renamed but empty file.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    tmp = temp_path(path)
     try:
-        with os.fdopen(fd, "wb") as f:
+        with open(tmp, "xb") as f:
             np.save(f, array)
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
@@ -266,4 +283,5 @@ __all__ = [
     "rotate_ink",
     "rotations",
     "save_atomic",
+    "temp_path",
 ]
