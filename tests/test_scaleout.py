@@ -27,6 +27,7 @@ from sketchpatch.train import build_trainer
 
 TESTS = Path(__file__).resolve().parent
 SRC = TESTS.parent / "src"
+EXPERIMENTS = TESTS.parent / "experiments"
 needs_submitit = pytest.mark.skipif(
     importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None,
     reason="hydra-submitit-launcher not installed (pip install -e '.[cluster]')",
@@ -170,22 +171,96 @@ def _probe(out: Path, n: int) -> list[dict]:
 
 
 @pytest.mark.slow
-def test_two_slurm_tasks_gloo_disjoint_deterministic_shards(tmp_path):
-    n = 43  # odd: one item per epoch is left out so that the shards stay disjoint
-    first, again = _probe(tmp_path / "a", n), _probe(tmp_path / "b", n)
-    assert [r["rank"] for r in first] == [0, 1] and {r["world_size"] for r in first} == {2}
-    assert {r["environment"] for r in first} == {"SLURMEnvironment"}
-    assert {r["sampler"] for r in first} == {"SeededSampler"}  # not wrapped by Lightning
-    assert [r["epochs"] for r in first] == [r["epochs"] for r in again]  # same seed, same data
-    for epoch in ("0", "1"):
-        shards = [{tuple(item) for item in r["epochs"][epoch]} for r in first]
-        assert len(shards[0]) == len(shards[1]) == 20  # 21 per rank, drop_last batches of 4
-        assert not shards[0] & shards[1]
-        # the ranks split one seeded permutation: items (and draw seeds) of a 1-rank run
-        single = SeededSampler(n, seed=7)
-        single.set_epoch(int(epoch))
-        assert shards[0] | shards[1] <= set(single)
-    assert first[0]["epochs"]["0"] != first[0]["epochs"]["1"]  # new order every epoch
+def test_two_slurm_tasks_gloo_disjoint_seeded_shards(tmp_path):
+    n, batch = 43, 4  # odd: one item per epoch is left out so that the shards stay disjoint
+    records = _probe(tmp_path / "probe", n)
+    assert [r["rank"] for r in records] == [0, 1] and {r["world_size"] for r in records} == {2}
+    assert {r["environment"] for r in records} == {"SLURMEnvironment"}
+    assert {r["sampler"] for r in records} == {"SeededSampler"}  # not wrapped by Lightning
+    for epoch in (0, 1):
+        seen = [[tuple(item) for item in r["epochs"][str(epoch)]] for r in records]
+        assert not set(seen[0]) & set(seen[1])
+        for rank in (0, 1):
+            # exactly the shard that the seed gives, recomputed here in another process
+            # (so a rerun sees the same data): 21 items, 5 full batches of 4
+            expected = SeededSampler(n, seed=7, num_replicas=2, rank=rank)
+            expected.set_epoch(epoch)
+            assert seen[rank] == list(expected)[: (n // 2) // batch * batch]
+    assert records[0]["epochs"]["0"] != records[0]["epochs"]["1"]  # new order every epoch
+
+
+FAKE_SRUN = """#!/bin/bash
+# srun on one node: SLURM_NTASKS copies of the command, each with its task's variables
+pids=()
+for ((r = 0; r < SLURM_NTASKS; r++)); do
+  SLURM_PROCID=$r SLURM_LOCALID=$r SLURM_NODEID=0 "$@" > "task$r.log" 2>&1 &
+  pids+=($!)
+done
+rc=0
+for p in "${pids[@]}"; do wait "$p" || rc=1; done
+exit $rc
+"""
+
+
+@pytest.mark.slow
+def test_sbatch_script_under_fake_srun_trains_two_gloo_ranks(tmp_path):
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "srun").write_text(FAKE_SRUN)
+    (bin_dir / "srun").chmod(0o755)
+    env = _env(
+        **_slurm_task_env(0, 2, 2, _free_port()),
+        PATH=f"{bin_dir}{os.pathsep}{os.environ['PATH']}",
+        PYTHON=sys.executable,
+        SKETCHPATCH_CACHE=str(tmp_path / "cache"),
+    )
+    proc = subprocess.run(
+        [
+            "bash",
+            str(EXPERIMENTS / "cluster" / "train_ddp.sbatch"),
+            "experiment=smoke",
+            "preview.enabled=false",
+            "trainer.accelerator=cpu",
+            "trainer.max_epochs=1",
+            "trainer.enable_progress_bar=false",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=300,
+    )
+    logs = [(tmp_path / f"task{r}.log").read_text() for r in range(2)]
+    assert proc.returncode == 0, "\n".join(log[-2000:] for log in logs)
+    for rank, log in enumerate(logs):
+        assert f"GLOBAL_RANK: {rank}, MEMBER: {rank + 1}/2" in log
+    assert "distributed_backend=gloo" in logs[0]
+    run = tmp_path / "outputs" / "train" / "slurm-4242"
+    assert torch.load(run / "checkpoints" / "last.ckpt", weights_only=True)["global_step"] > 0
+    assert [p.suffix for p in (tmp_path / "cache").iterdir()] == [".npy"]
+
+
+@needs_submitit
+def test_paper_styles_script_composes_one_job_per_style(tmp_path):
+    shim = tmp_path / "python"
+    shim.write_text('#!/bin/bash\nprintf "%s\\n" "$@" > "$ARGV_OUT"\n')
+    shim.chmod(0o755)
+    argv_out = tmp_path / "argv.txt"
+    env = _env(PYTHON=str(shim), ARGV_OUT=str(argv_out), GPUS="4")
+    script = EXPERIMENTS / "cluster" / "paper_styles.sh"
+    subprocess.run(["bash", str(script), "seed=1"], check=True, env=env, timeout=60)
+    argv = argv_out.read_text().splitlines()
+    assert argv[:3] == ["-m", "sketchpatch.train", "-m"]
+    overrides = argv[3:]
+    assert "style=hatched,beads,double,barbed" in overrides
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        for style in ("hatched", "barbed"):  # two of the sweep's points
+            point = [f"style={style}" if o.startswith("style=") else o for o in overrides]
+            cfg = compose("train", point, return_hydra_config=True)
+            assert cfg.hydra.launcher._target_.endswith("SlurmLauncher")
+            assert cfg.hydra.launcher.gpus_per_node == cfg.hydra.launcher.tasks_per_node == 4
+            assert cfg.data.batch_size == 16 and cfg.model.generator.ngf == 64
+            assert cfg.style.pattern == style and cfg.seed == 1
 
 
 def test_seeded_sampler_shards_split_the_single_rank_order():
