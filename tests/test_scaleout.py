@@ -18,6 +18,9 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from lightning.fabric.plugins.environments import SLURMEnvironment
+from lightning.fabric.utilities import rank_zero as fabric_rank_zero
+from lightning.pytorch.utilities import rank_zero as pytorch_rank_zero
+from lightning_utilities.core import rank_zero as utils_rank_zero
 
 import cache_workers
 from helpers import CONF, compose_cfg
@@ -136,6 +139,10 @@ def test_fake_slurm_task_maps_to_lightning_ranks(tmp_path, monkeypatch):
     monkeypatch.setenv("SLURM_NODELIST", "gpu[07-08]")
     monkeypatch.setenv("MASTER_ADDR", "unset")
     monkeypatch.delenv("MASTER_ADDR")  # restored (removed) after the test
+    # the DDP strategy sets the process-wide rank-zero flag to 3: put it back afterwards, or
+    # later tests in this process would log nothing (loggers only write on rank 0)
+    for module in (fabric_rank_zero, pytorch_rank_zero, utils_rank_zero):
+        monkeypatch.setattr(module.rank_zero_only, "rank", module.rank_zero_only.rank)
     cfg = compose_cfg(
         "train",
         ["trainer=slurm", "trainer.accelerator=cpu", "~logger"],
