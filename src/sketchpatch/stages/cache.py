@@ -12,7 +12,8 @@ import contextlib
 import hashlib
 import json
 import os
-import tempfile
+import socket
+import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -43,19 +44,35 @@ def content_key(images: Sequence[Sequence[np.ndarray]], settings: Any, extra: st
     return h.hexdigest()[:20]
 
 
+def temp_path(path: Path) -> Path:
+    """A fresh temp name beside ``path``, unique across processes and hosts sharing a folder."""
+    path = Path(path)
+    return path.with_name(
+        f"{path.name}.{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex}.tmp"
+    )
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to; renamed to ``path`` when the block ends
-    without error, removed otherwise (readers never see a partial file)."""
+    without error, removed otherwise.
+
+    Readers see either no file or a complete one, however many processes (on however many
+    hosts of a shared file system) write the same path at once: temp names never collide,
+    the last rename wins (equal keys mean equal content), and the file is flushed to disk
+    before the rename so that no host sees a renamed but empty file. The temp file gets the
+    umask's permissions, so a group-shared cache stays readable.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    os.close(fd)
+    tmp = temp_path(path)
     try:
-        yield Path(tmp)
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
