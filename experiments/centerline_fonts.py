@@ -19,7 +19,13 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from sketchpatch.data.centerline import AILERON_WIDTH_AT_CAP_200, centre_line_pair
+from sketchpatch.data.centerline import (
+    AILERON_WIDTH_AT_CAP_200,
+    auto_close_radius,
+    body_half_width,
+    centre_line_pair,
+    stroke_body,
+)
 from sketchpatch.data.typeface import render_glyphs
 
 CELL = 200  # each 400 px glyph canvas is shown at half size
@@ -45,10 +51,14 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("fonts", nargs="+")
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--plain-width", default=str(AILERON_WIDTH_AT_CAP_200))
+    parser.add_argument(
+        "--plain-width", default=str(AILERON_WIDTH_AT_CAP_200), help="px, or median_body"
+    )
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    width = args.plain_width if args.plain_width == "body" else float(args.plain_width)
+    width = args.plain_width if args.plain_width == "body" else 0.0
+    if args.plain_width not in ("body", "median_body"):
+        width = float(args.plain_width)
     summary = {}
     for font in args.fonts:
         name = Path(font).stem
@@ -59,9 +69,16 @@ def main() -> None:
         draw = ImageDraw.Draw(sheet)
         per_glyph = {}
         seconds = []
+        t0 = time.perf_counter()
+        # One closing radius per font, as pair_glyphs(close_radius="font") picks it.
+        radius = int(np.median([auto_close_radius(g[0] > 0.5) for g in glyphs.values()]))
+        if args.plain_width == "median_body":
+            halves = [body_half_width(stroke_body(g, radius)) for g in glyphs.values()]
+            width = 2.0 * float(np.median(halves))
+        font_seconds = time.perf_counter() - t0
         for i, (char, styled) in enumerate(glyphs.items()):
             t0 = time.perf_counter()
-            pair = centre_line_pair(styled, width)
+            pair = centre_line_pair(styled, width, close_radius=radius)
             seconds.append(time.perf_counter() - t0)
             r, c = divmod(i, cols)
             x, y = c * 2 * CELL, r * (CELL + 14)
@@ -82,22 +99,26 @@ def main() -> None:
                 "stroke_like": round(s.stroke_like, 3),
                 "score": round(s.score, 3),
             }
-        sheet.save(args.out / f"{name}.png")
+        suffix = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"
+        sheet.save(args.out / f"{name}{suffix}.png")
         scores = [g["score"] for g in per_glyph.values()]
         summary[name] = {
             "plain_width": width,
+            "close_radius": radius,
+            "seconds_font_radius": round(font_seconds, 2),
             "seconds_per_glyph": round(float(np.mean(seconds)), 3),
             "median_score": round(float(np.median(scores)), 3),
             "glyphs_score_ge_0.8": int(sum(s >= 0.8 for s in scores)),
             "glyphs": per_glyph,
         }
         print(
-            f"{name}: {summary[name]['seconds_per_glyph']} s/glyph, median score "
+            f"{name}: r={radius}, {summary[name]['seconds_per_glyph']} s/glyph, median score "
             f"{summary[name]['median_score']}, {summary[name]['glyphs_score_ge_0.8']}/"
             f"{len(scores)} >= 0.8",
             flush=True,
         )
-    (args.out / "scores.json").write_text(json.dumps(summary, indent=1))
+    tag = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"
+    (args.out / f"scores{tag}.json").write_text(json.dumps(summary, indent=1))
 
 
 if __name__ == "__main__":

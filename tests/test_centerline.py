@@ -205,3 +205,31 @@ def test_accepts_2d_and_multichannel() -> None:
 def test_empty_image_gives_empty_plain_and_zero_score() -> None:
     plains, scores = pair_glyphs([np.zeros((1, 32, 32), np.float32)], WIDTH)
     assert not plains[0].any() and scores[0].score == 0.0
+
+
+def test_ragged_holes_are_filled_and_convex_counters_kept() -> None:
+    # A solid 60 px bar (no decoration) with two pockets of the same area: a ragged cross and
+    # a square; radius 1 so that only the solidity rule can fill.
+    bar = np.zeros((SIZE, SIZE), bool)
+    bar[30:90, 10:118] = True
+    cross = np.zeros_like(bar)
+    cross[52:68, 30:34] = cross[58:62, 24:40] = True  # plus sign, 88 px, solidity ~0.5
+    square = np.zeros_like(bar)
+    square[56:66, 80:89] = True  # 90 px, solidity 1
+    body = stroke_body((bar & ~cross & ~square).astype(np.float32), 1, max_hole_area=20)
+    assert body[cross].all()
+    assert body[square].mean() < 0.1  # only the corners round off under the closing
+
+
+def test_font_radius_is_shared_by_all_glyphs() -> None:
+    styled = [three_stripes(plain_ring()), three_stripes(plain_l()), dotted(plain_ring())]
+    _, scores = pair_glyphs(styled, WIDTH)
+    per_glyph = [auto_close_radius(s[0] > 0.5) for s in styled]
+    assert {s.close_radius for s in scores} == {int(np.median(per_glyph))}
+    _, own = pair_glyphs(styled, WIDTH, close_radius="auto")
+    assert [s.close_radius for s in own] == per_glyph
+
+
+def test_body_width_is_the_styled_body_width() -> None:
+    recovered = plain_from_styled(three_stripes(plain_ring()), "body")
+    assert estimate_stroke_width(recovered) == pytest.approx(15.0, rel=0.15)

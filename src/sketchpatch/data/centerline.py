@@ -26,6 +26,7 @@ from typing import Literal
 
 import numpy as np
 from scipy import ndimage as ndi
+from skimage.measure import regionprops
 from skimage.morphology import skeletonize
 
 # Stroke width of the default plain domain (Pillow's bundled Aileron Regular) at cap height
@@ -57,9 +58,18 @@ AUTO_MIN_SITES = 4
 AUTO_MIN_RADIUS = 1
 
 # Holes left in the closed body are filled when smaller than a disk of HOLE_RADIUS_FACTOR
-# times the closing radius (pockets between decoration elements that were not quite closed,
-# the speckle holes of distressed type); letter counters are far larger and stay open.
-HOLE_RADIUS_FACTOR = 2.0
+# times the closing radius (a hole that survives the closing is at least about that disk;
+# pockets between decoration elements that were only just not closed are of that size), or
+# when less solid (area / convex hull area) than HOLE_MIN_SOLIDITY: letter counters are
+# convex-ish (A, B, D, O, P, R, 4, 6, 8, 9, 0 all above 0.85), the pockets of a distressed
+# texture are ragged. Counters can be as small as 1.8 closing disks (Train One's 'A': 822 px
+# against a disk of 452 px at radius 12), so the factor stays at 1. Holes below
+# HOLE_MIN_FRACTION of the squared ink height are always filled (300 px at a cap height of
+# 200: the pits of a distressed texture, up to ~10 px across, that a small closing leaves);
+# the smallest counters seen are about 0.019 of it (Monoton's, Train One's, Rubik Dirt's 'A').
+HOLE_RADIUS_FACTOR = 1.0
+HOLE_MIN_SOLIDITY = 0.8
+HOLE_MIN_FRACTION = 0.0075
 # Body components smaller than this fraction of the largest one are specks and are dropped.
 SPECK_FRACTION = 0.02
 # Side branches of the skeleton shorter than this many body half widths are spurs (square
@@ -138,16 +148,16 @@ def auto_close_radius(ink: np.ndarray) -> int:
     return max(AUTO_MIN_RADIUS, math.ceil(np.percentile(near, AUTO_GAP_QUANTILE)) + AUTO_MARGIN)
 
 
-def _fill_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
-    """Fill the holes (paper enclosed by the mask) of at most ``max_area`` px."""
+def _fill_small_holes(mask: np.ndarray, max_area: float, min_solidity: float) -> np.ndarray:
+    """Fill the holes (paper enclosed by the mask) of at most ``max_area`` px or ragged ones."""
     holes = ndi.binary_fill_holes(mask) & ~mask
     labels, n = ndi.label(holes)
     if n == 0:
         return mask.copy()
-    areas = np.bincount(labels.ravel())
-    small = areas <= max_area
-    small[0] = False
-    return mask | small[labels]
+    fill = np.zeros(n + 1, dtype=bool)
+    for region in regionprops(labels):
+        fill[region.label] = region.area <= max_area or region.solidity < min_solidity
+    return mask | fill[labels]
 
 
 def _drop_specks(mask: np.ndarray, min_area: float) -> np.ndarray:
@@ -167,21 +177,26 @@ def stroke_body(
     max_hole_area: float | Literal["auto"] = "auto",
     speck_fraction: float = SPECK_FRACTION,
     threshold: float = BODY_THRESHOLD,
+    min_hole_solidity: float = HOLE_MIN_SOLIDITY,
 ) -> np.ndarray:
     """The solid body of decorated strokes.
 
     The ink is binarised, closed with a disk (stripes, inline cuts, rails, dots and hatching
-    merge into one solid body), holes up to ``max_hole_area`` are filled (real counters of
-    letters such as O, A, B are larger and stay open), and components smaller than
+    merge into one solid body), holes up to ``max_hole_area`` and ragged holes are filled
+    (real counters of letters such as O, A, B are larger and convex and stay open), and
+    components smaller than
     ``speck_fraction`` of the largest are dropped.
 
     Args:
         styled: ``(C, H, W)`` or ``(H, W)`` styled ink in [0, 1], ink = 1.
         close_radius: closing disk radius in px, or ``"auto"`` (:func:`auto_close_radius`).
-        max_hole_area: largest hole (px) that is filled, or ``"auto"``: the area of a disk of
-            ``HOLE_RADIUS_FACTOR * close_radius`` px radius.
+        max_hole_area: largest hole (px) that is filled, or ``"auto"``: the larger of the area
+            of a disk of ``HOLE_RADIUS_FACTOR * close_radius`` px radius and
+            ``HOLE_MIN_FRACTION`` times the squared height of the ink's bounding box.
         speck_fraction: components below this fraction of the largest one's area are dropped.
         threshold: a pixel is ink when its value (channel maximum) exceeds this.
+        min_hole_solidity: holes less solid than this (area / convex hull area) are filled
+            whatever their size; 0 turns this off.
 
     Returns:
         ``(H, W)`` bool mask, True inside the body.
@@ -190,8 +205,11 @@ def stroke_body(
     radius = auto_close_radius(ink) if close_radius == "auto" else int(close_radius)
     body = _closing(ink, radius)
     if max_hole_area == "auto":
-        max_hole_area = math.pi * (HOLE_RADIUS_FACTOR * max(radius, 1)) ** 2
-    body = _fill_small_holes(body, float(max_hole_area))
+        max_hole_area = max(
+            math.pi * (HOLE_RADIUS_FACTOR * max(radius, 1)) ** 2,
+            HOLE_MIN_FRACTION * _bbox_height(ink) ** 2,
+        )
+    body = _fill_small_holes(body, float(max_hole_area), min_hole_solidity)
     if body.any():
         largest = np.bincount(ndi.label(body, structure=_EIGHT)[0].ravel())[1:].max()
         body = _drop_specks(body, speck_fraction * largest)
@@ -444,11 +462,14 @@ def centre_line_pair(
     ink = _plane(styled) > threshold
     radius = auto_close_radius(ink) if close_radius == "auto" else int(close_radius)
     body = stroke_body(styled, radius, max_hole_area, threshold=threshold)
-    pruned = centre_line(body, spur_length, end_margin=None)
-    half = body_half_width(body, pruned)
+    line = centre_line(body, spur_length, end_margin=None)
+    dist = ndi.distance_transform_edt(np.pad(body, 1))[1:-1, 1:-1]
+    half = float(np.median(dist[line])) if line.any() else 0.0
     width = 2.0 * half if plain_width == "body" else float(plain_width)
     width = max(width, 1.0)
-    line = centre_line(body, spur_length, end_margin=width / 2) if extend_ends else pruned
+    if extend_ends and line.any():  # as centre_line(end_margin=width / 2), pruned only once
+        reach = max(3, int(round(half)))
+        line = _extend_ends(line, dist, width / 2, skip=reach, trace=reach)
     plane = draw_line(line, width)
     plain = np.broadcast_to(plane, styled.shape).copy() if styled.ndim == 3 else plane
     return CentreLinePair(plain, body, line, _score(ink, body, line, half, radius))
@@ -487,7 +508,7 @@ def plain_from_styled(
 def pair_glyphs(
     styled_images: Sequence[np.ndarray],
     plain_width: float | Literal["body", "median_body"],
-    close_radius: int | Literal["auto"] = "auto",
+    close_radius: int | Literal["auto", "font"] = "font",
     max_hole_area: float | Literal["auto"] = "auto",
     spur_length: float | Literal["auto"] = "auto",
     extend_ends: bool = True,
@@ -499,7 +520,10 @@ def pair_glyphs(
         styled_images: ``(C, H, W)`` styled ink images in [0, 1], ink = 1.
         plain_width: plain stroke width in px; ``"body"``: each glyph's own body width;
             ``"median_body"``: the median body width over all glyphs (one width per font).
-        close_radius: see :func:`stroke_body`; ``"auto"`` is decided per glyph.
+        close_radius: see :func:`stroke_body`; ``"auto"`` is decided per glyph; ``"font"``
+            (default): the median of the glyphs' ``"auto"`` radii, one radius for the set
+            (a decoration's gaps are the same in every glyph, but a single glyph can
+            mislead the rule: a few uneven gaps, or a glyph whose arms are narrower).
         max_hole_area: see :func:`stroke_body`.
         spur_length: see :func:`centre_line`.
         extend_ends: see :func:`centre_line_pair`.
@@ -510,11 +534,21 @@ def pair_glyphs(
         :class:`PairScore` per input, in order. Drop glyphs whose ``score.score`` is low
         (e.g. below 0.8): their decoration does not follow the stroke.
     """
+    radius: int | Literal["auto"]
+    if close_radius == "font":
+        radii = [
+            auto_close_radius(_plane(styled) > threshold)
+            for styled in styled_images
+            if (_plane(styled) > threshold).any()
+        ]
+        radius = int(np.median(radii)) if radii else AUTO_MIN_RADIUS
+    else:
+        radius = close_radius
     width: float | Literal["body"]
     if plain_width == "median_body":
         halves = []
         for styled in styled_images:
-            body = stroke_body(styled, close_radius, max_hole_area, threshold=threshold)
+            body = stroke_body(styled, radius, max_hole_area, threshold=threshold)
             if body.any():
                 halves.append(body_half_width(body))
         width = 2.0 * float(np.median(halves)) if halves else 1.0
@@ -523,7 +557,7 @@ def pair_glyphs(
     plains, scores = [], []
     for styled in styled_images:
         pair = centre_line_pair(
-            styled, width, close_radius, max_hole_area, spur_length, extend_ends, threshold
+            styled, width, radius, max_hole_area, spur_length, extend_ends, threshold
         )
         plains.append(pair.plain)
         scores.append(pair.score)
