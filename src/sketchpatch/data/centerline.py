@@ -467,12 +467,15 @@ def centre_line_pair(
     half = float(np.median(dist[line])) if line.any() else 0.0
     width = 2.0 * half if plain_width == "body" else float(plain_width)
     width = max(width, 1.0)
+    # The scores use the line prolonged to the body's very end, so they do not depend on the
+    # plain width (which sets how far the drawn line is prolonged).
+    reach = max(3, int(round(half)))
+    full = _extend_ends(line, dist, 0.0, skip=reach, trace=reach) if line.any() else line
     if extend_ends and line.any():  # as centre_line(end_margin=width / 2), pruned only once
-        reach = max(3, int(round(half)))
         line = _extend_ends(line, dist, width / 2, skip=reach, trace=reach)
     plane = draw_line(line, width)
     plain = np.broadcast_to(plane, styled.shape).copy() if styled.ndim == 3 else plane
-    return CentreLinePair(plain, body, line, _score(ink, body, line, half, radius))
+    return CentreLinePair(plain, body, line, _score(ink, body, full, half, radius))
 
 
 def plain_from_styled(
