@@ -88,7 +88,7 @@ def main() -> None:
             s = pair.score
             label = (
                 f"{char} r{s.close_radius} hw{s.body_half_width:.0f} near{s.ink_near_line:.2f} "
-                f"sup{s.line_supported:.2f} str{s.stroke_like:.2f}"
+                f"sup{s.line_supported:.2f} str{s.stroke_like:.2f} one{s.one_piece:.2f}"
             )
             draw.text((x + 4, y + CELL), label, fill=(200, 0, 0) if s.score < 0.8 else (0, 0, 0))
             per_glyph[char] = {
@@ -97,6 +97,7 @@ def main() -> None:
                 "ink_near_line": round(s.ink_near_line, 3),
                 "line_supported": round(s.line_supported, 3),
                 "stroke_like": round(s.stroke_like, 3),
+                "one_piece": round(s.one_piece, 3),
                 "score": round(s.score, 3),
             }
         suffix = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"

@@ -233,3 +233,10 @@ def test_font_radius_is_shared_by_all_glyphs() -> None:
 def test_body_width_is_the_styled_body_width() -> None:
     recovered = plain_from_styled(three_stripes(plain_ring()), "body")
     assert estimate_stroke_width(recovered) == pytest.approx(15.0, rel=0.15)
+
+
+def test_a_decoration_that_does_not_close_scores_low() -> None:
+    # Dots 9-12 px apart closed with too small a radius stay apart: many short "strokes".
+    styled = dotted(plain_ring(), pitch=12, radius=2.0)
+    _, scores = pair_glyphs([styled], WIDTH, close_radius=1)
+    assert scores[0].one_piece < 0.5 and scores[0].score < 0.5

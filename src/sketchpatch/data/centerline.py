@@ -61,9 +61,10 @@ AUTO_MIN_RADIUS = 1
 # times the closing radius (a hole that survives the closing is at least about that disk;
 # pockets between decoration elements that were only just not closed are of that size), or
 # when less solid (area / convex hull area) than HOLE_MIN_SOLIDITY: letter counters are
-# convex-ish (A, B, D, O, P, R, 4, 6, 8, 9, 0 all above 0.85), the pockets of a distressed
-# texture are ragged. Counters can be as small as 1.8 closing disks (Train One's 'A': 822 px
-# against a disk of 452 px at radius 12), so the factor stays at 1. Holes below
+# convex-ish (those of A B D O P Q R 0 4 6 8 9 in Train One, Monoton, Rubik Dirt and Aileron
+# measure 0.89-0.99 after the closing), the pockets of a distressed texture or between hatch
+# lines are ragged (0.6-0.75 seen). Counters can be as small as 1.8 closing disks (Train
+# One's 'A': 822 px against a disk of 452 px at radius 12), so the factor stays at 1. Holes below
 # HOLE_MIN_FRACTION of the squared ink height are always filled (300 px at a cap height of
 # 200: the pits of a distressed texture, up to ~10 px across, that a small closing leaves);
 # the smallest counters seen are about 0.019 of it (Monoton's, Train One's, Rubik Dirt's 'A').
@@ -184,8 +185,7 @@ def stroke_body(
     The ink is binarised, closed with a disk (stripes, inline cuts, rails, dots and hatching
     merge into one solid body), holes up to ``max_hole_area`` and ragged holes are filled
     (real counters of letters such as O, A, B are larger and convex and stay open), and
-    components smaller than
-    ``speck_fraction`` of the largest are dropped.
+    components smaller than ``speck_fraction`` of the largest are dropped.
 
     Args:
         styled: ``(C, H, W)`` or ``(H, W)`` styled ink in [0, 1], ink = 1.
@@ -372,7 +372,7 @@ def draw_line(line: np.ndarray, width: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PairScore:
-    """How well one styled image fits the centre-line assumption (each in [0, 1]).
+    """How well one styled image fits the centre-line assumption (fractions in [0, 1]).
 
     Attributes:
         ink_near_line: fraction of styled ink within ``body_half_width + SCORE_TOLERANCE``
@@ -385,6 +385,10 @@ class PairScore:
             constant width along its line) and
             ``min(1, line_length / (MIN_ELONGATION * 2 * body_half_width))`` (a blob is short
             for its width).
+        one_piece: fraction of the body's area in its largest 8-connected part (a
+            decoration that did not close into one body, e.g. dots spaced wider than the
+            closing, falls apart into pieces that each look like a short stroke). Glyphs
+            made of several parts (i, j, %) score below 1 here by nature.
         body_half_width: median half width of the body, px.
         close_radius: the closing radius used, px.
     """
@@ -392,13 +396,14 @@ class PairScore:
     ink_near_line: float
     line_supported: float
     stroke_like: float
+    one_piece: float
     body_half_width: float
     close_radius: int
 
     @property
     def score(self) -> float:
-        """The weakest of the three fractions."""
-        return min(self.ink_near_line, self.line_supported, self.stroke_like)
+        """The weakest of the four fractions."""
+        return min(self.ink_near_line, self.line_supported, self.stroke_like, self.one_piece)
 
 
 @dataclass(frozen=True)
@@ -422,7 +427,7 @@ def _score(
     ink: np.ndarray, body: np.ndarray, line: np.ndarray, half: float, radius: int
 ) -> PairScore:
     if not line.any() or not ink.any():
-        return PairScore(0.0, 0.0, 0.0, half, radius)
+        return PairScore(0.0, 0.0, 0.0, 0.0, half, radius)
     to_line = ndi.distance_transform_edt(~line)
     to_ink = ndi.distance_transform_edt(~ink)
     near = float((to_line[ink] <= half + SCORE_TOLERANCE).mean())
@@ -431,7 +436,9 @@ def _score(
     constant_width = float((to_line[body] <= half + SCORE_TOLERANCE).mean())
     elongation = length / max(MIN_ELONGATION * 2.0 * half, 1.0)
     stroke_like = min(1.0, constant_width, elongation)
-    return PairScore(near, supported, stroke_like, half, radius)
+    labels, n = ndi.label(body, structure=_EIGHT)
+    one_piece = float(np.bincount(labels.ravel())[1:].max() / body.sum()) if n else 0.0
+    return PairScore(near, supported, stroke_like, one_piece, half, radius)
 
 
 def centre_line_pair(
