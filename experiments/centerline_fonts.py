@@ -54,7 +54,10 @@ def main() -> None:
     parser.add_argument(
         "--plain-width", default=str(AILERON_WIDTH_AT_CAP_200), help="px, or median_body"
     )
+    parser.add_argument("--close-radius", type=int, default=None, help="px; default: per font")
     args = parser.parse_args()
+    tag = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"
+    tag += "" if args.close_radius is None else f"_r{args.close_radius}"
     args.out.mkdir(parents=True, exist_ok=True)
     width = args.plain_width if args.plain_width == "body" else 0.0
     if args.plain_width not in ("body", "median_body"):
@@ -71,7 +74,9 @@ def main() -> None:
         seconds = []
         t0 = time.perf_counter()
         # One closing radius per font, as pair_glyphs(close_radius="font") picks it.
-        radius = int(np.median([auto_close_radius(g[0] > 0.5) for g in glyphs.values()]))
+        radius = args.close_radius
+        if radius is None:
+            radius = int(np.median([auto_close_radius(g[0] > 0.5) for g in glyphs.values()]))
         if args.plain_width == "median_body":
             halves = [body_half_width(stroke_body(g, radius)) for g in glyphs.values()]
             width = 2.0 * float(np.median(halves))
@@ -100,8 +105,7 @@ def main() -> None:
                 "one_piece": round(s.one_piece, 3),
                 "score": round(s.score, 3),
             }
-        suffix = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"
-        sheet.save(args.out / f"{name}{suffix}.png")
+        sheet.save(args.out / f"{name}{tag}.png")
         scores = [g["score"] for g in per_glyph.values()]
         summary[name] = {
             "plain_width": width,
@@ -118,7 +122,6 @@ def main() -> None:
             f"{len(scores)} >= 0.8",
             flush=True,
         )
-    tag = "" if args.plain_width == str(AILERON_WIDTH_AT_CAP_200) else "_median_body"
     (args.out / f"scores{tag}.json").write_text(json.dumps(summary, indent=1))
 
 

@@ -50,6 +50,10 @@ BODY_THRESHOLD = 0.5
 # 1.5 times it) plus AUTO_MARGIN px. A mode held by fewer than AUTO_MIN_SITES separate
 # saddles and by fewer saddle pixels than AUTO_MIN_SUPPORT times the bounding-box height is
 # no decoration (a plain drawing only has a few narrow necks): then AUTO_MIN_RADIUS.
+# Limit: g < r is what closes a long channel (stripes, rails, hatching). Isolated round dots
+# of radius p with centres D apart stay apart under the closing until
+# r >= (D^2 / 4 - p^2) / (2 p), far above D / 2 - p when the dots are small (Codystar: p ~ 4,
+# D ~ 25 -> r ~ 17.5 against an auto radius of 11), and by then small counters close too.
 AUTO_MAX_GAP_FRACTION = 0.08
 AUTO_GAP_QUANTILE = 90.0
 AUTO_MARGIN = 1
