@@ -5,14 +5,17 @@
 Runs :func:`bench_train.benchmark` (the ST GAN training step, fp32 / bf16 autocast x
 contiguous / channels-last, paper-sized networks, batch 64) and :func:`bench_stylize.benchmark`
 (one whole sketch at ~512 and ~1024 px, one patch per forward vs wavefront batches, fp32 vs
-bf16, one child process per configuration) and writes ``bench.json`` and ``bench.md`` with the
-machine's facts next to the numbers and the reference's (the authors' code on this CPU:
-7.29 s/step, 8.8 patches/s; 5.4 s for 90 patches at 512 px, 13.6 s for 272 at 1024 px).
+bf16, one child process per configuration) after measuring this machine's peak GFLOP/s
+(``experiments/peak.py``), and writes ``bench.json`` and ``bench.md`` with the machine's facts
+next to the numbers, each row's GFLOP/s and fraction of the peak, and the reference's (the
+authors' code on this CPU: 7.29 s/step, 8.8 patches/s; 5.4 s for 90 patches at 512 px,
+13.6 s for 272 at 1024 px).
 
 The full run takes tens of minutes and wants a quiet machine (other jobs skew every number).
 ``--quick`` runs tiny networks on tiny sketches for a few steps in-process on one thread
 (seconds: a check that the pipeline works, not a measurement) and writes to
-``outputs/bench_quick`` unless ``--out-dir`` is given.
+``outputs/bench_quick`` unless ``--out-dir`` is given. Every run also updates this machine's
+row of ``machines.md`` in the output folder.
 """
 
 from __future__ import annotations
@@ -30,10 +33,13 @@ from typing import Any
 
 import torch
 
+from sketchpatch.perf import cpu_flags, cpu_model, isa_class
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling benchmark scripts
 
 import bench_stylize  # noqa: E402
 import bench_train  # noqa: E402
+import peak  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,34 +54,13 @@ QUICK_MODEL = {
 QUICK = {
     "train": {"steps": 2, "warmup": 1, "batch": 8, "n_pairs": 64, "model": QUICK_MODEL},
     "stylize": {"sizes": [128, 160], "repeats": 1, "ngf": 8, "n_blocks": 1, "isolate": False},
+    "peak": {"seconds": 0.2, "runs": 1, "matmul_size": 256, "conv_size": 8, "conv_batch": 4},
 }
 FULL = {
     "train": {"steps": 5, "warmup": 2, "batch": 64, "n_pairs": 4096, "model": None, "rounds": 2},
     "stylize": {"sizes": [512, 1024], "repeats": 3, "ngf": 64, "n_blocks": 9, "isolate": True},
+    "peak": {"seconds": 3.0, "runs": 1},
 }
-
-
-def cpu_model() -> str:
-    """The CPU's ``model name`` from ``/proc/cpuinfo`` (else :func:`platform.processor`)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def cpu_flags(wanted: tuple[str, ...] = ("avx2", "avx512f", "avx512_bf16", "amx_bf16")) -> list:
-    """Which of the ``wanted`` instruction-set flags (bf16 speed depends on them) the CPU has."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("flags"):
-                have = set(line.split(":", 1)[1].split())
-                return [f for f in wanted if f in have]
-    except OSError:
-        pass
-    return []
 
 
 def git_commit() -> dict[str, Any]:
@@ -103,6 +88,7 @@ def machine_facts() -> dict[str, Any]:
         "cpus_usable": affinity,
         "cpu_model": cpu_model(),
         "cpu_flags": cpu_flags(),
+        "isa": isa_class(),
         "python": platform.python_version(),
         "torch": torch.__version__,
         "torch_threads": torch.get_num_threads(),
@@ -147,10 +133,10 @@ def markdown(report: dict[str, Any]) -> str:
         f"{g['n_blocks']} blocks, PatchGAN ndf {d['ndf']}, batch {train['results'][0]['batch']})",
         "",
         "| layers | precision | channels_last | compile | s/step | per round | patches/s "
-        "| x reference |",
-        "|---|---|---|---|---|---|---|---|",
+        "| x reference | GFLOP/s | of peak |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         f"| reference (authors' code, batch {ref['batch']}) | - | - | - | "
-        f"{ref['s_per_step']:.2f} | - | {ref['patches_per_s']:.1f} | 1.00 |",
+        f"{ref['s_per_step']:.2f} | - | {ref['patches_per_s']:.1f} | 1.00 | - | - |",
     ]
     for r in train["results"]:
         layers = "stock" if r.get("stock_layers") else "ours"
@@ -158,7 +144,8 @@ def markdown(report: dict[str, Any]) -> str:
             f"| {layers} | {r['precision']} | {r['channels_last']} | {r.get('compile', False)} | "
             f"{r['s_per_step']:.3f} | "
             f"{', '.join(f'{v:.2f}' for v in r.get('round_s_per_step', [r['s_per_step']]))} | "
-            f"{r['patches_per_s']:.1f} | {r['speedup_vs_reference']:.2f} |"
+            f"{r['patches_per_s']:.1f} | {r['speedup_vs_reference']:.2f} | "
+            f"{_fmt(r.get('gflops'), 0)} | {_pct(r.get('fraction_of_peak'))} |"
         )
     ms_ref, run_ref = sty["reference"]["ms_per_patch"], sty["reference"]["run"]
     lines += [
@@ -167,8 +154,8 @@ def markdown(report: dict[str, Any]) -> str:
         f"blocks, BFS order, {sty['threads']} threads, best of the repeats)",
         "",
         "| size | mode | precision | patches | wavefronts | wall s | all runs s | patches/s "
-        "| ms/patch | x reference | peak MB |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| ms/patch | x reference | x one-at-a-time fp32 | GFLOP/s | of peak | peak MB |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     sizes = sorted({r["size"] for r in sty["results"]} | {int(k) for k in run_ref})
     for size in sizes:
@@ -178,7 +165,7 @@ def markdown(report: dict[str, Any]) -> str:
                 f"| {size} | reference (one fp32 forward per patch) | fp32 | {rr['patches']} "
                 f"| - | "
                 f"{rr['seconds']:.1f} | - | {rr['patches'] / rr['seconds']:.1f} | "
-                f"{ms_ref[str(size)]:.1f} (translation only) | 1.00 | - |"
+                f"{ms_ref[str(size)]:.1f} (translation only) | 1.00 | - | - | - | - |"
             )
         for r in (r for r in sty["results"] if r["size"] == size):
             precision = r["precision"]
@@ -190,7 +177,8 @@ def markdown(report: dict[str, Any]) -> str:
                 f"{', '.join(f'{v:.2f}' for v in r.get('all_seconds', [r['seconds']]))} | "
                 f"{r['patches_per_s']:.1f} | "
                 f"{r['ms_per_patch']:.1f} | {_fmt(r['speedup_vs_reference'])} | "
-                f"{r['peak_rss_mb']:.0f} |"
+                f"{_fmt(r.get('speedup_vs_sequential_fp32'))} | {_fmt(r.get('gflops'), 0)} | "
+                f"{_pct(r.get('fraction_of_peak'))} | {r['peak_rss_mb']:.0f} |"
             )
     lines += [
         "",
@@ -203,9 +191,20 @@ def markdown(report: dict[str, Any]) -> str:
         "stylization translates the non-empty patches (margin completion "
         f"{'on' if sty.get('margins') else 'off'}, as the reference); compiled: torch.compile'd",
         "generator, timed after one untimed run that builds its graphs (the warm-up).",
+        "GFLOP/s: matmul + conv FLOPs of the work done (2 per multiply-add; training: one",
+        "step counted directly; stylization: the generator's FLOPs per 64 px patch x patches,",
+        "over the whole run's wall time) per second; of peak: over the conv peak of the same",
+        "precision measured in this run (below); x one-at-a-time fp32: this run's sequential",
+        "fp32 time at that size over the row's.",
         "",
     ]
+    if "peaks" in report:
+        lines += peak.peaks_markdown(report["peaks"])
     return "\n".join(lines)
+
+
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.0f}%"
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
@@ -236,6 +235,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     )
     start = time.perf_counter()
     machine = machine_facts()
+    print("peak GFLOP/s", flush=True)
+    peaks = peak.measure(plan["peak"])
     print("training benchmark", flush=True)
     train = bench_train.benchmark(**plan["train"])
     print("stylization benchmark", flush=True)
@@ -248,10 +249,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "train": train,
         "stylize": stylize,
     }
+    peak.annotate(report, peaks)  # FLOP rates and fractions of the peak for every row
+    report["seconds"] = time.perf_counter() - start
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "bench.json").write_text(json.dumps(report, indent=2))
     (out_dir / "bench.md").write_text(markdown(report))
-    print(f"wrote {out_dir / 'bench.json'} and {out_dir / 'bench.md'}")
+    command = "python experiments/bench.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    peak.update_machines(out_dir, peak.machine_row(report, command.strip()))
+    print(f"wrote {out_dir / 'bench.json'}, {out_dir / 'bench.md'} and machines.md")
     return report
 
 

@@ -68,6 +68,27 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     assert "7.29" in text and "5.4" in text and "13.6" in text
     assert machine["cpu_model"] in text
 
+    # against the limit: peaks, each row's GFLOP/s and fraction of its precision's conv peak
+    peaks = report["peaks"]["gflops"]
+    assert peaks["conv_fp32"] > 0 and peaks["matmul_fp32"] > 0
+    assert set(peaks) == {f"{k}_{p}" for k in ("matmul", "conv") for p in ("fp32", "bf16")}
+    assert machine["isa"] in ("AMX", "AVX-512", "AVX2", "other")
+    for r in train["results"]:
+        assert r["flops_per_step"] > 0 and r["gflops"] > 0
+        assert r["gflops"] == pytest.approx(r["flops_per_step"] / r["s_per_step"] / 1e9)
+        peak = peaks["conv_bf16" if r["precision"].startswith("bf16") else "conv_fp32"]
+        expected = None if peak is None else pytest.approx(r["gflops"] / peak)
+        assert r["fraction_of_peak"] == expected
+    assert len({r["flops_per_step"] for r in train["results"]}) == 1  # same math in every config
+    for r in rows:
+        assert r["gflops"] == pytest.approx(r["flops_per_patch"] * r["patches_per_s"] / 1e9)
+        assert r["speedup_vs_sequential_fp32"] > 0
+        if (r["mode"], r["precision"]) == ("sequential", "fp32"):
+            assert r["speedup_vs_sequential_fp32"] == 1.0
+    assert "GFLOP/s" in text and "of peak" in text and "## Peaks" in text
+    machines = (tmp_path / "machines.md").read_text()
+    assert machines.count(f"| {machine['cpu_model']} | {machine['isa']} | 1 |") == 1
+
 
 @pytest.mark.slow
 def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
