@@ -20,6 +20,8 @@ from typing import Any
 
 import torch
 
+from sketchpatch.perf import cpu_flags, cpu_model, isa_class
+
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
 
@@ -52,29 +54,6 @@ def commit_line() -> str:
     return git["commit"] + (" (with uncommitted changes)" if git["dirty"] else "")
 
 
-def cpu_model() -> str:
-    """The CPU's ``model name`` from ``/proc/cpuinfo`` (else :func:`platform.processor`)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def cpu_flags(wanted: tuple[str, ...] = ("avx2", "avx512f", "avx512_bf16", "amx_bf16")) -> list:
-    """Which of the ``wanted`` instruction-set flags (bf16 speed depends on them) the CPU has."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("flags"):
-                have = set(line.split(":", 1)[1].split())
-                return [f for f in wanted if f in have]
-    except OSError:
-        pass
-    return []
-
-
 def machine_facts() -> dict[str, Any]:
     """CPU count and model, torch version and threads, device, date, load, git commit."""
     affinity = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
@@ -83,6 +62,7 @@ def machine_facts() -> dict[str, Any]:
         "cpus_usable": affinity,
         "cpu_model": cpu_model(),
         "cpu_flags": cpu_flags(),
+        "isa": isa_class(),
         "python": platform.python_version(),
         "torch": torch.__version__,
         "torch_threads": torch.get_num_threads(),
