@@ -7,6 +7,8 @@ defaults:
 
 task: stylize
 ckpt: ???              # the method's checkpoint (ST: last.ckpt of a training run)
+style: null            # ST without ckpt=: the model shipped for a built-in style (hatched,
+                       # beads, double, barbed)
 input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a folder of them
 output: stylized       # output folder (never the input files)
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step

@@ -5,6 +5,7 @@ method: st
 stylizer:
   _target_: sketchpatch.inference.methods.st
   ckpt: ${oc.select:ckpt,null}
+  style: ${oc.select:style,null}
   compile: ${compile}
   settings:
     order: ${order.name}

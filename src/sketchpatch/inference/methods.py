@@ -27,6 +27,7 @@ import torch
 from hydra.utils import get_method
 from omegaconf import DictConfig
 
+from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.baselines.fscg import translate_whole
 from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
 from sketchpatch.baselines.nst import (
@@ -83,7 +84,9 @@ def build_method(cfg: DictConfig) -> StylizeModule:
 # -- checkpoints -----------------------------------------------------------------------------
 def _require_ckpt(ckpt: str | Path | None, name: str) -> str:
     if ckpt in (None, "", "???"):
-        raise InputError(f"method {name} needs ckpt=PATH (a {CHECKPOINT_KIND[name]!r} checkpoint)")
+        hint = " or style=NAME of a shipped model" if name == "st" else ""
+        kind = CHECKPOINT_KIND[name]
+        raise InputError(f"method {name} needs ckpt=PATH (a {kind!r} checkpoint){hint}")
     return str(ckpt)
 
 
@@ -154,18 +157,40 @@ def _manifest(name: str, style: str, checkpoint: str | None, settings: dict) -> 
 
 
 # -- the methods -------------------------------------------------------------------------------
+def shipped_or_given(ckpt: str | Path | None, style: str | None) -> str | Path | None:
+    """``ckpt`` when given, else the checkpoint shipped for ``style`` (None when neither).
+
+    Raises:
+        InputError: ``style`` names no shipped model (the message lists those there are).
+    """
+    if ckpt not in (None, "", "???") or not style:
+        return ckpt
+    path = shipped_checkpoint(str(style))
+    if path is None:
+        have = ", ".join(shipped_styles()) or "none"
+        raise InputError(
+            f"style={style}: no shipped model for it (shipped: {have}); "
+            "pass ckpt=PATH of a trained checkpoint instead"
+        )
+    return path
+
+
 def st(
-    ckpt: str | Path | None, settings: QuiltSettings | Mapping[str, Any], compile: bool = False
+    ckpt: str | Path | None,
+    settings: QuiltSettings | Mapping[str, Any],
+    compile: bool = False,
+    style: str | None = None,
 ) -> StylizeModule:
     """SketchPatch: hybrid quilting with an ST checkpoint (paper Sec. 3.3).
 
     Args:
-        ckpt: the ST checkpoint (``last.ckpt`` of a training run).
+        ckpt: the ST checkpoint (``last.ckpt`` of a training run); None with ``style``: the
+            model shipped for that built-in style.
         settings: cutting, ordering and stitching settings (or their keyword arguments).
         compile: run a ``torch.compile``'d generator (see
             :func:`sketchpatch.inference.translator.torch_translator`).
     """
-    ckpt = _require_ckpt(ckpt, "st")
+    ckpt = _require_ckpt(shipped_or_given(ckpt, style), "st")
     if not isinstance(settings, QuiltSettings):
         settings = QuiltSettings(**settings)
     generator, meta, seed = load_st_generator(ckpt)
