@@ -240,6 +240,13 @@ METHOD_ARGS = {
         "image_analogies.exemplar.size=96",
         "image_analogies.levels=1",
     ],
+    "gpdm": lambda ck: [
+        "gpdm.exemplar.builtin=double",
+        "gpdm.exemplar.size=96",
+        "gpdm.steps=2",
+        "gpdm.coarsest=48",
+        "gpdm.n_patches=256",
+    ],
 }
 
 

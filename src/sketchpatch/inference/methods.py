@@ -29,6 +29,7 @@ from omegaconf import DictConfig
 
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.baselines.fscg import translate_whole
+from sketchpatch.baselines.gpdm import gpdm_transfer
 from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
 from sketchpatch.baselines.nst import (
     NSTSettings,
@@ -322,6 +323,35 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
         style_info=images.style_info,
         manifest=_manifest("image_analogies", "", None, settings),
     )
+
+
+def gpdm(options: Mapping[str, Any]) -> StylizeModule:
+    """GPDM (Elnekave and Weiss, ECCV 2022): the sketch's pixels optimised, coarse to fine, so
+    that their patch distribution matches the styled exemplar's (no network, no weights).
+
+    Args:
+        options: the ``gpdm`` node (``exemplar`` as for Image Analogies, ``channels`` and the
+            keyword arguments of :func:`sketchpatch.baselines.gpdm.gpdm_transfer`).
+    """
+    opts = dict(options or {})
+    channels = int(opts.pop("channels", 1))
+    images = style_images(opts.pop("exemplar", None) or {}, channels, fscg_plain)
+    style = images.styled[0]
+
+    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
+        if not ink_mask(ink).any():
+            return StylizeResult(styled=ink.copy(), empty=True)
+        # pixel optimisation in float32 (no autocast from the run's precision), with autograd
+        with torch.autocast(device.type, enabled=False), torch.enable_grad():
+            styled = gpdm_transfer(ink, style, device=str(device), **opts)
+        return StylizeResult(styled=styled)
+
+    settings = {"exemplar_source": images.source, **opts}
+    return StylizeModule(
+        "gpdm", apply, channels, style_info=images.style_info,
+        manifest=_manifest("gpdm", "", None, settings),
+        inference_mode=False,  # it optimises pixels: autograd on
+    )  # fmt: skip
 
 
 def nst(options: Mapping[str, Any]) -> StylizeModule:
