@@ -14,6 +14,8 @@ from sketchpatch import precision as P
 def cpu(monkeypatch: pytest.MonkeyPatch):
     """Set the CPU's answers: ``cpu(mkldnn_bf16, flags)``; clears the cached verdicts."""
 
+    monkeypatch.delenv(P.CPU_BF16_ENV, raising=False)
+
     def configure(mkldnn: bool, flags: set[str] | None) -> None:
         monkeypatch.setattr(P, "_mkldnn_bf16_supported", lambda: mkldnn)
         monkeypatch.setattr(P, "_cpu_flags", lambda: flags)
@@ -51,6 +53,17 @@ def test_avx512_without_bf16_instructions_counts_as_slow(cpu) -> None:
     cpu(True, AVX512_NO_BF16)
     assert not P.cpu_bf16_support().fast
     assert P.inference_precision("auto", "cpu") == "32"
+
+
+def test_environment_override(cpu, monkeypatch) -> None:
+    cpu(True, AMX)
+    monkeypatch.setenv(P.CPU_BF16_ENV, "0")
+    P.cpu_bf16_support.cache_clear()
+    assert P.inference_precision("auto", "cpu") == "32"
+    cpu(False, AVX2)
+    monkeypatch.setenv(P.CPU_BF16_ENV, "1")
+    P.cpu_bf16_support.cache_clear()
+    assert P.trainer_precision("auto", "cpu") == "bf16-mixed"
 
 
 def test_non_x86_trusts_torch(cpu) -> None:

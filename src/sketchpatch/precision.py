@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +25,7 @@ INFERENCE_PRECISIONS = ("auto", "bf16", "32")
 # are passed through untouched
 TRAINER_BF16, TRAINER_FP32 = "bf16-mixed", "32-true"
 _NATIVE_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
+CPU_BF16_ENV = "SKETCHPATCH_CPU_BF16"
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,12 @@ def _mkldnn_bf16_supported() -> bool:
 @functools.cache
 def cpu_bf16_support() -> BF16Support:
     """bf16 support of this CPU: torch's oneDNN check, and on x86 Linux also the native
-    bf16 instructions (AVX-512 without AVX-512 BF16 / AMX only emulates bf16)."""
+    bf16 instructions (AVX-512 without AVX-512 BF16 / AMX only emulates bf16).
+    ``SKETCHPATCH_CPU_BF16=0`` (or ``1``) overrides the answer, e.g. to run fp32 anyway or
+    to reproduce an AVX2-only machine's choice together with ``ONEDNN_MAX_CPU_ISA=AVX2``."""
+    forced = os.environ.get(CPU_BF16_ENV, "").strip()
+    if forced in ("0", "1"):
+        return BF16Support(forced == "1", f"{CPU_BF16_ENV}={forced}")
     capability = torch.backends.cpu.get_cpu_capability()
     if not _mkldnn_bf16_supported():
         return BF16Support(False, f"CPU ({capability}) has no native bf16 in torch's oneDNN")

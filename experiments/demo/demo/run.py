@@ -1,8 +1,13 @@
-"""``make demo``: train a small ST model on a built-in style on the CPU, then stylize the
-bundled sample sketches in raster and BFS order (PNG, GIF, order picture), and score them
-(contact sheet input | output | ground truth, metrics table).
+"""``make demo``: results first, then a model learning.
+
+1. Stylize the bundled sample sketches with the model shipped for every built-in style (BFS
+   order, PNG + GIF + order picture + ground truth) and score them: seconds on a CPU.
+2. Train a small ST model on one built-in style (``experiment=demo``, bounded by wall time so
+   that the whole demo stays under 10 minutes on any 2-core x86-64 CPU), then stylize and
+   score the samples with it in BFS and raster order.
 
     .venv/bin/python -m experiments.demo.demo.run [--style double] [--out outputs/demo]
+        [--train-minutes 5] [--skip-training]
 
 Every step is an ordinary command line, printed before it runs, so it can be rerun by hand.
 """
@@ -16,9 +21,13 @@ import sys
 import time
 from pathlib import Path
 
-from sketchpatch.assets import shipped_checkpoint
+from sketchpatch.assets import shipped_styles
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import STYLE_NAMES, sample_sketches
+
+# Wall-time budget of the training step: with mining, stylization and scoring around it the
+# demo stays under 10 minutes even where a batch takes 0.3 s (fp32 on an AVX2-only CPU).
+TRAIN_MINUTES = 5.0
 
 
 def run(args: list[str]) -> None:
@@ -26,58 +35,70 @@ def run(args: list[str]) -> None:
     subprocess.run(args, check=True)
 
 
+def stylize_and_score(py: str, target: Path, sketches: Path, source: list[str], order: str):
+    """One stylize call (PNG, GIF, order picture, ground truth) and its evaluation."""
+    run(
+        [py, "-m", "sketchpatch.stylize", *source, f"input={sketches}", f"output={target}",
+         f"order={order}", "gif=true", "order_png=true", "truth=true", "progress=false"]
+    )  # fmt: skip
+    run([py, "-m", "sketchpatch.evaluate", f"run={target}"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--style", default="double", choices=STYLE_NAMES)
     parser.add_argument("--out", default="outputs/demo")
     parser.add_argument("--steps", type=int, default=None, help="override trainer.max_steps")
+    parser.add_argument("--train-minutes", type=float, default=TRAIN_MINUTES)
+    parser.add_argument("--skip-training", action="store_true", help="shipped models only")
     args = parser.parse_args()
     out = Path(args.out).resolve()
     py = sys.executable
     start = time.perf_counter()
 
-    train_dir = out / "train"
-    overrides = [f"style={args.style}", "experiment=demo", f"hydra.run.dir={train_dir}"]
-    if args.steps:
-        overrides.append(f"trainer.max_steps={args.steps}")
-    run([py, "-m", "sketchpatch.train", *overrides])
-    ckpt = train_dir / "checkpoints" / "last.ckpt"
-
     sketches = out / "sketches"
     for name, ink in sample_sketches().items():
         write_ink(sketches / f"{name}.png", ink)
 
-    results = {}
-    checkpoints = {"trained": ckpt}
-    shipped = shipped_checkpoint(args.style)  # sketchpatch.assets.CHECKPOINT_DIR/<style>.ckpt
-    if shipped is not None:
-        checkpoints["shipped"] = shipped
-    for label, path in checkpoints.items():
-        for order in ("bfs", "raster"):
-            target = out / f"stylized_{label}_{order}"
-            run(
-                [
-                    py,
-                    "-m",
-                    "sketchpatch.stylize",
-                    f"ckpt={path}",
-                    f"input={sketches}",
-                    f"output={target}",
-                    f"order={order}",
-                    "gif=true",
-                    "order_png=true",
-                    "truth=true",
-                    "progress=false",
-                ]
-            )
-            run([py, "-m", "sketchpatch.evaluate", f"run={target}"])
-            results[f"{label}/{order}"] = target
+    shipped = {}
+    for style in shipped_styles():
+        target = out / f"shipped_{style}"
+        stylize_and_score(py, target, sketches, [f"style={style}"], "bfs")
+        shipped[style] = target
+    shipped_s = time.perf_counter() - start
+    print(f"\nshipped models: {len(shipped)} styles in {shipped_s:.0f} s")
+    for style, target in shipped.items():
+        print(f"  {style}: {target}/contact_sheet.png  ({target}/*.png, .gif, _order.png)")
+    if args.skip_training:
+        return
+
+    train_dir = out / "train"
+    minutes = int(args.train_minutes)
+    seconds = round((args.train_minutes - minutes) * 60)
+    overrides = [
+        f"style={args.style}",
+        "experiment=demo",
+        f"hydra.run.dir={train_dir}",
+        f"+trainer.max_time=00:00:{minutes:02d}:{seconds:02d}",
+    ]
+    if args.steps:
+        overrides.append(f"trainer.max_steps={args.steps}")
+    print(f"\ntraining a small model on '{args.style}' (at most {args.train_minutes:g} min)")
+    run([py, "-m", "sketchpatch.train", *overrides])
+    ckpt = train_dir / "checkpoints" / "last.ckpt"
+    trained = {}
+    for order in ("bfs", "raster"):
+        target = out / f"trained_{order}"
+        stylize_and_score(py, target, sketches, [f"ckpt={ckpt}"], order)
+        trained[order] = target
 
     print(f"\ndemo finished in {time.perf_counter() - start:.0f} s")
     print(f"checkpoint:   {ckpt}")
     print(f"TensorBoard:  {py} -m tensorboard.main --logdir {train_dir}")
-    for label, target in results.items():
-        print(f"stylized ({label}): {target}/*.png  (+ .gif, _order.png)")
+    for style, target in shipped.items():
+        print(f"shipped {style}: {target}/contact_sheet.png, {target}/metrics.md")
+    for order, target in trained.items():
+        print(f"trained ({order}): {target}/*.png  (+ .gif, _order.png)")
         print(f"  contact sheet and metrics: {target}/contact_sheet.png, {target}/metrics.md")
 
 
