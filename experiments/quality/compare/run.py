@@ -48,13 +48,14 @@ from sketchpatch.evaluation.report import (
     write_json,
 )
 
-METHODS = ("st", "pix2pix", "pbcg", "fscg", "image_analogies", "nst")
+METHODS = ("st", "pix2pix", "pbcg", "fscg", "image_analogies", "gpdm", "nst")
 TITLES = {
     "st": "SketchPatch (ST)",
     "pix2pix": "pix2pix patches",
     "pbcg": "PBCG",
     "fscg": "FSCG",
     "image_analogies": "Image Analogies",
+    "gpdm": "GPDM",
     "nst": "Gatys NST",
 }
 SHOWN = (
@@ -135,6 +136,16 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--fscg-rotation-step", type=float, default=10.0)
     # Image Analogies / NST
     p.add_argument("--ia-levels", type=int, default=3)
+    p.add_argument(
+        "--st-ckpt", default=None, help="an ST checkpoint to use instead of training one"
+    )
+    p.add_argument(
+        "--cleanup",
+        default="none",
+        choices=["none", "st"],
+        help="none: every method without clean-up (ST's paper and stray-fragment clean-ups "
+        "off, like the baselines, which have none); st: ST with its default clean-ups",
+    )
     p.add_argument("--nst-weights", default=None, help="local VGG-19 state dict (torchvision)")
     p.add_argument("--nst-steps", type=int, default=200)
     p.add_argument("--precision", default="bf16-mixed", choices=["bf16-mixed", "32-true"])
@@ -276,8 +287,12 @@ def stylize_command(
     ]
     if ckpt is not None:
         args.append(f"ckpt={ckpt}")
+    if method in ("st", "pix2pix") and a.cleanup == "none":
+        args += ["clean_paper=0", "clean_detached=0"]
     if method == "st":
         args.append("order=bfs")
+    if method == "gpdm":
+        args += [f"gpdm.exemplar.styled={ex}"]
     if method == "image_analogies":
         args += [
             f"image_analogies.exemplar.styled={ex}",
@@ -429,9 +444,11 @@ def main(argv: list[str] | None = None) -> None:
     run = Runner(a.threads)
     sketches, ex_styled, _, truth = prepare_inputs(a, work)
 
-    checkpoints: dict[str, Path | None] = {"image_analogies": None, "nst": None}
+    checkpoints: dict[str, Path | None] = {"image_analogies": None, "gpdm": None, "nst": None}
+    if a.st_ckpt:
+        checkpoints["st"] = Path(a.st_ckpt)
     for method, (args, ckpt) in train_commands(a, work).items():
-        if method not in a.methods:
+        if method not in a.methods or (method == "st" and a.st_ckpt):
             continue
         run(f"train {method}", args)
         if method == "pbcg":  # its checkpoint lives in the stage cache; the run names it
