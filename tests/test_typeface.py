@@ -12,8 +12,8 @@ from skimage.morphology import skeletonize
 
 from helpers import compose_cfg
 from sketchpatch.data import typeface as tf
-from sketchpatch.data.exemplars import load_exemplars
 from sketchpatch.data.io import InputError
+from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.data.typeface import (
     DEFAULT_CHARSET,
     FONTS_ENV,

@@ -1,0 +1,117 @@
+"""Ship one pretrained model per built-in style: export chosen training checkpoints as
+generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt`` and write the
+model card (``README.md`` there: how each was trained, its CPU time, its scores).
+
+    python -m experiments.quality.pretrained.run --ckpt double=PATH hatched=PATH ... \
+        [--budgets double=path/to/budgets.json ...]
+
+Each ``PATH`` is a checkpoint of ``python -m experiments.quality.learning_curve.run`` (the
+``budgets.json`` beside it records batches and CPU seconds); scores are measured here on the
+bundled house sketch against the procedural ground truth, fp32.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+from experiments.common import git_commit, machine_facts
+
+from sketchpatch.assets import CHECKPOINT_DIR
+from sketchpatch.data.procedural import apply_style, sample_sketches
+from sketchpatch.evaluation.metrics import (
+    content_preservation,
+    ground_truth_similarity,
+    seam_visibility,
+)
+from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
+from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
+
+
+def scores(path: Path, style: str) -> dict[str, float]:
+    """The shipped-model test's metrics of ``path`` on the house sketch (fp32)."""
+    generator, meta, _ = load_st_generator(path)
+    sketch = sample_sketches()["house"]
+    res = stylize_array(
+        sketch, torch_translator(generator, "cpu"), QuiltSettings(),
+        exemplar_width=meta["exemplar_stroke_width"],
+    )  # fmt: skip
+    g = res.grid
+    content = content_preservation(res.styled, sketch)
+    return {
+        "gt_ssim": ground_truth_similarity(res.styled, apply_style(sketch, style, 6.0, 0))["ssim"],
+        "seam_visibility": seam_visibility(res.styled, g.stride, g.overlap, g.origin),
+        "spurious": content["spurious"],
+        "coverage": content["coverage"],
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--ckpt", nargs="+", required=True, help="STYLE=PATH")
+    p.add_argument("--command", default="", help="the training command, for the card")
+    a = p.parse_args(argv)
+    rows = []
+    for item in a.ckpt:
+        style, src = item.split("=", 1)
+        src = Path(src)
+        record = {}
+        budgets = src.parent / "budgets.json"
+        if budgets.exists():
+            for r in json.loads(budgets.read_text()):
+                if Path(r["path"]).name == src.name:
+                    record = r
+        meta = read_checkpoint(src)["sketchpatch"]
+        gen = meta["generator"]
+        info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt")
+        s = scores(Path(info["path"]), style)
+        rows.append((style, src, record, gen, info, s))
+        print(style, info, s, flush=True)
+    machine = machine_facts()
+    lines = [
+        "# Shipped models",
+        "",
+        "One seamless-translation (ST) generator per built-in style, generator weights only",
+        "(`sketchpatch.models.checkpoint.export_inference_checkpoint`), loaded by",
+        "`python -m sketchpatch.stylize style=<name>` and `make demo`.",
+        "",
+        f"Exported at commit `{git_commit()['commit']}` on {machine['cpu_model']} "
+        f"({machine.get('isa', '')}), with `python -m experiments.quality.pretrained.run`.",
+        "Training: `python -m experiments.quality.learning_curve.run` (one thread, "
+        "`precision=auto` = bf16 on this AMX CPU), i.e. per style:",
+        "",
+        "```",
+        a.command
+        or "python -m sketchpatch.train style=<name> experiment=demo "
+        "trainer.max_steps=<2 x batches> ...",
+        "```",
+        "",
+        "| style | generator | batches (of 32) | training CPU min | file | GT SSIM | seams | "
+        "spurious | coverage |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for style, _src, record, gen, info, s in rows:
+        batches = record.get("batches", "?")
+        cpu = f"{record['cpu_s'] / 60:.1f}" if "cpu_s" in record else "?"
+        lines.append(
+            f"| {style} | ngf {gen['ngf']} x {gen['n_blocks']} blocks | {batches} | {cpu} | "
+            f"{info['bytes'] / 1e6:.2f} MB | {s['gt_ssim']:.3f} | {s['seam_visibility']:.3f} | "
+            f"{s['spurious']:.4f} | {s['coverage']:.3f} |"
+        )
+    lines += [
+        "",
+        "Scores: the bundled house sketch (384 px, 6 px strokes), BFS order, default stitching,",
+        "fp32, against the procedural ground truth (`tests/test_shipped_models.py` checks them",
+        "against fixed thresholds).",
+        "",
+    ]
+    (CHECKPOINT_DIR / "README.md").write_text("\n".join(lines))
+    print(np.round([r[5]["gt_ssim"] for r in rows], 3))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,62 @@
+"""Every shipped model still draws its style: fixed metric thresholds on one fixed sketch.
+
+The thresholds sit a safe margin below what each model scored when it was shipped
+(``src/sketchpatch/assets/checkpoints/README.md``), far above what an untrained or broken
+model scores, so a damaged file, a changed network or a stitching regression fails here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sketchpatch.assets import shipped_checkpoint, shipped_styles
+from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
+from sketchpatch.evaluation.metrics import (
+    content_preservation,
+    ground_truth_similarity,
+    seam_visibility,
+)
+from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
+from sketchpatch.models.checkpoint import read_checkpoint
+
+# style -> (min GT SSIM, max seam visibility, max spurious ink, min coverage) on the house
+THRESHOLDS = {
+    "hatched": (0.60, 1.6, 0.02, 0.97),
+    "beads": (0.60, 1.6, 0.02, 0.97),
+    "double": (0.80, 1.6, 0.02, 0.97),
+    "barbed": (0.60, 1.6, 0.02, 0.97),
+}
+MAX_BYTES = 5 * 1024 * 1024
+
+
+def test_every_built_in_style_has_a_shipped_model() -> None:
+    assert shipped_styles() == sorted(STYLE_NAMES)
+    for style in STYLE_NAMES:
+        path = shipped_checkpoint(style)
+        assert path is not None and path.stat().st_size <= MAX_BYTES
+        meta = read_checkpoint(path)["sketchpatch"]
+        assert meta["kind"] == "st" and meta["style"] == style
+
+
+@pytest.mark.parametrize("style", sorted(THRESHOLDS))
+def test_shipped_model_meets_its_thresholds(style: str) -> None:
+    path = shipped_checkpoint(style)
+    assert path is not None, f"no shipped model for {style}"
+    generator, meta, seed = load_st_generator(path)
+    translate = torch_translator(generator, "cpu")  # fp32: the same on every CPU
+    sketch = sample_sketches()["house"]
+    result = stylize_array(
+        sketch, translate, QuiltSettings(), exemplar_width=meta["exemplar_stroke_width"]
+    )
+    truth = apply_style(sketch, style, 6.0, 0)
+    ssim = ground_truth_similarity(result.styled, truth)["ssim"]
+    g = result.grid
+    seams = seam_visibility(result.styled, g.stride, g.overlap, g.origin)
+    content = content_preservation(result.styled, sketch)
+    min_ssim, max_seams, max_spurious, min_coverage = THRESHOLDS[style]
+    assert np.isfinite(ssim) and ssim >= min_ssim, ssim
+    assert seams <= max_seams, seams
+    assert content["spurious"] <= max_spurious and content["coverage"] >= min_coverage, content
