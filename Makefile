@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q "$(TORCH)"
-	$(BIN)/python -m pip install -q -e ".[dev,svg,woff,cluster]"
+	$(BIN)/python -m pip install -q -e ".[dev,svg,svg-out,woff,cluster]"
 	touch $(STAMP)
 
 install: $(STAMP)  ## create .venv with a CPU torch ($(TORCH)) and the package in editable mode

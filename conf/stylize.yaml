@@ -37,6 +37,8 @@ crop:
   margin: 4
 gif: false             # <stem>.gif: the canvas after each wavefront
 order_png: false       # <stem>_order.png: traversal order, blue (first) to red (last)
+svg: false             # <stem>.svg beside <stem>.png: the result traced to vectors (extra
+                       # svg-out); rendered back it matches the PNG (inference/svg.py)
 truth: false           # built-in procedural styles: also write <stem>_truth.png
 max_pixels: 40000000
 progress: true

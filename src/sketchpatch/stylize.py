@@ -4,7 +4,7 @@ Builds the method of ``conf/method/<name>.yaml`` (its ``stylizer`` node; the def
 quilts with an ST checkpoint, the baselines are in :mod:`sketchpatch.inference.methods`) and
 stylizes the sketches through ``Trainer.predict``
 (:func:`sketchpatch.inference.run.stylize_files`): ``<stem>.png`` per sketch, optional GIF /
-order / truth pictures, ``manifest.json``.
+order / truth pictures, ``<stem>.svg``, ``manifest.json``.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
         exemplar=cfg.get("exemplar"),
         max_pixels=int(cfg.max_pixels),
         progress=bool(cfg.progress),
+        svg=bool(cfg.get("svg", False)),
     )
     done = len(manifest["items"])
     logger.info("stylized %d of %d sketch(es) into %s", done, len(inputs), cfg.output)

@@ -35,6 +35,7 @@ def stylize_files(
     exemplar: str | None = None,
     max_pixels: int = io.DEFAULT_MAX_PIXELS,
     progress: bool = True,
+    svg: bool = False,
 ) -> dict[str, Any]:
     """Stylize sketch files with ``module`` (see :mod:`sketchpatch.inference.methods`).
 
@@ -49,13 +50,14 @@ def stylize_files(
         exemplar: a styled exemplar image, recorded for the evaluation step.
         max_pixels: largest sketch read.
         progress: show a progress bar.
+        svg: also write ``<stem>.svg`` (see :mod:`sketchpatch.inference.svg`).
 
     Returns:
         The manifest dict (also written to ``output_dir/manifest.json``) plus ``failures``.
     """
     manifest = {**module.manifest, "exemplar": exemplar}
     writer = StylizedWriter(
-        output_dir, gif=gif, order_png=order_png, truth=truth, manifest=manifest
+        output_dir, gif=gif, order_png=order_png, truth=truth, manifest=manifest, svg=svg
     )
     output_dir.mkdir(parents=True, exist_ok=True)
     inputs = check_outputs(inputs, output_dir)

@@ -3,8 +3,9 @@
 :class:`SketchFiles` reads the sketches (a bad file becomes an error item, never an
 exception); :class:`StylizedWriter` writes each result as soon as its batch is done:
 ``<stem>.png`` (black on white, the input's size unless cropping is asked), optionally
-``<stem>.gif``, ``<stem>_order.png`` and ``<stem>_truth.png`` (a procedural style applied to
-the sketch), and ``manifest.json`` for ``python -m sketchpatch.evaluate`` at the end.
+``<stem>.gif``, ``<stem>_order.png``, ``<stem>.svg`` (the result traced to vectors) and
+``<stem>_truth.png`` (a procedural style applied to the sketch), and ``manifest.json`` for
+``python -m sketchpatch.evaluate`` at the end.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from torch.utils.data import Dataset
 
 from sketchpatch.data import io
 from sketchpatch.data.procedural import apply_style
+from sketchpatch.inference.svg import ink_to_svg, require_vtracer
 from sketchpatch.quilting.render import order_image, save_gif
 
 logger = logging.getLogger(__name__)
@@ -73,6 +75,8 @@ class StylizedWriter(BasePredictionWriter):
         gif: also write ``<stem>.gif`` (needs results with frames).
         order_png: also write ``<stem>_order.png`` (needs results with a traversal).
         truth: also write ``<stem>_truth.png`` for procedural styles (never for crops).
+        svg: also write ``<stem>.svg``, the result traced to vectors (needs ``vtracer``,
+            extra ``svg-out``; checked here, before any sketch is stylized).
         manifest: the manifest's head (style, method, checkpoint, ...).
     """
 
@@ -83,10 +87,13 @@ class StylizedWriter(BasePredictionWriter):
         order_png: bool = False,
         truth: bool = False,
         manifest: dict[str, Any] | None = None,
+        svg: bool = False,
     ) -> None:
         super().__init__(write_interval="batch")
         self.output_dir, self.gif, self.order_png = Path(output_dir), gif, order_png
-        self.truth = truth
+        self.truth, self.svg = truth, svg
+        if svg:
+            require_vtracer()
         self.manifest = {"items": [], **(manifest or {})}
         self.failures: list[str] = []
 
@@ -125,6 +132,9 @@ class StylizedWriter(BasePredictionWriter):
             "truth": None,
             "stroke_iterations": result.stroke_iterations,
         }
+        if self.svg:
+            (self.output_dir / f"{stem}.svg").write_text(ink_to_svg(result.styled))
+            entry["svg"] = f"{stem}.svg"
         if result.empty:
             logger.warning("%s: no ink; copied through unchanged", item["path"])
             return entry
