@@ -4,8 +4,10 @@ VENV ?= .venv
 TORCH ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+PORT ?= 7860
+CKPT ?=
 
-.PHONY: help install test lint format demo bench clean
+.PHONY: help install test lint format demo web bench clean
 
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-10s %s\n", $$1, $$2}'
@@ -14,7 +16,7 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q "$(TORCH)"
-	$(BIN)/python -m pip install -q -e ".[dev,svg,svg-out,woff,cluster]"
+	$(BIN)/python -m pip install -q -e ".[dev,svg,svg-out,web,woff,cluster]"
 	touch $(STAMP)
 
 install: $(STAMP)  ## create .venv with a CPU torch ($(TORCH)) and the package in editable mode
@@ -32,6 +34,9 @@ format: install  ## apply ruff fixes and formatting
 
 demo: install  ## train a small model on a built-in style and stylize the sample sketches
 	$(BIN)/python -m experiments.demo.demo.run
+
+web: install  ## local web demo on http://127.0.0.1:7860/ (PORT=..., CKPT=a checkpoint to offer)
+	$(BIN)/python -m sketchpatch.web --port $(PORT) $(if $(CKPT),--ckpt $(CKPT))
 
 bench: install  ## training and stylization speed benchmarks -> experiments/speed/bench/bench.{json,md}
 	$(BIN)/python -m experiments.speed.bench.run

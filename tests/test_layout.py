@@ -16,7 +16,10 @@ from sketchpatch.inference.sketch import QuiltSettings
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "sketchpatch"
-ENTRY_POINTS = {f"{PACKAGE}.{name}" for name in ("train", "stylize", "evaluate", "train_baseline")}
+ENTRY_POINTS = {
+    f"{PACKAGE}.{name}"
+    for name in ("train", "stylize", "evaluate", "train_baseline", "web.__main__")
+}
 TESTS = Path(__file__).resolve().parent
 
 
