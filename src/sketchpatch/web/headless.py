@@ -232,6 +232,7 @@ def stylize_in_browser(
     order: str = "bfs",
     stroke_adjust: str = "0",
     timeout: float = 45,
+    settle: float = 0.0,
 ) -> dict[str, Any]:
     """Load the demo at ``url``, upload ``sketch``, stylize, wait for the result, screenshot.
 
@@ -243,6 +244,7 @@ def stylize_in_browser(
         ckpt: a checkpoint path for the page's path box (None: leave it empty).
         order, stroke_adjust: the page's settings.
         timeout: seconds to wait for the result.
+        settle: seconds to wait after the result before the screenshot (the GIF plays on).
 
     Returns:
         What the page shows: ``result`` (natural size of the stylized image), ``gif`` and
@@ -282,5 +284,6 @@ def stylize_in_browser(
             "svg": browser.evaluate("document.getElementById('dl-svg').href.startsWith('blob:')"),
             "status": status,
         }
+        time.sleep(settle)
         browser.screenshot(screenshot)
     return seen
