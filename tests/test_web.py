@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import importlib.util
 import io as _io
 import json
 import re
@@ -11,6 +12,7 @@ import urllib.error
 import urllib.request
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from PIL import Image
@@ -150,5 +152,18 @@ def test_page_in_headless_chromium(server, house, tmp_path):
     assert seen["status"] == "done"
     assert seen["result"] == list(Image.open(house).size)
     assert seen["gif"] and seen["order_png"]
+    assert seen["hosts"] == ["127.0.0.1"]  # nothing fetched from elsewhere
+    assert seen["svg"] == (importlib.util.find_spec("vtracer") is not None)
     w, h = Image.open(shot).size
     assert w == 1280 and h > 600
+
+
+@pytest.mark.skipif(find_chromium() is None, reason="no system Chromium (/usr/bin/chromium)")
+def test_drawing_in_headless_chromium(server, tmp_path):
+    """Draw a zigzag with the mouse on the blank canvas and stylize it."""
+    zigzag = [(0.1 + 0.08 * i, 0.3 + 0.4 * (i % 2)) for i in range(11)]
+    circle = [(0.5 + 0.15 * np.cos(t), 0.5 + 0.2 * np.sin(t)) for t in np.linspace(0, 6.3, 40)]
+    seen = stylize_in_browser(
+        server, None, tmp_path / "drawn.png", strokes=[zigzag, circle], model="ckpt:tiny"
+    )
+    assert seen["status"] == "done" and seen["result"] == [512, 384] and seen["order_png"]

@@ -20,6 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlparse
 
 CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser")
 CHROMIUM_FLAGS = (
@@ -37,6 +38,8 @@ CHROMIUM_FLAGS = (
     "--hide-scrollbars",
     "--mute-audio",
     "--remote-debugging-pipe",
+    # no network: every request except those to this machine goes to a closed port
+    "--proxy-server=http://127.0.0.1:9",
 )
 
 
@@ -97,6 +100,7 @@ class Chromium:
             ]
             self.page("Page.enable")
             self.page("Runtime.enable")
+            self.page("Network.enable")
             self.page(
                 "Emulation.setDeviceMetricsOverride",
                 width=width,
@@ -146,6 +150,14 @@ class Chromium:
         """A DevTools command to the page's session."""
         return self.call(method, session=self._session, timeout=timeout, **params)
 
+    def requested_urls(self) -> list[str]:
+        """Every URL the page requested so far (``Network.requestWillBeSent`` events)."""
+        return [
+            e["params"]["request"]["url"]
+            for e in self._events
+            if e.get("method") == "Network.requestWillBeSent"
+        ]
+
     # -- page helpers -----------------------------------------------------------------------
     def evaluate(self, expression: str) -> Any:
         """The value of a JavaScript expression in the page (awaited if it is a promise)."""
@@ -187,6 +199,21 @@ class Chromium:
         files = [str(Path(p).resolve()) for p in paths]
         self.page("DOM.setFileInputFiles", nodeId=node, files=files)
 
+    def draw(self, selector: str, points: list[tuple[float, float]]) -> None:
+        """Drag the mouse through ``points`` (fractions of the element's box) on an element."""
+        box = self.evaluate(
+            f"(r => [r.left, r.top, r.width, r.height])("
+            f"document.querySelector({json.dumps(selector)}).getBoundingClientRect())"
+        )
+        xy = [(box[0] + fx * box[2], box[1] + fy * box[3]) for fx, fy in points]
+        mouse = {"button": "left", "clickCount": 1}
+        self.page("Input.dispatchMouseEvent", type="mousePressed", x=xy[0][0], y=xy[0][1], **mouse)
+        for x, y in xy[1:]:
+            self.page("Input.dispatchMouseEvent", type="mouseMoved", x=x, y=y, buttons=1, **mouse)
+        self.page(
+            "Input.dispatchMouseEvent", type="mouseReleased", x=xy[-1][0], y=xy[-1][1], **mouse
+        )
+
     def screenshot(self, path: str | Path) -> Path:
         """Save the whole page as a PNG (the viewport's width, the content's height)."""
         height = int(self.evaluate("document.documentElement.scrollHeight"))
@@ -225,8 +252,9 @@ class Chromium:
 
 def stylize_in_browser(
     url: str,
-    sketch: str | Path,
+    sketch: str | Path | None,
     screenshot: str | Path,
+    strokes: list[list[tuple[float, float]]] | None = None,
     model: str | None = None,
     ckpt: str | Path | None = None,
     order: str = "bfs",
@@ -234,12 +262,15 @@ def stylize_in_browser(
     timeout: float = 45,
     settle: float = 0.0,
 ) -> dict[str, Any]:
-    """Load the demo at ``url``, upload ``sketch``, stylize, wait for the result, screenshot.
+    """Load the demo at ``url``, upload ``sketch`` and / or draw ``strokes``, stylize, wait
+    for the result, screenshot.
 
     Args:
         url: the demo's address (``http://127.0.0.1:PORT/``).
-        sketch: the sketch file to upload.
+        sketch: the sketch file to upload (None: draw on the blank canvas).
         screenshot: where to save the PNG screenshot.
+        strokes: pen strokes drawn with the mouse on the canvas, each a list of points in
+            fractions (0-1) of the canvas' width and height.
         model: the ``<select id=model>`` value to pick (None: the page's default).
         ckpt: a checkpoint path for the page's path box (None: leave it empty).
         order, stroke_adjust: the page's settings.
@@ -248,7 +279,8 @@ def stylize_in_browser(
 
     Returns:
         What the page shows: ``result`` (natural size of the stylized image), ``gif`` and
-        ``order_png`` (whether they loaded), ``svg`` (the SVG download exists), ``status``.
+        ``order_png`` (whether they loaded), ``svg`` (the SVG download exists), ``status``,
+        ``hosts`` (the hosts the page sent requests to; data and blob URLs have none).
 
     Raises:
         BrowserError: the page reported an error or no result came in time.
@@ -256,9 +288,12 @@ def stylize_in_browser(
     with Chromium() as browser:
         browser.goto(url)
         browser.wait_for("document.getElementById('order').options.length > 0")
-        browser.set_files("#file", [sketch])
-        # the upload is read by a FileReader and drawn on the canvas
-        browser.wait_for("document.getElementById('status').textContent.startsWith('loaded')")
+        if sketch is not None:
+            browser.set_files("#file", [sketch])
+            # the upload is read by a FileReader and drawn on the canvas
+            browser.wait_for("document.getElementById('status').textContent.startsWith('loaded')")
+        for stroke in strokes or []:
+            browser.draw("#pad", stroke)
         settings = {"order": order, "adjust": stroke_adjust, "ckpt": str(ckpt or "")}
         if model is not None:
             settings["model"] = model
@@ -283,6 +318,7 @@ def stylize_in_browser(
             "order_png": bool(browser.evaluate(f"{loaded}(document.getElementById('orderpic'))")),
             "svg": browser.evaluate("document.getElementById('dl-svg').href.startsWith('blob:')"),
             "status": status,
+            "hosts": sorted({urlparse(u).hostname or "" for u in browser.requested_urls()} - {""}),
         }
         time.sleep(settle)
         browser.screenshot(screenshot)
