@@ -36,6 +36,7 @@ def main() -> None:
     parser.add_argument("--order", default="bfs")
     parser.add_argument("--out", type=Path, default=HERE / "screenshot.png")
     args = parser.parse_args()
+    commit = git_commit()  # before the screenshot changes the tree
     name = args.ckpt.stem
     server = make_server(Demo(checkpoints={name: args.ckpt}), port=0)
     threading.Thread(target=server.serve_forever, daemon=True).start()
@@ -60,7 +61,7 @@ def main() -> None:
         f"--ckpt {args.ckpt} --sample {args.sample} --order {args.order}",
         "seen": seen,
         "seconds": round(time.perf_counter() - start, 1),
-        "commit": git_commit(),
+        "commit": commit,
         "machine": machine_facts(),
     }
     (args.out.parent / "run.json").write_text(json.dumps(record, indent=2) + "\n")
