@@ -36,7 +36,7 @@ def main() -> None:
     parser.add_argument("--order", default="bfs")
     parser.add_argument("--out", type=Path, default=HERE / "screenshot.png")
     args = parser.parse_args()
-    commit = git_commit()  # before the screenshot changes the tree
+    commit, machine = git_commit(), machine_facts()  # before the screenshot changes the tree
     name = args.ckpt.stem
     server = make_server(Demo(checkpoints={name: args.ckpt}), port=0)
     threading.Thread(target=server.serve_forever, daemon=True).start()
@@ -62,7 +62,7 @@ def main() -> None:
         "seen": seen,
         "seconds": round(time.perf_counter() - start, 1),
         "commit": commit,
-        "machine": machine_facts(),
+        "machine": machine,
     }
     (args.out.parent / "run.json").write_text(json.dumps(record, indent=2) + "\n")
     print(args.out)
