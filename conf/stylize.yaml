@@ -18,6 +18,11 @@ batch: 64              # most patches per forward pass (wavefront batches are sp
 compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
                        # CPU at the paper's size after 30-50 s of one-off graph building per
                        # process (kernels cached on disk); pays off from a few hundred patches
+backend: ${oc.env:SKETCHPATCH_BACKEND,aot}  # aot | eager | compile. aot: the generator
+                       # compiled ahead of time once per checkpoint and machine (~1 min at the
+                       # paper's size, cached beside the checkpoint or in ~/.cache/sketchpatch),
+                       # then loaded in < 1 s; 2-3x faster bf16 on an AMX CPU; eager where no
+                       # C++ compiler is found. compile: true overrides it
 wavefront: true        # exact wavefront batching (false: one patch per forward pass)
 grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding
   overlap: 16

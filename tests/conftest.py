@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 import torch
 from skimage.draw import disk, line_aa
 
 torch.set_num_threads(2)
+# stylize runs eager in tests unless a test asks for another backend: an AOT package build
+# takes about half a minute per checkpoint (tests/test_aot_backend.py covers it)
+os.environ.setdefault("SKETCHPATCH_BACKEND", "eager")
 
 
 def draw_strokes(size: int = 160, width: int = 5, seed: int = 0) -> np.ndarray:

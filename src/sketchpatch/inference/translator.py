@@ -1,7 +1,8 @@
 """Patch translators: a generator ``nn.Module`` as a batch function of ``[0, 1]`` ink patches.
 
-Backends: eager PyTorch (optionally under autocast, channels-last) and ``torch.compile``'d
-with frozen weights, run in a few fixed batch sizes. Every backend translates each sample
+Backends: eager PyTorch (optionally under autocast, channels-last), ``torch.compile``'d
+with frozen weights, run in a few fixed batch sizes, and an AOTInductor package built once per
+weights and machine (:mod:`sketchpatch.aot_backend`). Every backend translates each sample
 independently of its batch mates, so quilting gives the same result whatever the batching.
 """
 
@@ -12,6 +13,7 @@ import logging
 import os
 import shutil
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -77,6 +79,9 @@ def compiled_guard_options() -> dict[str, Any] | None:
     return {"guard_filter_fn": keep_inputs} if keep_inputs else None
 
 
+TRANSLATOR_BACKENDS = ("eager", "compile", "aot")
+
+
 def torch_translator(
     generator: nn.Module,
     device: torch.device | str = "cpu",
@@ -84,6 +89,10 @@ def torch_translator(
     channels_last: bool = False,
     compile: bool = False,
     max_batch: int = 64,
+    backend: str | None = None,
+    aot_cache: str | os.PathLike[str] | None = None,
+    aot_key: str = "generator",
+    patch_size: int = 64,
 ) -> Translator:
     """Wrap a generator ([-1, 1] in and out) as a batch translator of ``[0, 1]`` ink patches.
 
@@ -101,10 +110,27 @@ def torch_translator(
             each, once per process; inductor caches the kernels on disk for later ones).
             Every sample is still translated independently of its batch mates.
         max_batch: the largest batch the caller sends (sets the buckets when compiling).
+        backend: ``"eager"``, ``"compile"`` (as ``compile=True``) or ``"aot"``: an
+            AOTInductor package of the generator, built once per weights and machine into
+            ``aot_cache`` and loaded in well under a second later
+            (:mod:`sketchpatch.aot_backend`; eager with a warning where it cannot be built).
+            Its dtype is ``autocast_dtype``, else that of an autocast active at this call
+            (a Trainer's bf16-mixed), else float32. ``None``: from ``compile``.
+        aot_cache: the packages' folder (``None``: the user cache, see
+            :func:`sketchpatch.aot_backend.user_cache_dir`).
+        aot_key: readable prefix of the package file name (e.g. the checkpoint's stem).
+        patch_size: the patch side ``p`` (the AOT package is built for ``(C, p, p)``).
 
     Returns:
         ``translate(hybrids (N, C, p, p) float32 ink) -> (N, C, p, p) float32 ink``.
+
+    Raises:
+        ValueError: an unknown ``backend``.
     """
+    backend = backend or ("compile" if compile else "eager")
+    if backend not in TRANSLATOR_BACKENDS:
+        raise ValueError(f"backend must be one of {TRANSLATOR_BACKENDS}, got {backend!r}")
+    compile = backend == "compile"
     device = torch.device(device)
     fmt = torch.channels_last if channels_last else torch.contiguous_format
     generator = generator.to(device).eval()
@@ -114,6 +140,25 @@ def torch_translator(
         logger.warning("compile: no C++ compiler found (set CXX or install g++); running eager")
         compile = False
     forward: Callable[[torch.Tensor], torch.Tensor] = generator
+    if backend == "aot":
+        from sketchpatch.aot_backend import load_or_build, user_cache_dir
+
+        if autocast_dtype is None and torch.is_autocast_enabled(device.type):
+            dtype = torch.get_autocast_dtype(device.type)
+        else:
+            dtype = autocast_dtype or torch.float32
+        channels = next(m for m in generator.modules() if isinstance(m, nn.Conv2d)).in_channels
+        forward = load_or_build(
+            generator,
+            key=aot_key,
+            cache_dir=user_cache_dir() if aot_cache is None else Path(aot_cache),
+            sample_shape=(channels, patch_size, patch_size),
+            dtype=dtype,
+            max_batch=max_batch,
+            channels_last=channels_last,
+            device=device,
+        )
+        autocast_dtype = None  # the package runs in its own dtype
     if compile:
         # imported here only: about a second of import time that eager runs need not pay
         import torch._inductor.config as inductor_config
