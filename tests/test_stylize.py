@@ -118,7 +118,7 @@ def test_channel_mismatch_is_reported(tmp_path, smoke_ckpt, paired_images):
     Image.fromarray((255 - rgb.transpose(1, 2, 0) * 255).astype(np.uint8)).save(tmp_path / "c.png")
     module = st(smoke_ckpt, QuiltSettings())
     item = {"stem": "c", "path": "c.png", "ink": io.read_sketch(tmp_path / "c.png", channels=3)}
-    out = module.predict_step([item], 0)
+    out = module.predict([item], torch.device("cpu"))
     assert "expects 1" in out[0]["error"]
 
 
@@ -130,7 +130,7 @@ def test_st_translator_is_built_once_per_device(smoke_ckpt, paired_images, monke
         built.append(args[1])
         return real(*args, **kwargs)
 
-    monkeypatch.setattr("sketchpatch.inference.methods.torch_translator", counting)
+    monkeypatch.setattr("sketchpatch.api.torch_translator", counting)
     module = st(smoke_ckpt, QuiltSettings())
     for _ in range(2):  # kept across sketches
         module.stylize_fn(paired_images[1], torch.device("cpu"))

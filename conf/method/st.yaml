@@ -7,6 +7,7 @@ stylizer:
   ckpt: ${oc.select:ckpt,null}
   style: ${oc.select:style,null}
   compile: ${compile}
+  backend: ${backend}
   settings:
     order: ${order.name}
     seed: ${oc.select:order.seed,0}

@@ -7,3 +7,15 @@ white paper = 0. For RGB natural-media styles each channel is ``1 - rgb``. Netwo
 """
 
 __version__ = "0.1.0"
+
+# The Python API, imported on first use so that ``import sketchpatch`` stays light (no torch).
+_LAZY = {"Stylizer": "sketchpatch.api", "StylizedImage": "sketchpatch.api"}
+__all__ = ["Stylizer", "StylizedImage", "__version__"]
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'sketchpatch' has no attribute {name!r}")

@@ -173,6 +173,11 @@ def _paper_array(im: Image.Image, channels: int) -> np.ndarray:
         else:
             colour, alpha = arr[:-1], arr[-1:]
             planes = colour * alpha + (1.0 - alpha)
+    return _to_channels(planes, channels)
+
+
+def _to_channels(planes: np.ndarray, channels: int) -> np.ndarray:
+    """``(1 or 3, H, W)`` values -> ``(channels, H, W)`` float32 (grey by luminance)."""
     if channels == 1 and planes.shape[0] == 3:
         planes = np.tensordot(_LUMA, planes, axes=1)[None]
     elif channels == 3 and planes.shape[0] == 1:
@@ -248,6 +253,28 @@ def read_ink(
     finally:
         im.close()
     return _finish(paper, name, auto_invert, require_ink)
+
+
+def ink_from_image(im: Image.Image, channels: int = 1, name: str = "image") -> np.ndarray:
+    """A decoded black-on-white image (any Pillow mode) as ink, exactly as :func:`read_sketch`
+    reads the same pixels from a file (alpha on white, white-on-black flipped).
+
+    Returns:
+        ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
+    """
+    _check_channels(channels)
+    return _finish(_paper_array(im, channels), name, auto_invert=True, require_ink=False)
+
+
+def ink_from_paper(paper: np.ndarray, channels: int = 1, name: str = "image") -> np.ndarray:
+    """``(1 or 3, H, W)`` float paper values in [0, 1] (white = 1) as ink, read like a file's
+    pixels (grey by luminance, white-on-black flipped).
+
+    Returns:
+        ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
+    """
+    _check_channels(channels)
+    return _finish(_to_channels(paper, channels), name, auto_invert=True, require_ink=False)
 
 
 def read_pairs(

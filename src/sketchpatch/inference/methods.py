@@ -12,8 +12,9 @@ names one of the builders below as the ``stylizer`` node's ``_target_``.
 * :func:`image_analogies`: Hertzmann et al. 2001 with A / A' from ``image_analogies.exemplar``;
 * :func:`nst`: Gatys et al. 2016, only with local VGG-19 weights (``nst.weights=PATH``).
 
-Each builder returns a :class:`~sketchpatch.inference.predict.StylizeModule` whose function
-``(sketch (C, H, W) ink, device) -> StylizeResult`` runs per sketch.
+Each builder returns a :class:`~sketchpatch.inference.predict.StylizeMethod` whose function
+``(sketch (C, H, W) ink, device) -> StylizeResult`` runs per sketch; ST's is
+:meth:`sketchpatch.api.Stylizer.stylize_ink`, the function of the Python API.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import torch
 from hydra.utils import get_method
 from omegaconf import DictConfig
 
+from sketchpatch.api import Stylizer
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.baselines.fscg import translate_whole
 from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
@@ -41,12 +43,12 @@ from sketchpatch.config_utils import to_container
 from sketchpatch.data.io import InputError
 from sketchpatch.data.procedural import STYLE_NAMES
 from sketchpatch.data.style_source import style_images
-from sketchpatch.inference.predict import StylizeModule
-from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
+from sketchpatch.inference.predict import StylizeMethod
+from sketchpatch.inference.sketch import QuiltSettings, StylizeResult
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.ink import ink_mask
-from sketchpatch.models.checkpoint import CheckpointError, load_generator, read_checkpoint
-from sketchpatch.nn import ResnetGenerator
+from sketchpatch.models.checkpoint import load_generator
+from sketchpatch.models.checkpoint import load_st_generator as load_st_generator  # re-export
 from sketchpatch.quilting.grid import CANVAS_PAD
 from sketchpatch.quilting.quilt import MAX_BATCH
 
@@ -59,7 +61,7 @@ class MethodUnavailable(InputError):
     """A method that cannot run here (e.g. missing pretrained weights); one-line reason."""
 
 
-def build_stylizer(node: DictConfig | Mapping[str, Any]) -> StylizeModule:
+def build_stylizer(node: DictConfig | Mapping[str, Any]) -> StylizeMethod:
     """Call the builder named by ``node["_target_"]`` with the node's other keys.
 
     Unlike ``hydra.utils.instantiate`` this lets the builder's own errors (a missing
@@ -70,8 +72,8 @@ def build_stylizer(node: DictConfig | Mapping[str, Any]) -> StylizeModule:
     return get_method(kwargs.pop("_target_"))(**kwargs)
 
 
-def build_method(cfg: DictConfig) -> StylizeModule:
-    """The :class:`StylizeModule` of a ``stylize.yaml``-shaped config (its ``stylizer`` node).
+def build_method(cfg: DictConfig) -> StylizeMethod:
+    """The :class:`StylizeMethod` of a ``stylize.yaml``-shaped config (its ``stylizer`` node).
 
     Raises:
         InputError: missing checkpoint or exemplar.
@@ -88,44 +90,6 @@ def _require_ckpt(ckpt: str | Path | None, name: str) -> str:
         kind = CHECKPOINT_KIND[name]
         raise InputError(f"method {name} needs ckpt=PATH (a {kind!r} checkpoint){hint}")
     return str(ckpt)
-
-
-def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any], np.ndarray]:
-    """The generator of an ST checkpoint, its metadata and its orientation seed patch.
-
-    Returns:
-        ``(generator in eval mode on CPU, metadata dict, seed patch (C, p, p) float32 ink in
-        [0, 1], all zero when the checkpoint has none)``.
-
-    Raises:
-        CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do not
-            fit the stored network.
-    """
-    ckpt = read_checkpoint(path)
-    meta = dict(ckpt["sketchpatch"])
-    if meta.get("kind") != "st":
-        raise CheckpointError(
-            f"{path}: a {meta.get('kind')!r} checkpoint, not an ST "
-            "generator (train one with python -m sketchpatch.train)"
-        )
-    channels = int(meta["channels"])
-    kwargs = {
-        k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
-    }
-    generator = ResnetGenerator(**kwargs, in_channels=channels, out_channels=channels)
-    prefix = "generator."
-    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
-    try:
-        generator.load_state_dict(state, strict=False)
-    except RuntimeError as err:
-        raise CheckpointError(
-            f"{path}: weights do not fit the stored network ({str(err).splitlines()[0][:160]})"
-        ) from None
-    patch = int(meta["patch_size"])
-    seed = ckpt["state_dict"].get("seed_patch")
-    if seed is None:
-        seed = torch.zeros(channels, patch, patch, dtype=torch.uint8)
-    return generator.eval(), meta, seed.float().div(255).cpu().numpy()
 
 
 def fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
@@ -180,37 +144,34 @@ def st(
     settings: QuiltSettings | Mapping[str, Any],
     compile: bool = False,
     style: str | None = None,
-) -> StylizeModule:
+    backend: str | None = None,
+) -> StylizeMethod:
     """SketchPatch: hybrid quilting with an ST checkpoint (paper Sec. 3.3).
+
+    Runs without a Trainer (``trainer=False``): each sketch goes through
+    :meth:`sketchpatch.api.Stylizer.stylize_ink` under the run's autocast.
 
     Args:
         ckpt: the ST checkpoint (``last.ckpt`` of a training run); None with ``style``: the
             model shipped for that built-in style.
         settings: cutting, ordering and stitching settings (or their keyword arguments).
-        compile: run a ``torch.compile``'d generator (see
-            :func:`sketchpatch.inference.translator.torch_translator`).
+        compile: run a ``torch.compile``'d generator (overrides ``backend``).
+        style: see ``ckpt``.
+        backend: ``"eager"``, ``"compile"`` or ``"aot"`` (see
+            :func:`sketchpatch.inference.translator.torch_translator`; AOT packages are
+            cached beside the checkpoint, or in the user cache where its folder is read-only);
+            None: the API's default.
     """
     ckpt = _require_ckpt(shipped_or_given(ckpt, style), "st")
     if not isinstance(settings, QuiltSettings):
         settings = QuiltSettings(**settings)
-    generator, meta, seed = load_st_generator(ckpt)
-    patch, width = int(meta["patch_size"]), float(meta.get("exemplar_stroke_width", 0.0))
-    seed_patch = seed if seed.any() else None
-    # one translator per device, built on first use: a compiled one keeps its graphs
-    translators: dict[torch.device, Any] = {}
+    stylizer = Stylizer.from_checkpoint(
+        ckpt, precision=None, backend="compile" if compile else backend
+    )
+    meta = stylizer.meta
 
     def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
-        if device not in translators:
-            translators.clear()
-            translators[device] = torch_translator(
-                generator,
-                device,
-                channels_last=compile,
-                compile=compile,
-                max_batch=settings.max_batch,
-            )
-        translate = translators[device]
-        return stylize_array(ink, translate, settings, patch, width, seed_patch=seed_patch)
+        return stylizer.stylize_ink(ink, settings, device)
 
     manifest = {
         "style": meta.get("style", ""),
@@ -219,15 +180,16 @@ def st(
         "checkpoint": ckpt,
         "exemplar": None,
     }
-    return StylizeModule(
+    return StylizeMethod(
         "st",
         apply,
-        int(meta["channels"]),
-        {"generator": generator},
+        stylizer.channels,
+        {"generator": stylizer.generator},
         meta.get("style_info") or {},
         manifest,
         expected_by="the checkpoint",
         cropped=settings.crop,
+        trainer=False,
     )
 
 
@@ -238,7 +200,7 @@ def patchwise(
     max_batch: int = MAX_BATCH,
     translate_empty: bool = False,
     stroke_adjust: int | str = 0,
-) -> StylizeModule:
+) -> StylizeMethod:
     """A generator on independent non-overlapping patches: ``name="pbcg"`` (the patch
     CycleGAN's ``g_ba``, Sec. 4.2) or ``"pix2pix"`` (an ST generator, supplementary)."""
     ckpt = _require_ckpt(ckpt, name)
@@ -257,7 +219,7 @@ def patchwise(
             exemplar_width=float(meta.get("exemplar_stroke_width", 0.0)),
         )
 
-    return StylizeModule(
+    return StylizeMethod(
         name,
         apply,
         int(meta["channels"]),
@@ -267,7 +229,7 @@ def patchwise(
     )
 
 
-def fscg(ckpt: str | Path | None) -> StylizeModule:
+def fscg(ckpt: str | Path | None) -> StylizeMethod:
     """Full-sketch CycleGAN baseline (Sec. 4.2): the whole sketch at the training size."""
     ckpt = _require_ckpt(ckpt, "fscg")
     generator, meta = load_generator(ckpt, kind="fscg")
@@ -276,7 +238,7 @@ def fscg(ckpt: str | Path | None) -> StylizeModule:
     def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
         return translate_whole(ink, torch_translator(generator, device), resolution, fill)
 
-    return StylizeModule(
+    return StylizeMethod(
         "fscg",
         apply,
         int(meta["channels"]),
@@ -286,7 +248,7 @@ def fscg(ckpt: str | Path | None) -> StylizeModule:
     )
 
 
-def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
+def image_analogies(options: Mapping[str, Any]) -> StylizeMethod:
     """Image Analogies (Hertzmann et al. 2001): A : A' :: sketch : output.
 
     Args:
@@ -315,7 +277,7 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
         )
 
     settings = {"exemplar_source": images.source, "aligned": images.aligned, **params}
-    return StylizeModule(
+    return StylizeMethod(
         "image_analogies",
         apply,
         channels,
@@ -324,7 +286,7 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeModule:
     )
 
 
-def nst(options: Mapping[str, Any]) -> StylizeModule:
+def nst(options: Mapping[str, Any]) -> StylizeMethod:
     """Neural style transfer (Gatys et al. 2016) with local VGG-19 weights.
 
     Args:
@@ -349,7 +311,7 @@ def nst(options: Mapping[str, Any]) -> StylizeModule:
         return StylizeResult(styled=np.repeat(out, ink.shape[0], axis=0))
 
     record = {"exemplar_source": images.source, "weights": str(opts.get("weights"))}
-    return StylizeModule(
+    return StylizeMethod(
         "nst",
         apply,
         1,

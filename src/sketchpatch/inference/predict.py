@@ -1,28 +1,33 @@
-"""One predict LightningModule for every stylization method (ST quilting and the baselines).
+"""One stylization method object for every method (ST quilting and the baselines).
 
 A method is a pure function ``(sketch (C, H, W) float32 ink, device) -> StylizeResult``
-(:mod:`sketchpatch.inference.methods` builds them); :class:`StylizeModule` runs it per sketch
-inside ``Trainer.predict``, which picks the device and the precision, and
-:class:`sketchpatch.inference.writer.StylizedWriter` writes every method in one format.
+(:mod:`sketchpatch.inference.methods` builds them); :class:`StylizeMethod` runs it per sketch
+(:meth:`StylizeMethod.predict`), either in a plain loop (ST: no Lightning, short start-up) or
+inside ``Trainer.predict`` through :func:`lightning_module` (the baselines: the Trainer picks
+the device and the precision), and :class:`sketchpatch.inference.writer.StylizedWriter`
+writes every method in one format.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import lightning as L
 import numpy as np
 import torch
 from torch import nn
 
 from sketchpatch.inference.sketch import StylizeResult
 
+if TYPE_CHECKING:  # Lightning is imported only where a Trainer runs
+    import lightning as L
+
 ApplyFn = Callable[[np.ndarray, torch.device], StylizeResult]
 
 
-class StylizeModule(L.LightningModule):
-    """Inference-only module running one stylization function per sketch.
+class StylizeMethod:
+    """A stylization function run once per sketch, and what a run records about it.
 
     Args:
         name: the method's name (recorded in the manifest).
@@ -36,6 +41,8 @@ class StylizeModule(L.LightningModule):
         cropped: whether ``apply`` crops its output (then no ground truth is written).
         inference_mode: run under ``torch.inference_mode`` (False for methods that need
             autograd, e.g. NST optimising pixels).
+        trainer: run through ``Trainer.predict`` (False: a plain loop in this process, with
+            ``apply`` placing its own networks on the device).
     """
 
     def __init__(
@@ -49,17 +56,16 @@ class StylizeModule(L.LightningModule):
         expected_by: str | None = None,
         cropped: bool = False,
         inference_mode: bool = True,
+        trainer: bool = True,
     ) -> None:
-        super().__init__()
-        # not "apply": that is nn.Module.apply (recursive init), which Lightning may call
         self.name, self.stylize_fn, self.channels = name, apply, channels
-        self.networks = nn.ModuleDict(dict(networks or {}))
+        self.networks = dict(networks or {})
         self.style_info = dict(style_info or {})
         self.manifest = dict(manifest or {"method": name})
         self.expected_by = expected_by or f"method {name}"
-        self.cropped, self.inference_mode = cropped, inference_mode
+        self.cropped, self.inference_mode, self.trainer = cropped, inference_mode, trainer
 
-    def predict_step(self, batch: list[dict[str, Any]], batch_idx: int) -> list[dict[str, Any]]:
+    def predict(self, batch: list[dict[str, Any]], device: torch.device) -> list[dict[str, Any]]:
         """Stylize every item ``{"stem", "path", "ink" (C, H, W)}`` (or pass its ``error`` on).
 
         Returns:
@@ -80,5 +86,33 @@ class StylizeModule(L.LightningModule):
                     }
                 )
                 continue
-            outputs.append({"result": self.stylize_fn(ink, self.device), "cropped": self.cropped})
+            outputs.append({"result": self.stylize_fn(ink, device), "cropped": self.cropped})
         return outputs
+
+
+@functools.cache
+def _module_class() -> type[L.LightningModule]:
+    """The LightningModule class (built on first use: importing Lightning takes seconds)."""
+    import lightning as L
+
+    class StylizeModule(L.LightningModule):
+        """Inference-only module running a :class:`StylizeMethod` per sketch."""
+
+        def __init__(self, method: StylizeMethod) -> None:
+            super().__init__()
+            self.method = method
+            self.networks = nn.ModuleDict(method.networks)
+            self.style_info = method.style_info
+
+        def predict_step(
+            self, batch: list[dict[str, Any]], batch_idx: int
+        ) -> list[dict[str, Any]]:
+            return self.method.predict(batch, self.device)
+
+    return StylizeModule
+
+
+def lightning_module(method: StylizeMethod) -> L.LightningModule:
+    """``method`` as a LightningModule for ``Trainer.predict`` (its networks registered, so the
+    Trainer moves them to the device)."""
+    return _module_class()(method)

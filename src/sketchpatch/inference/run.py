@@ -1,8 +1,10 @@
-"""Stylize sketch files with any method through ``Trainer.predict``.
+"""Stylize sketch files with any method: a plain loop (ST) or ``Trainer.predict``.
 
-``Trainer.predict`` picks the device and the precision; the method's
-:class:`~sketchpatch.inference.predict.StylizeModule` stylizes each sketch and
-:class:`~sketchpatch.inference.writer.StylizedWriter` writes it.
+The method's :class:`~sketchpatch.inference.predict.StylizeMethod` stylizes each sketch and
+:class:`~sketchpatch.inference.writer.StylizedWriter` writes it. ST runs in a plain loop over
+the files (device, precision and inference mode set here as a Trainer would set them), so
+``python -m sketchpatch.stylize`` never imports Lightning for it (seconds of start-up); the
+baselines run through ``Trainer.predict``, Lightning imported only then.
 """
 
 from __future__ import annotations
@@ -10,21 +12,19 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import lightning as L
 import torch
-from torch.utils.data import DataLoader
 
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.inference.methods import st
-from sketchpatch.inference.predict import StylizeModule
+from sketchpatch.inference.predict import StylizeMethod, lightning_module
 from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.inference.writer import SketchFiles, StylizedWriter, as_list, check_outputs
 from sketchpatch.precision import inference_precision
 
 
 def stylize_files(
-    module: StylizeModule,
+    module: StylizeMethod,
     inputs: list[Path],
     output_dir: Path,
     device: str = "auto",
@@ -66,26 +66,67 @@ def stylize_files(
     )
     device_type = "cuda" if accelerator in ("gpu", "cuda") else "cpu"
     bf16 = inference_precision(precision, device_type) == "bf16"
+    files = SketchFiles(inputs, module.channels, max_pixels)
+    if module.trainer:
+        _trainer_predict(module, files, writer, accelerator, bf16, progress)
+    else:
+        # what Trainer.predict sets around predict_step: inference mode, bf16-mixed autocast
+        target = torch.device(device_type)
+        for i in range(len(files)):
+            item = files[i]
+            with (
+                torch.inference_mode(module.inference_mode),
+                torch.autocast(device_type, dtype=torch.bfloat16, enabled=bf16),
+            ):
+                prediction = module.predict([item], target)
+            writer.write_batch([item], prediction, module.style_info)
+        writer.finish()
+    writer.manifest["failures"] = writer.failures
+    return writer.manifest
+
+
+def _trainer_predict(
+    module: StylizeMethod,
+    files: SketchFiles,
+    writer: StylizedWriter,
+    accelerator: str,
+    bf16: bool,
+    progress: bool,
+) -> None:
+    """``Trainer.predict`` of ``module`` over ``files``, each batch written by ``writer``."""
+    import lightning as L
+    from lightning.pytorch.callbacks import BasePredictionWriter
+    from torch.utils.data import DataLoader
+
+    class Writer(BasePredictionWriter):
+        def write_on_batch_end(
+            self,
+            trainer: L.Trainer,
+            pl_module: L.LightningModule,
+            prediction: Any,
+            batch_indices: Any,
+            batch: Any,
+            batch_idx: int,
+            dataloader_idx: int = 0,
+        ) -> None:
+            writer.write_batch(batch, prediction, module.style_info)
+
+        def on_predict_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+            writer.finish()
+
     trainer = L.Trainer(
         accelerator=accelerator,
         devices=1,
         logger=False,
         precision="bf16-mixed" if bf16 else "32-true",
-        callbacks=[writer],
+        callbacks=[Writer(write_interval="batch")],
         enable_progress_bar=progress,
         enable_model_summary=False,
         enable_checkpointing=False,
         inference_mode=module.inference_mode,
     )
-    loader = DataLoader(
-        SketchFiles(inputs, module.channels, max_pixels),
-        batch_size=1,
-        collate_fn=as_list,
-        num_workers=0,
-    )
-    trainer.predict(module, loader, return_predictions=False)
-    writer.manifest["failures"] = writer.failures
-    return writer.manifest
+    loader = DataLoader(files, batch_size=1, collate_fn=as_list, num_workers=0)
+    trainer.predict(lightning_module(module), loader, return_predictions=False)
 
 
 def preview_samples(

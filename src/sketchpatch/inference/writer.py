@@ -14,9 +14,7 @@ import logging
 from pathlib import Path
 from typing import Any
 
-import lightning as L
 import numpy as np
-from lightning.pytorch.callbacks import BasePredictionWriter
 from PIL import Image
 from torch.utils.data import Dataset
 
@@ -65,8 +63,10 @@ def ground_truth(ink: np.ndarray, style_info: dict[str, Any]) -> np.ndarray | No
     return apply_style(ink[:1], style_info["pattern"])
 
 
-class StylizedWriter(BasePredictionWriter):
-    """Write each stylized sketch as soon as its batch is done; the manifest at the end.
+class StylizedWriter:
+    """Write each stylized sketch as soon as its batch is done (:meth:`write_batch`); the
+    manifest at the end (:meth:`finish`). No Lightning: a ``Trainer.predict`` run calls it from
+    a callback (:func:`sketchpatch.inference.run.stylize_files`).
 
     Args:
         output_dir: the run folder.
@@ -84,23 +84,22 @@ class StylizedWriter(BasePredictionWriter):
         truth: bool = False,
         manifest: dict[str, Any] | None = None,
     ) -> None:
-        super().__init__(write_interval="batch")
         self.output_dir, self.gif, self.order_png = Path(output_dir), gif, order_png
         self.truth = truth
         self.manifest = {"items": [], **(manifest or {})}
         self.failures: list[str] = []
 
-    def write_on_batch_end(
+    def write_batch(
         self,
-        trainer: L.Trainer,
-        pl_module: L.LightningModule,
-        prediction: Any,
-        batch_indices: Any,
-        batch: Any,
-        batch_idx: int,
-        dataloader_idx: int = 0,
+        batch: list[dict[str, Any]],
+        prediction: list[dict[str, Any]],
+        style_info: dict[str, Any] | None = None,
     ) -> None:
-        style_info = getattr(pl_module, "style_info", {})
+        """Write the outputs ``prediction`` of the input items ``batch`` (errors logged).
+
+        ``style_info`` (``{"kind", "pattern"}``) gives the ground truth of procedural styles.
+        """
+        style_info = style_info or {}
         for item, out in zip(batch, prediction, strict=True):
             if "error" in out:
                 self.failures.append(out["error"])
@@ -149,7 +148,8 @@ class StylizedWriter(BasePredictionWriter):
         logger.info("%s -> %s%s", item["path"], target, patches)
         return entry
 
-    def on_predict_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+    def finish(self) -> None:
+        """Write ``manifest.json``."""
         path = self.output_dir / "manifest.json"
         path.write_text(json.dumps(self.manifest, indent=2))
 

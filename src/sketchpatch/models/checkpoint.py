@@ -14,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from sketchpatch.nn import ResnetGenerator
@@ -65,6 +66,44 @@ def load_generator(
     generator = ResnetGenerator(**meta["generator"])
     generator.load_state_dict(state)
     return generator.eval(), meta
+
+
+def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any], np.ndarray]:
+    """The generator of an ST checkpoint, its metadata and its orientation seed patch.
+
+    Returns:
+        ``(generator in eval mode on CPU, metadata dict, seed patch (C, p, p) float32 ink in
+        [0, 1], all zero when the checkpoint has none)``.
+
+    Raises:
+        CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do not
+            fit the stored network.
+    """
+    ckpt = read_checkpoint(path)
+    meta = dict(ckpt["sketchpatch"])
+    if meta.get("kind") != "st":
+        raise CheckpointError(
+            f"{path}: a {meta.get('kind')!r} checkpoint, not an ST "
+            "generator (train one with python -m sketchpatch.train)"
+        )
+    channels = int(meta["channels"])
+    kwargs = {
+        k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
+    }
+    generator = ResnetGenerator(**kwargs, in_channels=channels, out_channels=channels)
+    prefix = "generator."
+    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
+    try:
+        generator.load_state_dict(state, strict=False)
+    except RuntimeError as err:
+        raise CheckpointError(
+            f"{path}: weights do not fit the stored network ({str(err).splitlines()[0][:160]})"
+        ) from None
+    patch = int(meta["patch_size"])
+    seed = ckpt["state_dict"].get("seed_patch")
+    if seed is None:
+        seed = torch.zeros(channels, patch, patch, dtype=torch.uint8)
+    return generator.eval(), meta, seed.float().div(255).cpu().numpy()
 
 
 def export_inference_checkpoint(

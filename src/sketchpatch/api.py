@@ -1,0 +1,378 @@
+"""The Python API: load an ST model, stylize an image.
+
+:class:`Stylizer` holds a trained seamless-translation generator and restyles whole sketches
+of any size with it (paper Sec. 3.3: hybrid quilting over overlapping 64 px patches). The
+command line (``python -m sketchpatch.stylize method=st``) stylizes every file through
+:meth:`Stylizer.stylize_ink`, the same per-sketch function :meth:`Stylizer.stylize` calls, so
+the two give the same pixels for the same model and settings.
+
+Ink polarity: images go in and come out **black on white** (what users draw and see);
+inside, ink = 1 on paper = 0 (see :mod:`sketchpatch`).
+
+Example (an untrained tiny model, so the strokes come out as noise; use
+``Stylizer.from_pretrained("hatched")`` or ``Stylizer.from_checkpoint("last.ckpt")``):
+
+>>> import tempfile
+>>> from pathlib import Path
+>>> import numpy as np
+>>> import torch
+>>> from sketchpatch.api import Stylizer
+>>> from sketchpatch.nn import ResnetGenerator
+>>> tmp = Path(tempfile.mkdtemp())
+>>> _ = torch.manual_seed(0)
+>>> tiny = Stylizer(ResnetGenerator(ngf=4, n_blocks=1), {"generator": {"ngf": 4, "n_blocks": 1}})
+>>> tiny.save(tmp / "tiny.ckpt")
+>>> stylizer = Stylizer.from_checkpoint(tmp / "tiny.ckpt", backend="eager")
+>>> sketch = np.full((96, 128), 255, np.uint8)  # white paper
+>>> sketch[40:56, 10:120] = 0                    # one black stroke
+>>> out = stylizer.stylize(sketch, order="bfs", frames=True)
+>>> out.to_array().shape, out.to_array().dtype   # black on white, the input's canvas
+((96, 128), dtype('uint8'))
+>>> out.image.mode, out.image.size                # the same pixels as a PIL image
+('L', (128, 96))
+>>> out.patches, len(out.frames)                 # patches translated; wavefront frames
+(8, 7)
+>>> out.save(tmp / "styled.png")                 # the PNG the command line writes
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from PIL import Image
+from torch import nn
+
+from sketchpatch.assets import shipped_checkpoint, shipped_styles
+from sketchpatch.data import io
+from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
+from sketchpatch.inference.translator import TRANSLATOR_BACKENDS, torch_translator
+from sketchpatch.ink import to_paper
+from sketchpatch.models.checkpoint import CHECKPOINT_VERSION, load_st_generator
+from sketchpatch.precision import inference_precision
+from sketchpatch.quilting.grid import PATCH_SIZE
+
+# the translator backend when none is given: the command line's default too (conf/stylize.yaml)
+BACKEND_ENV = "SKETCHPATCH_BACKEND"
+DEFAULT_BACKEND = "aot"
+
+ImageInput = str | os.PathLike[str] | Image.Image | np.ndarray
+
+
+@dataclass
+class StylizedImage:
+    """A stylized sketch.
+
+    Attributes:
+        ink: ``(C, H, W)`` float32 in [0, 1], ink = 1 (C = 1 grey, 3 colour): the input's
+            canvas, or cropped to the ink with ``crop=True``.
+        result: everything the quilting recorded (grid, traversal, frames, stroke widths).
+    """
+
+    ink: np.ndarray
+    result: StylizeResult
+
+    def to_array(self) -> np.ndarray:
+        """``(H, W)`` (grey) or ``(H, W, 3)`` (colour) uint8, black on white: the pixels of
+        :meth:`save`'s PNG."""
+        return to_paper(self.ink)
+
+    @property
+    def image(self) -> Image.Image:
+        """The stylized sketch as a black-on-white PIL image (mode ``L`` or ``RGB``)."""
+        return Image.fromarray(self.to_array())
+
+    @property
+    def frames(self) -> list[Image.Image]:
+        """The padded canvas before quilting and after each wavefront, black on white (the
+        frames of the command line's GIF); empty unless stylized with ``frames=True``."""
+        canvas = self.result.canvas
+        if canvas is None or not self.result.frames:
+            return []
+        return [Image.fromarray(to_paper(f)) for f in [canvas, *self.result.frames]]
+
+    @property
+    def patches(self) -> int:
+        """How many patches the generator translated (0 for a sketch without ink)."""
+        return self.result.info.translated if self.result.info is not None else 0
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the sketch as an 8-bit black-on-white PNG (atomically, folders created)."""
+        io.write_ink(path, self.ink)
+
+
+class Stylizer:
+    """A trained ST generator that restyles whole sketches.
+
+    Args:
+        generator: maps ``(N, C, p, p)`` in [-1, 1] (ink = +1) to the same shape, e.g. a
+            :class:`~sketchpatch.nn.ResnetGenerator`.
+        meta: the checkpoint's metadata (``channels``, ``patch_size``, ``generator``,
+            ``exemplar_stroke_width``, ``style``, ``style_info``); missing keys are taken
+            from ``generator`` or left empty.
+        seed_patch: ``(C, p, p)`` float32 styled exemplar patch, ink = 1 (for
+            ``seed_orientation=True``), or None.
+        checkpoint: the file it was read from (AOT packages are cached beside it).
+        device: ``"auto"`` (a GPU if there is one), ``"cpu"``, ``"gpu"`` / ``"cuda"``, or a
+            ``torch.device``.
+        precision: ``"auto"`` (bf16 where native), ``"bf16"`` or ``"32"``; None: whatever
+            autocast the caller has active (how the command line runs it).
+        backend: translator backend, ``"eager"``, ``"compile"`` or ``"aot"`` (see
+            :func:`~sketchpatch.inference.translator.torch_translator`); None:
+            ``$SKETCHPATCH_BACKEND``, else ``"aot"`` (a package built once per checkpoint
+            and machine, about a minute at the paper's size, then loaded in under a second).
+    """
+
+    def __init__(
+        self,
+        generator: nn.Module,
+        meta: Mapping[str, Any] | None = None,
+        seed_patch: np.ndarray | None = None,
+        *,
+        checkpoint: str | os.PathLike[str] | None = None,
+        device: str | torch.device = "auto",
+        precision: str | None = "auto",
+        backend: str | None = None,
+    ) -> None:
+        backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
+        if backend not in TRANSLATOR_BACKENDS:
+            raise ValueError(f"backend must be one of {TRANSLATOR_BACKENDS}, got {backend!r}")
+        self.generator = generator.eval()
+        self.meta = dict(meta or {})
+        self.meta.setdefault("channels", _in_channels(generator))
+        self.meta.setdefault("patch_size", PATCH_SIZE)
+        self.channels, self.patch_size = int(self.meta["channels"]), int(self.meta["patch_size"])
+        self.seed_patch = seed_patch if seed_patch is not None and seed_patch.any() else None
+        self.checkpoint = None if checkpoint is None else str(checkpoint)
+        self.device = _device(device)
+        self.precision, self.backend = precision, backend
+        # one translator per (device, dtype, batch cap), built on first use: a compiled or
+        # AOT one keeps its graphs / package
+        self._translators: dict[tuple[torch.device, torch.dtype | None, int], Any] = {}
+
+    # -- loading ---------------------------------------------------------------------------
+    @classmethod
+    def from_checkpoint(cls, path: str | os.PathLike[str], **kwargs: Any) -> Stylizer:
+        """The generator of an ST checkpoint (``last.ckpt`` of a training run).
+
+        Args:
+            path: the checkpoint.
+            **kwargs: ``device``, ``precision``, ``backend`` (see :class:`Stylizer`).
+
+        Raises:
+            CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do
+                not fit the stored network.
+        """
+        generator, meta, seed = load_st_generator(path)
+        return cls(generator, meta, seed, checkpoint=path, **kwargs)
+
+    @classmethod
+    def from_pretrained(cls, style: str, **kwargs: Any) -> Stylizer:
+        """The model shipped for a built-in style (``hatched``, ``beads``, ``double``,
+        ``barbed``; see :func:`sketchpatch.assets.shipped_styles`).
+
+        Raises:
+            ValueError: no model is shipped for ``style`` (the message lists those there are).
+        """
+        path = shipped_checkpoint(str(style))
+        if path is None:
+            have = ", ".join(shipped_styles()) or "none"
+            raise ValueError(f"no shipped model for style {style!r} (shipped: {have})")
+        return cls.from_checkpoint(path, **kwargs)
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write a generator-only checkpoint that :meth:`from_checkpoint` (and the command
+        line's ``ckpt=``) reads; loads with ``torch.load(weights_only=True)``."""
+        meta = {
+            "kind": "st",
+            "version": CHECKPOINT_VERSION,
+            "exemplar_stroke_width": 0.0,
+            "style": "",
+            "style_info": {},
+            **self.meta,
+        }
+        if "generator" not in meta:
+            raise ValueError("save: meta has no 'generator' (the network's keyword arguments)")
+        state = {
+            f"generator.{k}": v.detach().cpu() for k, v in self.generator.state_dict().items()
+        }
+        if self.seed_patch is not None:
+            seed = np.clip(np.rint(self.seed_patch * 255), 0, 255).astype(np.uint8)
+            state["seed_patch"] = torch.from_numpy(seed)
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({"sketchpatch": meta, "state_dict": state}, path)
+
+    # -- stylizing -------------------------------------------------------------------------
+    @staticmethod
+    def settings(
+        order: str = "bfs",
+        stroke_adjust: int | str = 0,
+        seed: int = 0,
+        frames: bool = False,
+        **settings: Any,
+    ) -> QuiltSettings:
+        """The :class:`~sketchpatch.inference.sketch.QuiltSettings` of :meth:`stylize`'s
+        keyword arguments (``frames`` is ``record_frames``).
+
+        Raises:
+            TypeError: an unknown setting (the message lists the known ones).
+        """
+        known = {f.name for f in fields(QuiltSettings)} - {"record_frames"}
+        unknown = sorted(set(settings) - known)
+        if unknown:
+            raise TypeError(
+                f"unknown setting(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+            )
+        return QuiltSettings(
+            order=order, stroke_adjust=stroke_adjust, seed=seed, record_frames=frames, **settings
+        )
+
+    def stylize(
+        self,
+        image: ImageInput,
+        order: str = "bfs",
+        stroke_adjust: int | str = 0,
+        seed: int = 0,
+        frames: bool = False,
+        **settings: Any,
+    ) -> StylizedImage:
+        """Restyle a whole black-on-white sketch.
+
+        Args:
+            image: an image file (PNG, JPEG, ..., SVG with the ``svg`` extra), a PIL image, or
+                an array ``(H, W)`` / ``(H, W, 3)`` (``(H, W, 4)``: alpha on white), uint8 in
+                0..255 or float in [0, 1], black on white. Read as the command line reads
+                files: grey from colour by luminance for a grey model, white-on-black
+                flipped.
+            order: ``"bfs"`` (the paper), ``"raster"`` or ``"bfs_mst"``.
+            stroke_adjust: ``"auto"`` (match the training stroke width) or N dilation (> 0) /
+                erosion (< 0) steps.
+            seed: seed of the traversal's random roots.
+            frames: keep the canvas after each wavefront (:attr:`StylizedImage.frames`).
+            **settings: any other :class:`~sketchpatch.inference.sketch.QuiltSettings` field
+                (``overlap``, ``pad``, ``margins``, ``clean_detached``, ``crop``, ...).
+
+        Returns:
+            A :class:`StylizedImage` (``.image`` PIL, ``.to_array()`` uint8, ``.save(path)``),
+            black on white, on the input's canvas unless ``crop=True``.
+
+        Raises:
+            InputError: an unreadable file or an image of an unusable type or shape.
+            TypeError: an unknown setting.
+        """
+        ink = read_image(image, self.channels)
+        quilt = self.settings(order, stroke_adjust, seed, frames, **settings)
+        result = self.stylize_ink(ink, quilt)
+        return StylizedImage(ink=result.styled, result=result)
+
+    def stylize_ink(
+        self,
+        ink: np.ndarray,
+        settings: QuiltSettings,
+        device: torch.device | str | None = None,
+    ) -> StylizeResult:
+        """Restyle an ink image: the per-sketch step of :meth:`stylize` and of the command line.
+
+        Args:
+            ink: ``(C, H, W)`` float32 in [0, 1], ink = 1, C = the model's channels.
+            settings: cutting, ordering and stitching settings.
+            device: where to run (None: the stylizer's device).
+
+        Returns:
+            The :class:`~sketchpatch.inference.sketch.StylizeResult` (``styled`` is ink = 1).
+        """
+        if ink.ndim != 3 or ink.shape[0] != self.channels:
+            raise ValueError(f"ink must be ({self.channels}, H, W), not {ink.shape}")
+        device = self.device if device is None else torch.device(device)
+        translate = self._translator(device, self._autocast_dtype(device), settings.max_batch)
+        width = float(self.meta.get("exemplar_stroke_width", 0.0))
+        return stylize_array(
+            ink, translate, settings, self.patch_size, width, seed_patch=self.seed_patch
+        )
+
+    def _autocast_dtype(self, device: torch.device) -> torch.dtype | None:
+        if self.precision is None:
+            if torch.is_autocast_enabled(device.type):
+                return torch.get_autocast_dtype(device.type)
+            return None
+        bf16 = inference_precision(self.precision, device.type) == "bf16"
+        return torch.bfloat16 if bf16 else None
+
+    def _translator(self, device: torch.device, dtype: torch.dtype | None, max_batch: int) -> Any:
+        key = (device, dtype, max_batch)
+        if key not in self._translators:
+            self._translators.clear()
+            aot_cache = None
+            if self.backend == "aot":
+                from sketchpatch.aot_backend import cache_dir_for
+
+                aot_cache = cache_dir_for(self.checkpoint)
+            self._translators[key] = torch_translator(
+                self.generator,
+                device,
+                autocast_dtype=dtype,
+                channels_last=self.backend != "eager",
+                max_batch=max_batch,
+                backend=self.backend,
+                aot_cache=aot_cache,
+                aot_key=str(self.meta.get("style") or "st"),
+                patch_size=self.patch_size,
+            )
+        return self._translators[key]
+
+
+def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
+    """A black-on-white sketch (file, PIL image or array) as ``(channels, H, W)`` float32 ink.
+
+    Files are read by :func:`sketchpatch.data.io.read_sketch`, PIL images and uint8 arrays
+    through the same decoding (so an array and its PNG give the same ink); float arrays in
+    [0, 1] are taken as they are (paper = 1). White-on-black input is flipped.
+
+    Raises:
+        InputError: an unreadable file, or an image of an unusable type, shape or range.
+    """
+    if isinstance(image, str | os.PathLike):
+        return io.read_sketch(image, channels)
+    if isinstance(image, Image.Image):
+        return io.ink_from_image(image, channels)
+    if not isinstance(image, np.ndarray):
+        raise io.InputError(
+            f"image must be a file path, a PIL image or a numpy array, not {type(image).__name__}"
+        )
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
+        raise io.InputError(
+            f"image array must be (H, W), (H, W, 3) or (H, W, 4), not {image.shape}"
+        )
+    if min(image.shape[:2]) < 1:
+        raise io.InputError(f"image array is empty: {image.shape}")
+    if image.dtype == np.uint8:
+        return io.ink_from_image(Image.fromarray(image), channels)
+    if image.dtype.kind != "f":
+        raise io.InputError(f"image array must be uint8 or float in [0, 1], not {image.dtype}")
+    if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
+        raise io.InputError("a float image array must hold values in [0, 1] (white = 1)")
+    paper = image.astype(np.float32)
+    if paper.ndim == 3:
+        colour = np.moveaxis(paper[..., :3], -1, 0)
+        paper = colour * paper[..., 3] + (1 - paper[..., 3]) if paper.shape[2] == 4 else colour
+    else:
+        paper = paper[None]
+    return io.ink_from_paper(paper, channels)
+
+
+def _in_channels(generator: nn.Module) -> int:
+    return next(m for m in generator.modules() if isinstance(m, nn.Conv2d)).in_channels
+
+
+def _device(device: str | torch.device) -> torch.device:
+    if isinstance(device, torch.device):
+        return device
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device("cuda" if device in ("gpu", "cuda") else device)
