@@ -1,10 +1,10 @@
 """``python -m sketchpatch.stylize [method=st] ckpt=PATH input=FILE_OR_DIR output=DIR``.
 
 Builds the method of ``conf/method/<name>.yaml`` (its ``stylizer`` node; the default ``st``
-quilts with an ST checkpoint, the baselines are in :mod:`sketchpatch.inference.methods`) and
-stylizes the sketches through ``Trainer.predict``
-(:func:`sketchpatch.inference.run.stylize_files`): ``<stem>.png`` per sketch, optional GIF /
-order / truth pictures, ``manifest.json``.
+quilts with an ST checkpoint through :class:`sketchpatch.api.Stylizer` without Lightning,
+the baselines, in :mod:`sketchpatch.inference.methods`, run through ``Trainer.predict``) and
+stylizes the sketches (:func:`sketchpatch.inference.run.stylize_files`): ``<stem>.png`` per
+sketch, optional GIF / order / truth pictures, ``manifest.json``.
 """
 
 from __future__ import annotations
