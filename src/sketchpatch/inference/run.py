@@ -149,7 +149,8 @@ def preview_samples(
         io.write_ink(paths[-1], ink)
     settings = QuiltSettings(order=order, seed=seed, record_frames=gif)
     return stylize_files(
-        st(checkpoint, settings),
+        # eager: an AOT package (about a minute to build) never pays off for a few samples
+        st(checkpoint, settings, backend="eager"),
         paths,
         output_dir,
         precision=precision,
