@@ -161,7 +161,7 @@ def test_bad_settings_models_and_backends_raise(tmp_path, tiny_ckpt, sketch_u8):
         stylizer.stylize(sketch_u8, ordr="raster")
     with pytest.raises(ValueError, match="order"):
         stylizer.stylize(sketch_u8, order="spiral")
-    with pytest.raises(ValueError, match=r"no shipped model for style 'nope' \(shipped: "):
+    with pytest.raises(InputError, match=r"no shipped model for style 'nope' \(shipped: "):
         Stylizer.from_pretrained("nope")
     with pytest.raises(CheckpointError, match="not found"):
         Stylizer.from_checkpoint(tmp_path / "missing.ckpt")

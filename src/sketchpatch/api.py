@@ -177,12 +177,12 @@ class Stylizer:
         ``barbed``; see :func:`sketchpatch.assets.shipped_styles`).
 
         Raises:
-            ValueError: no model is shipped for ``style`` (the message lists those there are).
+            InputError: no model is shipped for ``style`` (the message lists those there are).
         """
         path = shipped_checkpoint(str(style))
         if path is None:
             have = ", ".join(shipped_styles()) or "none"
-            raise ValueError(f"no shipped model for style {style!r} (shipped: {have})")
+            raise io.InputError(f"no shipped model for style {style!r} (shipped: {have})")
         return cls.from_checkpoint(path, **kwargs)
 
     def save(self, path: str | os.PathLike[str]) -> None:
