@@ -48,7 +48,8 @@ def stylize_files(
             :class:`~sketchpatch.inference.writer.StylizedWriter`).
         exemplar: a styled exemplar image, recorded for the evaluation step.
         max_pixels: largest sketch read.
-        progress: show a progress bar.
+        progress: show a progress bar (methods run through ``Trainer.predict``; the plain
+            loop logs each sketch as it is written).
 
     Returns:
         The manifest dict (also written to ``output_dir/manifest.json``) plus ``failures``.
