@@ -29,7 +29,8 @@ grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 
   pad: 40
   strip: null          # px of a finished neighbour given to the hybrid (null: the overlap)
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
-seam: straight         # straight (cut at paste_keep) | mincut (minimum-error cut per strip)
+seam: mincut           # mincut (minimum-error cut per strip: no knots) | straight (cut at
+                       # paste_keep, the reference)
 margins: true          # complete empty patches that ornaments spilled into
 clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
 clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray

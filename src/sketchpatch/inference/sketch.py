@@ -28,7 +28,7 @@ from sketchpatch.quilting.quilt import (
     MARGINS,
     MAX_BATCH,
     PASTE_KEEP,
-    SEAM,
+    STYLIZE_SEAM,
     QuiltInfo,
     Translator,
     quilt,
@@ -50,8 +50,8 @@ class QuiltSettings:
         pad: paper px around the ink box (reference: 40).
         paste_keep: share of a finished neighbour's strip that keeps its pixels (reference 0.5;
             straight seams).
-        seam: ``"straight"`` (the reference cut) or ``"mincut"`` (minimum-error cut through
-            each finished strip, :mod:`sketchpatch.quilting.seams`).
+        seam: ``"mincut"`` (default: a minimum-error cut through each finished strip,
+            :mod:`sketchpatch.quilting.seams`) or ``"straight"`` (the reference cut).
         strip: px of a finished neighbour's pixels in the hybrid (``None``: the overlap).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
@@ -74,7 +74,7 @@ class QuiltSettings:
     overlap: int = OVERLAP
     pad: int = CANVAS_PAD
     paste_keep: float = PASTE_KEEP
-    seam: str = SEAM
+    seam: str = STYLIZE_SEAM
     strip: int | None = None
     wavefront: bool = True
     max_batch: int = MAX_BATCH

@@ -38,7 +38,10 @@ PASTE_KEEP = 0.5
 # straight line ``paste_keep`` of the way in) or "mincut" (a minimum-error boundary cut,
 # see :mod:`sketchpatch.quilting.seams`).
 SEAMS = ("straight", "mincut")
-SEAM = "straight"
+SEAM = "straight"  # quilt()'s own default: the reference stitching
+# Stylization's default: the minimum-error cut, measured to remove the knots that a straight
+# cut leaves where the new output and the canvas disagree (experiments/quality/knots).
+STYLIZE_SEAM = "mincut"
 # Most hybrids per translate call; the reference implementation's batch size (64), chosen here
 # to bound memory, it never changes the result.
 MAX_BATCH = 64
