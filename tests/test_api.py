@@ -177,3 +177,13 @@ def test_import_sketchpatch_stays_light():
         "assert sketchpatch.Stylizer.__module__ == 'sketchpatch.api'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_auto_backend_compiles_only_large_generators(monkeypatch):
+    monkeypatch.delenv(sketchpatch.api.BACKEND_ENV, raising=False)
+    small = ResnetGenerator(1, 1, ngf=4, n_blocks=1)
+    assert Stylizer(small, {}).backend == "eager"  # the shipped size: no build to pay off
+    monkeypatch.setattr(sketchpatch.api, "AOT_MIN_PARAMETERS", 10)
+    assert Stylizer(small, {}).backend == "aot"
+    with pytest.raises(ValueError, match="backend must be one of"):
+        Stylizer(small, {}, backend="fast")

@@ -59,7 +59,12 @@ from sketchpatch.quilting.grid import PATCH_SIZE
 
 # the translator backend when none is given: the command line's default too (conf/stylize.yaml)
 BACKEND_ENV = "SKETCHPATCH_BACKEND"
-DEFAULT_BACKEND = "aot"
+DEFAULT_BACKEND = "auto"
+# backend="auto": AOT only for generators at least this large. Measured (experiments/speed/
+# aot_backend): at the paper's size (11.4 M parameters) the AOT package is 2-3x faster than
+# eager in bf16, worth its one-off build of about a minute; at the shipped / demo size
+# (0.27 M) a whole stylize call is no faster with it, so the build would never pay off.
+AOT_MIN_PARAMETERS = 2_000_000
 
 ImageInput = str | os.PathLike[str] | Image.Image | np.ndarray
 
@@ -122,10 +127,13 @@ class Stylizer:
             ``torch.device``.
         precision: ``"auto"`` (bf16 where native), ``"bf16"`` or ``"32"``; None: whatever
             autocast the caller has active (how the command line runs it).
-        backend: translator backend, ``"eager"``, ``"compile"`` or ``"aot"`` (see
+        backend: translator backend, ``"auto"`` (default: ``"aot"`` for generators of at
+            least :data:`AOT_MIN_PARAMETERS` parameters, else ``"eager"``), ``"eager"``,
+            ``"compile"`` or ``"aot"`` (see
             :func:`~sketchpatch.inference.translator.torch_translator`); None:
-            ``$SKETCHPATCH_BACKEND``, else ``"aot"`` (a package built once per checkpoint
-            and machine, about a minute at the paper's size, then loaded in under a second).
+            ``$SKETCHPATCH_BACKEND``, else ``"auto"`` (``aot``: a package built once per
+            checkpoint and machine, about a minute at the paper's size, then loaded in under
+            a second).
     """
 
     def __init__(
@@ -140,8 +148,12 @@ class Stylizer:
         backend: str | None = None,
     ) -> None:
         backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
+        if backend == "auto":
+            size = sum(p.numel() for p in generator.parameters())
+            backend = "aot" if size >= AOT_MIN_PARAMETERS else "eager"
         if backend not in TRANSLATOR_BACKENDS:
-            raise ValueError(f"backend must be one of {TRANSLATOR_BACKENDS}, got {backend!r}")
+            allowed = ("auto", *TRANSLATOR_BACKENDS)
+            raise ValueError(f"backend must be one of {allowed}, got {backend!r}")
         self.generator = generator.eval()
         self.meta = dict(meta or {})
         self.meta.setdefault("channels", _in_channels(generator))
