@@ -37,6 +37,7 @@ Example (an untrained tiny model, so the strokes come out as noise; use
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
@@ -58,6 +59,7 @@ from sketchpatch.precision import inference_precision
 from sketchpatch.quilting.grid import PATCH_SIZE
 
 # the translator backend when none is given: the command line's default too (conf/stylize.yaml)
+logger = logging.getLogger(__name__)
 BACKEND_ENV = "SKETCHPATCH_BACKEND"
 DEFAULT_BACKEND = "auto"
 # backend="auto": AOT only for generators at least this large. Measured (experiments/speed/
@@ -148,9 +150,10 @@ class Stylizer:
         backend: str | None = None,
     ) -> None:
         backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
-        if backend == "auto":
+        if backend == "auto":  # aot pays off for large fp32 generators only (see _translator)
             size = sum(p.numel() for p in generator.parameters())
-            backend = "aot" if size >= AOT_MIN_PARAMETERS else "eager"
+            fp32 = precision is not None and inference_precision(precision, "cpu") == "32"
+            backend = "aot" if size >= AOT_MIN_PARAMETERS and fp32 else "eager"
         if backend not in TRANSLATOR_BACKENDS:
             allowed = ("auto", *TRANSLATOR_BACKENDS)
             raise ValueError(f"backend must be one of {allowed}, got {backend!r}")
@@ -321,7 +324,14 @@ class Stylizer:
         if key not in self._translators:
             self._translators.clear()
             aot_cache = None
-            if self.backend == "aot":
+            backend = self.backend
+            if backend == "aot" and dtype == torch.bfloat16:
+                # An AOT package holds bf16 *weights*, so instance norm runs in bf16 too:
+                # measured on trained checkpoints it draws noise (GT SSIM 0.20-0.22 against
+                # 0.66-0.67 eager, experiments/speed/aot_backend); autocast keeps norms fp32.
+                logger.warning("backend=aot in bf16 is not accurate; running eager bf16")
+                backend = "eager"
+            if backend == "aot":
                 from sketchpatch.aot_backend import cache_dir_for
 
                 aot_cache = cache_dir_for(self.checkpoint)
@@ -329,9 +339,9 @@ class Stylizer:
                 self.generator,
                 device,
                 autocast_dtype=dtype,
-                channels_last=self.backend != "eager",
+                channels_last=backend != "eager",
                 max_batch=max_batch,
-                backend=self.backend,
+                backend=backend,
                 aot_cache=aot_cache,
                 aot_key=str(self.meta.get("style") or "st"),
                 patch_size=self.patch_size,
