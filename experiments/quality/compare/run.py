@@ -140,6 +140,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--st-ckpt", default=None, help="an ST checkpoint to use instead of training one"
     )
     p.add_argument(
+        "--reuse",
+        action="store_true",
+        help="keep finished stages of an earlier run in --work (checkpoints, stylized folders)",
+    )
+    p.add_argument(
         "--cleanup",
         default="none",
         choices=["none", "st"],
@@ -450,7 +455,8 @@ def main(argv: list[str] | None = None) -> None:
     for method, (args, ckpt) in train_commands(a, work).items():
         if method not in a.methods or (method == "st" and a.st_ckpt):
             continue
-        run(f"train {method}", args)
+        if not (a.reuse and ckpt.exists()):
+            run(f"train {method}", args)
         if method == "pbcg":  # its checkpoint lives in the stage cache; the run names it
             ckpt = Path(ckpt.read_text().strip())
         checkpoints[method] = ckpt
@@ -460,6 +466,9 @@ def main(argv: list[str] | None = None) -> None:
     for method in a.methods:
         out = work / "stylized" / method
         args = stylize_command(method, checkpoints.get(method), a, sketches, out, ex_styled)
+        if a.reuse and (out / "manifest.json").exists():
+            runs[method] = out
+            continue
         proc = run(f"stylize {method}", args, check=method != "nst")
         if method == "nst" and proc.returncode != 0:
             errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("error: ")]
