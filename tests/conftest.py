@@ -42,6 +42,16 @@ def stripe_style(plain: np.ndarray) -> np.ndarray:
     return styled[None].astype(np.float32)
 
 
+@pytest.fixture(scope="module")
+def one_thread():
+    """Tiny nets run fastest on one thread (two spin-wait each other on a busy 2-core CPU);
+    a module opts in with ``pytestmark = pytest.mark.usefixtures("one_thread")``."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
 @pytest.fixture(scope="session")
 def paired_images() -> tuple[np.ndarray, np.ndarray]:
     """(styled, plain) ``(1, 160, 160)`` aligned synthetic exemplar."""

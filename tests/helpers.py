@@ -10,6 +10,15 @@ from omegaconf import DictConfig
 from PIL import Image
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
+# the smallest networks the training modules build: untrained checkpoints for plumbing tests
+TINY = {
+    "generator": {"ngf": 4, "n_blocks": 1},
+    "discriminator": {"ndf": 4, "n_layers": 2},
+    "loss": {"w_disc": 0.0},
+    "optim": {},
+    "schedule": {"n_constant": 1, "n_decay": 1},
+    "channels_last": False,
+}
 
 
 def compose_cfg(name: str, overrides: list[str], output_dir: Path, cache_dir: Path) -> DictConfig:

@@ -39,13 +39,7 @@ def _styled(plain: np.ndarray) -> np.ndarray:
     return np.clip(1.0 - np.abs(dist - 3.0), 0.0, 1.0)[None].astype(np.float32)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    """Tiny tensors gain nothing from intra-op threads, and lose a lot on a busy machine."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

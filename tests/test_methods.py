@@ -15,7 +15,7 @@ from hydra import compose, initialize_config_dir
 from PIL import Image
 from torch import nn
 
-from helpers import CONF, write_paper_png
+from helpers import CONF, TINY, write_paper_png
 from sketchpatch.baselines.fscg import fit_square, rotated_stack, translate_whole, unfit
 from sketchpatch.baselines.nst import (
     NSTSettings,
@@ -37,24 +37,10 @@ from sketchpatch.nn import ResnetGenerator
 from sketchpatch.quilting.grid import build_canvas
 from sketchpatch.stylize import stylize
 
-TINY = {
-    "generator": {"ngf": 4, "n_blocks": 1},
-    "discriminator": {"ndf": 4, "n_layers": 2},
-    "loss": {"w_disc": 0.0},
-    "optim": {},
-    "schedule": {"n_constant": 1, "n_decay": 1},
-    "channels_last": False,
-}
 PROCEDURAL = {"kind": "procedural", "pattern": "double"}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    """Tiny nets run fastest on one thread (two spin-wait each other on a busy 2-core CPU)."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _save(module: nn.Module, path: Path) -> Path:

@@ -17,29 +17,14 @@ import pytest
 import torch
 from PIL import Image
 
+from helpers import TINY
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 from sketchpatch.web.app import PAGE, Demo, make_server
 from sketchpatch.web.headless import find_chromium, stylize_in_browser
 
-TINY = {
-    "generator": {"ngf": 4, "n_blocks": 1},
-    "discriminator": {"ndf": 4, "n_layers": 2},
-    "loss": {"w_disc": 0.0},
-    "optim": {},
-    "schedule": {"n_constant": 1, "n_decay": 1},
-    "channels_last": False,
-}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    """Tiny nets run fastest on one thread (two spin-wait each other on a busy 2-core CPU)."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")
