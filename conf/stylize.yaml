@@ -2,13 +2,13 @@
 #   [method=st|pbcg|pix2pix|fscg|image_analogies|gpdm|nst]   (conf/method/: the paper's baselines)
 defaults:
   - order: bfs
+  # style=<hatched|beads|double|barbed>: with no ckpt=, ST uses the model shipped for it
+  - style: null
   - _self_
   - method: st
 
 task: stylize
 ckpt: ???              # the method's checkpoint (ST: last.ckpt of a training run)
-style: null            # ST without ckpt=: the model shipped for a built-in style (hatched,
-                       # beads, double, barbed)
 input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a folder of them
 output: stylized       # output folder (never the input files)
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step

@@ -5,7 +5,7 @@ method: st
 stylizer:
   _target_: sketchpatch.inference.methods.st
   ckpt: ${oc.select:ckpt,null}
-  style: ${oc.select:style,null}
+  style: ${oc.select:style.name,null}
   compile: ${compile}
   backend: ${backend}
   settings:
