@@ -6,6 +6,7 @@ defaults:
   - /cyclegan@model: default
   - _self_
 
+method: cyclegan         # cyclegan (paper) | centerline (no CycleGAN: conf/pairing/centerline.yaml)
 force: false             # true: rerun width, mining, CycleGAN and pairing stages
 batch_size: 32
 flip: true               # random flips of both domains' patches

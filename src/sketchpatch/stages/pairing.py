@@ -44,6 +44,7 @@ from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.precision import inference_precision
 from sketchpatch.stages.cache import save_npy, stage_key, write_json
+from sketchpatch.stages.centerline import pair_by_centre_line_from_config
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain
 from sketchpatch.stages.width import styled_width_cached
@@ -318,7 +319,14 @@ def pair_unpaired_style(
 
 def pair_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float]:
     """:func:`pair_unpaired_style` with its arguments read from a ``train.yaml``-shaped config
-    (``plain``, ``style``, ``data``, ``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``)."""
+    (``plain``, ``style``, ``data``, ``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``);
+    ``pairing.method=centerline``: :func:`~sketchpatch.stages.centerline.pair_by_centre_line`
+    instead (no CycleGAN)."""
+    method = str(cfg.pairing.get("method", "cyclegan"))
+    if method == "centerline":
+        return pair_by_centre_line_from_config(exemplars, cfg)
+    if method != "cyclegan":
+        raise ValueError(f"pairing.method must be cyclegan or centerline, got {method!r}")
     return pair_unpaired_style(
         exemplars,
         to_container(cfg.plain),
