@@ -30,7 +30,9 @@ clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes
 clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray
                        # fragments; auto = max(12, 2 x training stroke width); 0: off
 stroke:
-  adjust: 0            # auto | N (N > 0 dilates, N < 0 erodes, binary morphology)
+  adjust: 0            # auto (scale when the width ratio is outside [0.67, 1.5], morphology
+                       # inside) | scale (resample, stylize, resample back) | morphology |
+                       # N (N > 0 dilates, N < 0 erodes, binary morphology)
 seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)
 crop:
   enabled: false       # false: the input's own canvas, pixel aligned

@@ -1,4 +1,4 @@
-"""Stroke weight: measure it and change it by morphology.
+"""Stroke weight: measure it and change it by morphology or by resampling the drawing.
 
 All images follow the package convention: ``float32`` in ``[0, 1]``, ink = 1, paper = 0,
 shaped ``(C, H, W)`` or ``(H, W)``.
@@ -144,3 +144,54 @@ def iterations_to_match(sketch_width: float, target_width: float) -> int:
     half_diff = (target_width - sketch_width) / 2.0
     count = max(math.ceil(abs(half_diff) - 0.5), 0)
     return count if half_diff > 0 else -count
+
+
+# stroke.adjust=auto: morphology while the training width / sketch width ratio lies in
+# [SCALE_BELOW, SCALE_ABOVE] (a few px of dilation or erosion keep a drawing's details), resampling
+# outside it (dilating a 7 px sketch to 40 px glyph strokes merges its details, eroding a wide one
+# breaks thin parts). Chosen by measurement: experiments/typefaces/unpaired_typeface/README.md.
+SCALE_BELOW = 0.67
+SCALE_ABOVE = 1.5
+
+
+def resample(ink: np.ndarray, scale: float) -> np.ndarray:
+    """Resize a drawing by ``scale`` (antialiased: Gaussian prefilter when shrinking, bilinear).
+
+    Args:
+        ink: ``(C, H, W)`` float in [0, 1], ink = 1.
+        scale: size factor (> 0); the output is ``round(H * scale)`` x ``round(W * scale)``.
+
+    Returns:
+        ``(C, H', W')`` float32 in [0, 1], ink = 1.
+    """
+    if not scale > 0:
+        raise ValueError(f"scale must be positive, got {scale}")
+    shape = (max(1, round(ink.shape[-2] * scale)), max(1, round(ink.shape[-1] * scale)))
+    return resize_to(ink, shape)
+
+
+def resize_to(ink: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Resize a ``(C, H, W)`` drawing (ink = 1, [0, 1]) to ``(C, *shape)``, antialiased."""
+    from skimage.transform import resize
+
+    shrink = shape[0] < ink.shape[-2] or shape[1] < ink.shape[-1]
+    out = resize(
+        np.asarray(ink, dtype=np.float32),
+        (ink.shape[0], *shape),
+        order=1,
+        mode="constant",
+        cval=0.0,
+        anti_aliasing=shrink,
+        preserve_range=True,
+    )
+    return np.clip(out, 0.0, 1.0).astype(np.float32)
+
+
+def match_mode(adjust: str, sketch_width: float, target_width: float) -> str:
+    """``"scale"`` or ``"morphology"`` for ``stroke.adjust`` = ``"auto"``, ``"scale"`` or
+    ``"morphology"``: auto resamples when ``target_width / sketch_width`` is outside
+    [:data:`SCALE_BELOW`, :data:`SCALE_ABOVE`]."""
+    if adjust in ("scale", "morphology"):
+        return adjust
+    ratio = target_width / sketch_width
+    return "morphology" if SCALE_BELOW <= ratio <= SCALE_ABOVE else "scale"

@@ -243,7 +243,9 @@ def patchwise(
     CycleGAN's ``g_ba``, Sec. 4.2) or ``"pix2pix"`` (an ST generator, supplementary)."""
     ckpt = _require_ckpt(ckpt, name)
     generator, meta = load_generator(ckpt, kind=CHECKPOINT_KIND[name])
-    adjust = stroke_adjust if stroke_adjust == "auto" else int(stroke_adjust)
+    adjust = (
+        stroke_adjust if stroke_adjust in ("auto", "scale", "morphology") else int(stroke_adjust)
+    )
 
     def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
         return translate_tiles(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -33,7 +33,14 @@ from sketchpatch.quilting.quilt import (
     Translator,
     quilt,
 )
-from sketchpatch.strokes import adjust_stroke_weight, estimate_stroke_width, iterations_to_match
+from sketchpatch.strokes import (
+    adjust_stroke_weight,
+    estimate_stroke_width,
+    iterations_to_match,
+    match_mode,
+    resample,
+    resize_to,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -61,8 +68,12 @@ class QuiltSettings:
         clean_detached: output ink wholly farther than this many px from every stroke (stray
             fragments) becomes paper; ``"auto"``: max(12, 2 x the training stroke width);
             0: off (see :func:`sketchpatch.quilting.cleanup.drop_detached`).
-        stroke_adjust: "auto" (match the training plain stroke width), or an int of
-            dilation (> 0) / erosion (< 0) iterations, 0 for none.
+        stroke_adjust: match the sketch's stroke width to the training plain width:
+            ``"morphology"`` (dilate / erode), ``"scale"`` (resample the sketch by
+            ``training / sketch`` width, stylize, resample back to the input's size),
+            ``"auto"`` (morphology for width ratios in [0.67, 1.5], scale outside:
+            :func:`sketchpatch.strokes.match_mode`); or an int of dilation (> 0) /
+            erosion (< 0) iterations, 0 for none.
         seed_orientation: paste an exemplar sub-patch into each root's empty area.
         crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.
         crop_margin: see ``crop`` (reference: 4).
@@ -91,7 +102,9 @@ class QuiltSettings:
         # values from a config: "auto" or a number (clear error otherwise)
         object.__setattr__(self, "clean_detached", _reach_setting(self.clean_detached))
         adjust = self.stroke_adjust
-        object.__setattr__(self, "stroke_adjust", adjust if adjust == "auto" else int(adjust))
+        if adjust not in STROKE_MODES:
+            adjust = int(adjust)
+        object.__setattr__(self, "stroke_adjust", adjust)
         if self.strip is not None:
             object.__setattr__(self, "strip", int(self.strip))
 
@@ -111,6 +124,7 @@ class StylizeResult:
     stroke_iterations: int = 0
     widths: dict[str, float] = field(default_factory=dict)
     empty: bool = False
+    stroke_scale: float = 1.0
 
 
 # clean_detached="auto": the smallest reach, and the reach in training stroke widths (the
@@ -127,13 +141,59 @@ def detached_reach(setting: float | str, exemplar_width: float) -> float:
     return float(setting)
 
 
+# stroke_adjust words; anything else is an int of iterations
+STROKE_MODES = ("auto", "scale", "morphology")
+# stroke_adjust=scale leaves a sketch as it is when the widths differ by less than this factor
+SCALE_TOLERANCE = 1.05
+
+
+def stroke_match(
+    sketch: np.ndarray, adjust: int | str, exemplar_width: float
+) -> tuple[int, float, dict[str, float]]:
+    """How to match the sketch's stroke width: ``(iterations, scale, widths)``.
+
+    Args:
+        sketch: ``(C, H, W)`` plain sketch in [0, 1], ink = 1.
+        adjust: ``stroke_adjust`` (see :class:`QuiltSettings`).
+        exemplar_width: the training plain stroke width, px (0: unknown).
+
+    Returns:
+        Dilation (> 0) / erosion (< 0) iterations, the resampling factor (1.0: none) and the
+        widths measured (``{"sketch", "exemplar"}``, empty when none were).
+    """
+    if adjust in ("auto", "scale", "morphology") and exemplar_width > 0:
+        try:
+            width = estimate_stroke_width(sketch)
+        except ValueError:  # no ink
+            return 0, 1.0, {}
+        mode = match_mode(str(adjust), width, exemplar_width)
+        widths = {"sketch": width, "exemplar": exemplar_width}
+        if mode == "scale":
+            scale = exemplar_width / width
+            if max(scale, 1.0 / scale) < SCALE_TOLERANCE:
+                scale = 1.0
+            logger.info(
+                "stroke width: sketch %.1f px, exemplar %.1f px -> resampled x%.3f",
+                width,
+                exemplar_width,
+                scale,
+            )
+            return 0, scale, widths
+    n, widths = stroke_iterations(
+        sketch, "auto" if adjust == "morphology" else adjust, exemplar_width
+    )
+    return n, 1.0, widths
+
+
 def stroke_iterations(
     sketch: np.ndarray, adjust: int | str, exemplar_width: float
 ) -> tuple[int, dict[str, float]]:
-    """Iterations of dilation (> 0) / erosion (< 0) for ``stroke_adjust`` and the widths used."""
-    if adjust in (0, "0", None):
+    """Iterations of dilation (> 0) / erosion (< 0) for ``stroke_adjust`` and the widths used
+    (``"auto"`` and ``"morphology"`` match the width by morphology; ``"scale"``: 0, see
+    :func:`stroke_match`)."""
+    if adjust in (0, "0", None, "scale"):
         return 0, {}
-    if adjust != "auto":
+    if adjust not in ("auto", "morphology"):
         return int(adjust), {}
     if exemplar_width <= 0:
         logger.warning("stroke.adjust=auto: the checkpoint has no exemplar stroke width; skipped")
@@ -172,9 +232,29 @@ def stylize_array(
 
     Returns:
         A :class:`StylizeResult`; ``styled`` has the input's shape unless ``settings.crop``.
-        A sketch without ink comes back unchanged (``grid`` is None).
+        A sketch without ink comes back unchanged (``grid`` is None). When the sketch was
+        resampled (``stroke_scale != 1``), ``grid``, ``canvas`` and ``frames`` are at the
+        resampled size and ``styled`` is brought back to the input's size.
     """
-    n_iter, widths = stroke_iterations(sketch, settings.stroke_adjust, exemplar_width)
+    n_iter, scale, widths = stroke_match(sketch, settings.stroke_adjust, exemplar_width)
+    if scale != 1.0:
+        result = stylize_array(
+            resample(sketch, scale),
+            translate,
+            replace(settings, stroke_adjust=0),
+            patch_size,
+            exemplar_width,
+            seed_patch,
+            on_step,
+        )
+        if result.empty:
+            result.styled = sketch.copy()
+        elif settings.crop:
+            result.styled = resample(result.styled, 1.0 / scale)
+        else:
+            result.styled = resize_to(result.styled, sketch.shape[-2:])
+        result.stroke_scale, result.widths = scale, widths
+        return result
     plain = adjust_stroke_weight(sketch, n_iter) if n_iter else sketch
     try:
         canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
