@@ -1,119 +1,257 @@
-"""A decorated typeface learned without pairs, against a plain typeface, on the CPU.
+"""Real decorative typefaces learned without plain counterparts (centre-line pairing), on a CPU.
 
-    .venv/bin/python -m experiments.typefaces.unpaired_typeface.run [--style double] [--out DIR]
+    .venv/bin/python -m experiments.typefaces.unpaired_typeface.run \
+        --font akronim=src/sketchpatch/assets/fonts/Akronim-Regular.ttf \
+        --font monoton=/work/fonts/Monoton-Regular.ttf ... [--train] [--runs outputs/tf]
 
-1. The *styled* typeface: the 36 glyphs A-Z, 0-9 of a sans-serif font (DejaVu Sans when the
-   system has it, else Pillow's bundled Aileron) decorated with a built-in style along their
-   centre lines, written as PNGs. Only these images go into training: the model never sees
-   which plain glyph each one came from.
-2. ``python -m sketchpatch.train style=unpaired style.styled=<glyph folder> plain=typeface``
-   (Pillow's Aileron glyphs, scaled to match the styled stroke body) with
-   ``experiment=demo``: mining, patch CycleGAN, pairing and ST, each stage cached.
-3. Stylize the bundled sample sketches in BFS order and score them against the ground truth
-   (the same decoration applied to each sketch) with ``python -m sketchpatch.evaluate``.
+Per font ``NAME=PATH``:
 
-Every step is printed as a command line before it runs.
+1. (``--train``, or when ``RUNS/NAME/checkpoints/last.ckpt`` is missing) train with
+   ``style=typeface plain=typeface pairing=centerline experiment=demo`` (the command is
+   printed; one thread);
+2. render the font's 36 glyphs (cap height 200 px) as a 6x6 grid: the style reference;
+3. stylize the sample sketches (``sample_sketches()``, 6 px strokes) with BFS quilting and
+   ``stroke.adjust=auto`` (timed);
+4. score each output with :func:`sketchpatch.evaluation.metrics.score_all` (what
+   ``python -m sketchpatch.evaluate`` computes) *at the training scale*: when the sketch was
+   resampled to the training stroke width, the quilt before resampling back, against the
+   resampled sketch, on its own patch grid (the seams of the asked-size output are no longer
+   on integer positions); the plain input's style distance to the same glyph grid beside it;
+5. write ``OUT/NAME/sheet.png`` (input | output per sketch), ``OUT/results.json`` and
+   ``OUT/results.md``.
+
+``--threshold FONT``: the stroke-matching study for ``stroke.adjust=auto``: sketches drawn at
+several stroke widths, each stylized with ``morphology`` and with ``scale``, both scored.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import torch
+from experiments.common import git_commit
+from PIL import Image
 
 from sketchpatch.data.io import write_ink
-from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
+from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
+from sketchpatch.evaluation.metrics import score_all, style_distance
+from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.translator import torch_translator
+from sketchpatch.strokes import estimate_stroke_width, resample
 
-DEJAVU = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
+KEYS = ("content_spurious", "style_ratio", "seam_visibility", "content_coverage")
+THRESHOLDS = {  # issue part 5
+    "content_spurious": ("<=", 0.02),
+    "style_ratio": ("<=", 1 / 3),
+    "seam_visibility": ("<=", 1.5),
+    "content_coverage": (">=", 0.97),
+}
+STYLE_KW = {"patch": 8, "n_patches": 4000, "n_projections": 64, "seed": 0}
 
 
-def run(args: list[str]) -> None:
-    print("$", shlex.join(args), flush=True)
-    subprocess.run(args, check=True)
+def train_command(name: str, font: str, runs: Path, cache: str, steps: int) -> list[str]:
+    """The training command of one font (one thread, centre-line pairing, demo network)."""
+    return [
+        sys.executable,
+        "-m",
+        "sketchpatch.train",
+        "style=typeface",
+        f"style.name={name}",
+        f"style.font={font}",
+        "plain=typeface",
+        "pairing=centerline",
+        "experiment=demo",
+        "preview.enabled=false",
+        "trainer.enable_progress_bar=false",
+        f"trainer.max_steps={steps}",
+        f"model.schedule={{n_constant: {2 * steps // 3}, n_decay: {steps - 2 * steps // 3}, "
+        "unit: step}",
+        f"paths.cache_dir={cache}",
+        f"paths.output_dir={runs / name}",
+    ]
 
 
-def decorated_glyphs(style: str, stroke_width: float, out: Path) -> dict[str, np.ndarray]:
-    """Render, decorate and write the 36 glyphs; returns ``{char: (1, H, W) ink}``."""
-    font = DEJAVU if DEJAVU.exists() else None
-    glyphs = render_glyphs(font, canvas=320, cap_height=200)
-    styled = {
-        c: apply_style(g, style, stroke_width=stroke_width, seed=i)
-        for i, (c, g) in enumerate(glyphs.items())
+def paper_rgb(ink: np.ndarray) -> np.ndarray:
+    """``(C, H, W)`` ink (ink = 1) -> ``(H, W)`` uint8 black on white."""
+    return np.rint(255 * (1.0 - ink.max(axis=0))).astype(np.uint8)
+
+
+def sheet(rows: list[tuple[np.ndarray, np.ndarray]], path: Path, cell: int = 320) -> None:
+    """PNG of ``input | output`` rows, each image fitted into a ``cell`` px square."""
+    canvas = Image.new("L", (2 * cell + 12, len(rows) * (cell + 8)), 255)
+    for r, pair in enumerate(rows):
+        for c, ink in enumerate(pair):
+            im = Image.fromarray(paper_rgb(ink))
+            im.thumbnail((cell, cell), Image.Resampling.LANCZOS)
+            canvas.paste(im, (c * (cell + 12), r * (cell + 8)))
+    canvas.save(path)
+
+
+def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, float]:
+    """Metrics at the training scale (see the module docstring) and the plain input's style
+    distance to the glyphs."""
+    scale = result.stroke_scale
+    out = result.styled_at_scale if scale != 1.0 else result.styled
+    plain = resample(sketch, scale) if scale != 1.0 else sketch
+    if out.shape != plain.shape:  # rounding of the resampled size
+        out = out[:, : plain.shape[1], : plain.shape[2]]
+        plain = plain[:, : out.shape[1], : out.shape[2]]
+    grid = result.grid
+    metrics = score_all(
+        out,
+        plain,
+        exemplar=glyphs,
+        stride=grid.stride,
+        overlap=grid.overlap,
+        origin=grid.origin,
+        style_kwargs=STYLE_KW,
+    )
+    metrics["style_input"] = style_distance(plain, glyphs, **STYLE_KW)
+    metrics["style_ratio"] = metrics["style_distance"] / metrics["style_input"]
+    metrics["stroke_scale"] = scale
+    metrics["stroke_iterations"] = result.stroke_iterations
+    return metrics
+
+
+def stylize_one(translate: Any, meta: dict, sketch: np.ndarray, adjust: str) -> tuple[Any, float]:
+    start = time.process_time()
+    result = stylize_array(
+        sketch,
+        translate,
+        QuiltSettings(order="bfs", stroke_adjust=adjust),
+        patch_size=int(meta["patch_size"]),
+        exemplar_width=float(meta.get("exemplar_stroke_width", 0.0)),
+    )
+    return result, time.process_time() - start
+
+
+def passes(mean: dict[str, float]) -> dict[str, bool]:
+    return {k: (mean[k] <= v if op == "<=" else mean[k] >= v) for k, (op, v) in THRESHOLDS.items()}
+
+
+def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> dict[str, Any]:
+    """Stylize and score the sample sketches with one font's model."""
+    generator, meta, _ = load_st_generator(run_dir / "checkpoints" / "last.ckpt")
+    translate = torch_translator(generator, autocast_dtype=torch.bfloat16)
+    glyphs = glyph_grid(render_glyphs(font, canvas=400, cap_height=200))
+    folder = out / name
+    folder.mkdir(parents=True, exist_ok=True)
+    write_ink(folder / "glyphs.png", glyphs)
+    items, rows = {}, []
+    for stem, sketch in sketches.items():
+        result, cpu_s = stylize_one(translate, meta, sketch, "auto")
+        write_ink(folder / f"{stem}.png", result.styled)
+        rows.append((sketch, result.styled))
+        items[stem] = {**score(result, sketch, glyphs), "stylize_cpu_s": cpu_s}
+        print(name, stem, {k: round(v, 4) for k, v in items[stem].items()}, flush=True)
+    sheet(rows, folder / "sheet.png")
+    mean = {k: float(np.mean([m[k] for m in items.values()])) for k in next(iter(items.values()))}
+    pairing = json.loads((run_dir / "centerline" / "pairing.json").read_text())
+    return {
+        "font": font,
+        "items": items,
+        "mean": mean,
+        "passes": passes(mean),
+        "training_width": float(meta.get("exemplar_stroke_width", 0.0)),
+        "kept": pairing["kept"],
+        "dropped": pairing["dropped"],
+        "n_pairs": pairing["n_pairs"],
+        "close_radius": pairing["close_radius"],
     }
-    for c, ink in styled.items():
-        write_ink(out / f"{c}.png", ink)
-    write_ink(out.parent / "styled_grid.png", glyph_grid(styled))
-    write_ink(out.parent / "plain_grid.png", glyph_grid(glyphs))
-    return styled
+
+
+def threshold_study(name: str, font: str, run_dir: Path, out: Path) -> dict[str, Any]:
+    """Morphology vs scale at several sketch stroke widths (the flower sketch)."""
+    generator, meta, _ = load_st_generator(run_dir / "checkpoints" / "last.ckpt")
+    translate = torch_translator(generator, autocast_dtype=torch.bfloat16)
+    glyphs = glyph_grid(render_glyphs(font, canvas=400, cap_height=200))
+    target = float(meta["exemplar_stroke_width"])
+    rows, record = [], {}
+    for ratio in (3.0, 2.0, 1.5, 1.2, 0.67, 0.5):
+        width = target / ratio
+        size = int(round(384 * max(1.0, width / 12)))  # wide strokes need a larger drawing
+        sketches = sample_sketches(size=size, stroke_width=width)
+        for stem in ("flower",):
+            sketch = sketches[stem]
+            for mode in ("morphology", "scale"):
+                result, cpu_s = stylize_one(translate, meta, sketch, mode)
+                metrics = {**score(result, sketch, glyphs), "stylize_cpu_s": cpu_s}
+                metrics["sketch_width"] = estimate_stroke_width(sketch)
+                record[f"{ratio}/{stem}/{mode}"] = metrics
+                print(ratio, stem, mode, {k: round(v, 4) for k, v in metrics.items()}, flush=True)
+                if stem == "flower":
+                    rows.append((sketch, result.styled))
+    folder = out / "threshold"
+    folder.mkdir(parents=True, exist_ok=True)
+    # rows: per ratio, morphology then scale
+    pairs = [(rows[i][1], rows[i + 1][1]) for i in range(0, len(rows), 2)]
+    sheet(pairs, folder / f"{name}_morphology_vs_scale.png", cell=260)
+    return record
+
+
+def markdown(results: dict[str, Any]) -> str:
+    lines = [
+        "| font | kept glyphs | pairs | spurious | style out / in | seams | coverage | "
+        "stylize CPU s | passes |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for name, r in results["fonts"].items():
+        m = r["mean"]
+        ok = ", ".join(k for k, v in r["passes"].items() if not v) or "all"
+        lines.append(
+            f"| {name} | {len(r['kept'])}/36 | {r['n_pairs']} | {m['content_spurious']:.4f} | "
+            f"{m['style_distance']:.4f} / {m['style_input']:.4f} = {m['style_ratio']:.2f} | "
+            f"{m['seam_visibility']:.2f} | {m['content_coverage']:.3f} | "
+            f"{sum(i['stylize_cpu_s'] for i in r['items'].values()):.0f} | "
+            f"{'all' if ok == 'all' else 'fails ' + ok} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--style", default="double", choices=STYLE_NAMES)
-    parser.add_argument("--stroke-width", type=float, default=8.0)
-    parser.add_argument("--out", default="outputs/unpaired_typeface")
-    parser.add_argument("--max-patches", type=int, default=30000)
-    parser.add_argument("--overrides", nargs="*", default=[], help="extra training overrides")
+    parser.add_argument("--font", action="append", default=[], help="NAME=PATH")
+    parser.add_argument("--runs", type=Path, default=Path("outputs/tf"))
+    parser.add_argument("--out", type=Path, default=Path("outputs/tf_record"))
+    parser.add_argument("--cache", default="/tmp/tf_cache")
+    parser.add_argument("--steps", type=int, default=3000, help="ST optimiser steps (G + D)")
+    parser.add_argument("--train", action="store_true", help="train even when a run exists")
+    parser.add_argument("--sketches", nargs="*", default=None, help="sample sketch names")
+    parser.add_argument("--threshold", default=None, help="NAME: the stroke.adjust study")
     args = parser.parse_args()
-    out = Path(args.out).resolve()
-    py = sys.executable
-    start = time.perf_counter()
-
-    decorated_glyphs(args.style, args.stroke_width, out / "styled")
-    train_dir = out / "train"
-    run(
-        [
-            py,
-            "-m",
-            "sketchpatch.train",
-            "style=unpaired",
-            f"style.styled={out / 'styled'}",
-            f"style.name=glyphs-{args.style}",
-            "plain=typeface",
-            "experiment=demo",
-            f"data.mining.max_patches={args.max_patches}",
-            f"paths.cache_dir={out / 'cache'}",
-            f"hydra.run.dir={train_dir}",
-            *args.overrides,
-        ]
-    )
-
-    sketches, truth = out / "sketches", out / "truth"
-    for i, (name, ink) in enumerate(sample_sketches().items()):
-        write_ink(sketches / f"{name}.png", ink)
-        write_ink(truth / f"{name}.png", apply_style(ink, args.style, seed=i))
-    stylized = out / "stylized"
-    run(
-        [
-            py,
-            "-m",
-            "sketchpatch.stylize",
-            f"ckpt={train_dir / 'checkpoints' / 'last.ckpt'}",
-            f"input={sketches}",
-            f"output={stylized}",
-            "order=bfs",
-            "stroke.adjust=auto",
-            "gif=true",
-            "progress=false",
-        ]
-    )
-    run(
-        [
-            py,
-            "-m",
-            "sketchpatch.evaluate",
-            f"run={stylized}",
-            f"truth={truth}",
-            f"exemplar={out / 'styled_grid.png'}",
-        ]
-    )
-    print(f"\nfinished in {time.perf_counter() - start:.0f} s; results in {out}")
+    torch.set_num_threads(1)
+    fonts = dict(spec.split("=", 1) for spec in args.font)
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {"commit": git_commit(), "fonts": {}}
+    if args.threshold:
+        record = threshold_study(
+            args.threshold, fonts[args.threshold], args.runs / args.threshold, args.out
+        )
+        (args.out / "threshold.json").write_text(json.dumps(record, indent=1))
+        return
+    sketches = sample_sketches()
+    if args.sketches:
+        sketches = {k: v for k, v in sketches.items() if k in args.sketches}
+    for name, font in fonts.items():
+        run_dir = args.runs / name
+        if args.train or not (run_dir / "checkpoints" / "last.ckpt").exists():
+            cmd = train_command(name, font, args.runs, args.cache, args.steps)
+            print("$", shlex.join(cmd), flush=True)
+            subprocess.run(cmd, check=True)
+        results["fonts"][name] = run_font(name, font, run_dir, args.out, sketches)
+        (args.out / "results.json").write_text(json.dumps(results, indent=1))
+    (args.out / "results.md").write_text(markdown(results))
+    print(markdown(results))
 
 
 if __name__ == "__main__":

@@ -125,6 +125,7 @@ class StylizeResult:
     widths: dict[str, float] = field(default_factory=dict)
     empty: bool = False
     stroke_scale: float = 1.0
+    styled_at_scale: np.ndarray | None = None
 
 
 # clean_detached="auto": the smallest reach, and the reach in training stroke widths (the
@@ -233,8 +234,9 @@ def stylize_array(
     Returns:
         A :class:`StylizeResult`; ``styled`` has the input's shape unless ``settings.crop``.
         A sketch without ink comes back unchanged (``grid`` is None). When the sketch was
-        resampled (``stroke_scale != 1``), ``grid``, ``canvas`` and ``frames`` are at the
-        resampled size and ``styled`` is brought back to the input's size.
+        resampled (``stroke_scale != 1``), ``grid``, ``canvas``, ``frames`` and
+        ``styled_at_scale`` are at the resampled size and ``styled`` is brought back to the
+        input's size.
     """
     n_iter, scale, widths = stroke_match(sketch, settings.stroke_adjust, exemplar_width)
     if scale != 1.0:
@@ -247,6 +249,7 @@ def stylize_array(
             seed_patch,
             on_step,
         )
+        result.styled_at_scale = result.styled
         if result.empty:
             result.styled = sketch.copy()
         elif settings.crop:

@@ -5,7 +5,7 @@ glyph with ``sketchpatch.data.centerline.pair_glyphs``, and write a sheet of
 ``styled | overlay`` cells (overlay: styled ink grey, recovered plain red, centre line blue;
 each cell's score printed under it) to ``OUT/<font>.png``, and a json of scores and timings.
 
-    OMP_NUM_THREADS=1 PYTHONPATH=src python experiments/centerline_fonts.py \
+    OMP_NUM_THREADS=1 PYTHONPATH=src python -m experiments.typefaces.centerline.run \
         --out /work/fonts/centerline_previews FONT.ttf ...
 """
 
