@@ -159,3 +159,38 @@ def test_named_typeface_without_font_is_one_actionable_error(tmp_path):
     assert lines[-1].startswith("error:") and "Traceback" not in proc.stderr
     assert "Glazkrak.ttf" in lines[-1] and "~/.local/share/sketchpatch/fonts" in lines[-1]
     assert "style.font=PATH" in lines[-1]
+
+
+def test_centerline_pairing_trains_without_cyclegan_and_reuses_its_stages(tmp_path, caplog):
+    overrides = [
+        "style=akronim",
+        "style.charset=HEAT",
+        "plain=typeface",
+        "pairing=centerline",
+        "pairing.min_score=0.9",
+        *SMOKE,
+    ]
+    cfg = compose_cfg("train", overrides, tmp_path / "run", tmp_path / "cache")
+    with caplog.at_level(logging.INFO):
+        result = train(cfg)
+    info = json.loads((tmp_path / "run" / "centerline" / "pairing.json").read_text())
+    assert info["method"] == "centerline" and not (tmp_path / "run" / "cyclegan").exists()
+    assert sorted(info["kept"] + info["dropped"]) == sorted("HEAT")
+    assert {"HEAT"[s["index"]] for s in info["scores"] if s["score"] < 0.9} == set(info["dropped"])
+    assert abs(result["stroke_width"] - 22.6) < 1.5  # Aileron at cap height 200
+    pairs = load_patches(Path(result["pairs"]))
+    assert pairs.shape[1:] == (2, 1, 64, 64) and pairs.dtype == np.uint8
+    assert not list((tmp_path / "cache").glob("cyclegan*"))
+    caplog.clear()
+    cfg = compose_cfg("train", overrides, tmp_path / "run2", tmp_path / "cache")
+    with caplog.at_level(logging.INFO):
+        train(cfg)
+    assert "reusing centre-line partners" in caplog.text and "patch cache hit" in caplog.text
+
+
+def test_pairing_method_is_checked(tmp_path, styled_png):
+    cfg = compose_cfg(
+        "train", [*_unpaired(styled_png), "pairing.method=magic"], tmp_path / "r", tmp_path / "c"
+    )
+    with pytest.raises(ValueError, match="cyclegan or centerline"):
+        train(cfg)
