@@ -40,7 +40,7 @@ import torch
 from experiments.common import git_commit
 from PIL import Image
 
-from sketchpatch.data.io import write_ink
+from sketchpatch.data.io import read_ink, write_ink
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
 from sketchpatch.evaluation.metrics import score_all, style_distance
@@ -123,12 +123,15 @@ def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, floa
     return metrics
 
 
+SEAM = {"seam": "straight"}  # --seam
+
+
 def stylize_one(translate: Any, meta: dict, sketch: np.ndarray, adjust: str) -> tuple[Any, float]:
     start = time.process_time()
     result = stylize_array(
         sketch,
         translate,
-        QuiltSettings(order="bfs", stroke_adjust=adjust),
+        QuiltSettings(order="bfs", stroke_adjust=adjust, seam=SEAM["seam"]),
         patch_size=int(meta["patch_size"]),
         exemplar_width=float(meta.get("exemplar_stroke_width", 0.0)),
     )
@@ -167,6 +170,11 @@ def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> 
         "dropped": pairing["dropped"],
         "n_pairs": pairing["n_pairs"],
         "close_radius": pairing["close_radius"],
+        # pair consistency: styled ink within the body half width (+2 px) of the centre line
+        "ink_near_line_kept": float(
+            np.mean([r["ink_near_line"] for r in pairing["scores"] if r["kept"]])
+        ),
+        "pairing_s": pairing["seconds"],
     }
 
 
@@ -199,6 +207,22 @@ def threshold_study(name: str, font: str, run_dir: Path, out: Path) -> dict[str,
     return record
 
 
+def figure(out: Path, names: list[str], stems: list[str], cell: int = 220) -> Path:
+    """``OUT/figure.png``: a row of glyph grids, then per sketch its input and each output."""
+    sketches = sample_sketches()
+    rows = [[read_ink(out / n / "glyphs.png") for n in names]]
+    rows[0].insert(0, np.zeros((1, 8, 8), np.float32))
+    rows += [[sketches[s], *(read_ink(out / n / f"{s}.png") for n in names)] for s in stems]
+    canvas = Image.new("L", (len(rows[0]) * (cell + 8), len(rows) * (cell + 8)), 255)
+    for r, row in enumerate(rows):
+        for c, ink in enumerate(row):
+            im = Image.fromarray(paper_rgb(ink))
+            im.thumbnail((cell, cell), Image.Resampling.LANCZOS)
+            canvas.paste(im, (c * (cell + 8), r * (cell + 8)))
+    canvas.save(out / "figure.png")
+    return out / "figure.png"
+
+
 def markdown(results: dict[str, Any]) -> str:
     lines = [
         "| font | kept glyphs | pairs | spurious | style out / in | seams | coverage | "
@@ -228,11 +252,19 @@ def main() -> None:
     parser.add_argument("--train", action="store_true", help="train even when a run exists")
     parser.add_argument("--sketches", nargs="*", default=None, help="sample sketch names")
     parser.add_argument("--threshold", default=None, help="NAME: the stroke.adjust study")
+    parser.add_argument("--figure", nargs="*", default=None, help="NAMES: only the figure")
+    parser.add_argument("--seam", default="straight", choices=("straight", "mincut"))
     args = parser.parse_args()
+    SEAM["seam"] = args.seam
     torch.set_num_threads(1)
     fonts = dict(spec.split("=", 1) for spec in args.font)
     args.out.mkdir(parents=True, exist_ok=True)
-    results: dict[str, Any] = {"commit": git_commit(), "fonts": {}}
+    old = args.out / "results.json"  # fonts recorded by earlier invocations stay
+    results: dict[str, Any] = json.loads(old.read_text()) if old.exists() else {"fonts": {}}
+    results["commit"] = git_commit()
+    if args.figure:
+        print(figure(args.out, args.figure, args.sketches or list(sample_sketches())))
+        return
     if args.threshold:
         record = threshold_study(
             args.threshold, fonts[args.threshold], args.runs / args.threshold, args.out
