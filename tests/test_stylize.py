@@ -155,9 +155,15 @@ def test_stroke_adjust_auto_uses_checkpoint_width(smoke_ckpt, paired_images):
 
     thick = grey_dilation(paired_images[1], size=(1, 7, 7))
     result = stylize_array(
-        thick, translate, QuiltSettings(stroke_adjust="auto"), exemplar_width=6.0
+        thick, translate, QuiltSettings(stroke_adjust="morphology"), exemplar_width=6.0
     )
     assert result.stroke_iterations < 0 and result.widths["sketch"] > 8
+    # auto: a width ratio below 0.67 is matched by resampling, back to the input's size
+    result = stylize_array(
+        thick, translate, QuiltSettings(stroke_adjust="auto"), exemplar_width=6.0
+    )
+    assert result.stroke_iterations == 0 and result.stroke_scale < 0.67
+    assert result.styled.shape == thick.shape
 
 
 @pytest.mark.slow
