@@ -40,6 +40,9 @@ outputs:
   font_size: 14
 
 hydra:
+  callbacks:             # config and path checks before the run folder is made (cli.py)
+    preflight:
+      _target_: sketchpatch.cli.Preflight
   output_subdir: null
   run:
     dir: .

@@ -42,6 +42,9 @@ max_pixels: 40000000
 progress: true
 
 hydra:
+  callbacks:             # config and path checks before the run folder is made (cli.py)
+    preflight:
+      _target_: sketchpatch.cli.Preflight
   run:
     dir: ${output}
   help:

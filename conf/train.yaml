@@ -25,6 +25,9 @@ preview:
   gif: false
 
 hydra:
+  callbacks:             # config and path checks before the run folder is made (cli.py)
+    preflight:
+      _target_: sketchpatch.cli.Preflight
   run:
     dir: outputs/train/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:

@@ -1,29 +1,261 @@
-"""Shared command-line behaviour: bad input -> one clear line on stderr, exit code 2."""
+"""Shared command-line behaviour: one exit-code contract and one error line for every command.
+
+Exit codes (README, "Exit codes"): 0 everything asked for was done; 1 some items failed
+(each named, the others finished); 2 nothing could start (bad config, checkpoint or paths),
+printed as one ``error: <message>`` line on stderr.
+
+Two hooks give that:
+
+* :class:`Preflight`, a Hydra callback (``hydra.callbacks.preflight`` in every top-level
+  config), checks the composed config and the paths *before* Hydra makes the run folder, so
+  a bad value or an output inside an input folder leaves nothing on disk. It also notes
+  which folders the run is about to create.
+* :func:`exit_on_user_error` wraps each task function: it checks the config again (sweep
+  points of ``-m`` are only known there), turns user errors into the one line and exit 2,
+  and removes what Hydra wrote (``.hydra/``, the job log) when the run failed before any
+  output: folders the run created go entirely, a folder that existed keeps its old files.
+"""
 
 from __future__ import annotations
 
 import functools
+import logging
+import os
+import shutil
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, TypeVar
 
-from sketchpatch.data.io import InputError
+from hydra.core.hydra_config import HydraConfig
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig, OmegaConf
+
+from sketchpatch.config_check import ConfigError, check_config
+from sketchpatch.data import io
+from sketchpatch.data.io import InputError, OutputError
 from sketchpatch.models.checkpoint import CheckpointError
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-USER_ERRORS = (InputError, CheckpointError, FileNotFoundError)
+USER_ERRORS = (InputError, OutputError, CheckpointError, ConfigError, FileNotFoundError)
+# what Hydra itself writes into a run folder before the task runs
+HYDRA_FILES = (".hydra", "multirun.yaml")
+
+EXIT_OK, EXIT_PARTIAL, EXIT_NOTHING = 0, 1, 2
 
 
+def fail(message: object, code: int = EXIT_NOTHING) -> None:
+    """Print ``error: <message>`` as one line on stderr and exit with ``code``."""
+    print(f"error: {' '.join(str(message).split())}", file=sys.stderr, flush=True)
+    sys.exit(code)
+
+
+# -- what a run is about to create ------------------------------------------------------------
+@dataclass
+class RunFolder:
+    """A run folder as found before Hydra wrote into it.
+
+    Attributes:
+        path: the run folder (``hydra.run.dir``, or the sweep folder of ``-m``).
+        created: the topmost folder of ``path`` that did not exist (the run creates it and
+            every folder below), or None where ``path`` existed.
+        before: names in ``path`` before the run, where it existed.
+    """
+
+    path: Path
+    created: Path | None
+    before: set[str] = field(default_factory=set)
+
+    @classmethod
+    def probe(cls, path: Path) -> RunFolder:
+        """Note which part of ``path`` exists now."""
+        path = Path(os.path.abspath(path))
+        if path.is_dir():
+            return cls(path, None, {p.name for p in path.iterdir()})
+        created = path
+        while not created.parent.exists() and created.parent != created:
+            created = created.parent
+        return cls(path, created)
+
+    def remove_hydra_leftovers(self) -> None:
+        """Remove what Hydra wrote when nothing else was: created folders holding only
+        ``.hydra/`` and ``*.log`` files; in a folder that existed, new ``.hydra/`` and logs."""
+        if self.created is not None:
+            if self.created.is_dir() and _only_hydra_files(self.created):
+                shutil.rmtree(self.created, ignore_errors=True)
+            return
+        if not self.path.is_dir():
+            return
+        for entry in self.path.iterdir():
+            if entry.name in self.before or not _is_hydra_file(entry):
+                continue
+            if entry.is_dir():
+                shutil.rmtree(entry, ignore_errors=True)
+            else:
+                entry.unlink(missing_ok=True)
+
+
+def _is_hydra_file(entry: Path) -> bool:
+    return entry.name in HYDRA_FILES or (entry.is_file() and entry.suffix == ".log")
+
+
+def _only_hydra_files(folder: Path) -> bool:
+    """Whether ``folder`` holds nothing but Hydra's files, in it or in sub-folders."""
+    for entry in folder.iterdir():
+        if _is_hydra_file(entry):
+            continue
+        if not (entry.is_dir() and not entry.is_symlink() and _only_hydra_files(entry)):
+            return False
+    return True
+
+
+_RUN: RunFolder | None = None  # noted by Preflight, read by exit_on_user_error
+
+
+def _cleanup_after_failure() -> None:
+    """Remove Hydra's files of the current run (only if Preflight noted its folder)."""
+    global _RUN
+    run, _RUN = _RUN, None
+    if run is None:
+        return
+    try:
+        current = Path(HydraConfig.get().runtime.output_dir)
+    except ValueError:  # not inside a Hydra run
+        return
+    if current == run.path or run.path in current.parents:
+        logging.shutdown()  # close the job log before removing it
+        run.remove_hydra_leftovers()
+
+
+# -- checks before anything is written --------------------------------------------------------
+def _is_set(cfg: DictConfig, key: str) -> bool:
+    if key not in cfg or OmegaConf.is_missing(cfg, key):
+        return False
+    return cfg[key] not in (None, "")
+
+
+def check_output_folder(output: Path, key: str = "output") -> None:
+    """Refuse an output that is not a folder, lies inside a file or cannot be written.
+
+    Raises:
+        OutputError: one line naming ``key=output`` and the problem.
+    """
+    if output.exists() and not output.is_dir():
+        raise OutputError(f"{key}={output}: is a file, not a folder; choose a folder")
+    existing = output
+    while not existing.exists():
+        if existing.parent == existing:
+            break
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"{key}={output}: {existing} is a file, so no folder can be made in it")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        what = "folder is not writable" if existing == output else f"{existing} is not writable"
+        raise OutputError(f"{key}={output}: {what}; choose a folder you can write to")
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    path, folder = path.resolve(), folder.resolve()
+    return path == folder or folder in path.parents
+
+
+def check_stylize_paths(cfg: DictConfig) -> None:
+    """Inputs exist, the output is a writable folder and is not (inside) an input folder.
+
+    Raises:
+        InputError: no or bad ``input=``.
+        OutputError: a bad ``output=`` (never written into an input folder, never over an
+            input file).
+    """
+    if not _is_set(cfg, "input"):
+        raise InputError("input=FILE_OR_DIR is required (a sketch file or a folder of them)")
+    source = Path(str(cfg.input))
+    inputs = io.list_images(source, io.SKETCH_SUFFIXES)
+    output = Path(str(cfg.output)) if _is_set(cfg, "output") else None
+    if output is None:
+        raise OutputError("output=DIR is required (the folder the stylized sketches go to)")
+    if source.is_dir() and _inside(output, source):
+        raise OutputError(
+            f"output={output}: is inside the input folder {source}; choose a folder outside it"
+        )
+    for path in inputs:
+        if path.resolve() == (output / f"{path.stem}.png").resolve():
+            raise OutputError(
+                f"output={output}: {output / (path.stem + '.png')} would overwrite the input "
+                f"{path}; choose another output folder"
+            )
+        if output.resolve() == path.resolve():
+            raise OutputError(f"output={output}: is the input file; choose a folder")
+    check_output_folder(output)
+
+
+def check_train_paths(cfg: DictConfig) -> None:
+    """A resume checkpoint, where given, is a file (read in full by the task)."""
+    if _is_set(cfg, "ckpt_path") and not Path(str(cfg.ckpt_path)).is_file():
+        raise CheckpointError(f"ckpt_path={cfg.ckpt_path}: checkpoint not found")
+
+
+PATH_CHECKS: dict[str, Callable[[DictConfig], None]] = {
+    "stylize": check_stylize_paths,
+    "train": check_train_paths,
+    "train_baseline": check_train_paths,
+}
+
+
+def preflight(cfg: DictConfig) -> None:
+    """Every check that needs no work: config values, then the entry point's paths.
+
+    Raises:
+        ConfigError, InputError, OutputError, CheckpointError: one-line messages.
+    """
+    check_config(cfg)
+    task = str(cfg.get("task", ""))
+    if task in PATH_CHECKS:
+        PATH_CHECKS[task](cfg)
+
+
+class Preflight(Callback):
+    """Hydra callback: :func:`preflight` before the run folder exists; exit 2 on an error."""
+
+    def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
+        """Check a single run; note the run folder it will create."""
+        self._start(config, "hydra.run.dir")
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        """Check the values shared by every sweep point; note the sweep folder."""
+        self._start(config, "hydra.sweep.dir")
+
+    @staticmethod
+    def _start(config: DictConfig, dir_key: str) -> None:
+        global _RUN
+        _RUN = None
+        try:
+            preflight(config)
+        except USER_ERRORS as err:
+            fail(err)
+        try:
+            folder = OmegaConf.select(config, dir_key)
+        except Exception:  # noqa: BLE001 - a folder name only the job can resolve: no note
+            return
+        if folder:
+            _RUN = RunFolder.probe(Path(str(folder)))
+
+
+# -- the task wrapper -------------------------------------------------------------------------
 def exit_on_user_error(fn: F) -> F:
-    """Run ``fn``; an input / checkpoint error prints ``error: <message>`` and exits 2."""
+    """Run ``fn(cfg)`` after :func:`~sketchpatch.config_check.check_config`; a user error
+    prints ``error: <message>``, removes Hydra's leftovers of this run and exits 2."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
+            if args and isinstance(args[0], DictConfig):
+                check_config(args[0])
             return fn(*args, **kwargs)
         except USER_ERRORS as err:
-            print(f"error: {err}", file=sys.stderr)
-            sys.exit(2)
+            _cleanup_after_failure()
+            fail(err)
 
     return wrapper  # type: ignore[return-value]

@@ -10,13 +10,14 @@ order / truth pictures, ``manifest.json``.
 from __future__ import annotations
 
 import logging
+import sys
 from pathlib import Path
 from typing import Any
 
 import hydra
 from omegaconf import DictConfig
 
-from sketchpatch.cli import exit_on_user_error
+from sketchpatch.cli import EXIT_PARTIAL, check_stylize_paths, exit_on_user_error, fail
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.inference.methods import build_method
@@ -26,7 +27,13 @@ logger = logging.getLogger(__name__)
 
 
 def stylize(cfg: DictConfig) -> dict[str, Any]:
-    """Stylize ``cfg.input`` (file or folder) into ``cfg.output`` with ``cfg.method``."""
+    """Stylize ``cfg.input`` (file or folder) into ``cfg.output`` with ``cfg.method``.
+
+    Raises:
+        InputError, OutputError, CheckpointError: nothing could start (bad input, output
+            folder or checkpoint); a file that fails later is listed in ``failures``.
+    """
+    check_stylize_paths(cfg)
     inputs = io.list_images(cfg.input, io.SKETCH_SUFFIXES)
     manifest = stylize_files(
         build_method(cfg),
@@ -51,10 +58,22 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="stylize")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:
-    """Hydra entry point; see :func:`stylize`. Exit code 1 when some file failed."""
+    """Hydra entry point; see :func:`stylize`.
+
+    Exit code 0 when every sketch was written, 1 when some failed (each named on stderr and
+    in ``manifest.json``), 2 when nothing could start.
+    """
     manifest = stylize(cfg)
-    if manifest["failures"]:
-        raise SystemExit(1)
+    failures = manifest["failures"]
+    if failures:
+        for failure in failures:
+            print(f"error: {failure['error']}", file=sys.stderr)
+        written = len(manifest["items"])
+        fail(
+            f"{len(failures)} sketch(es) failed, {written} written to {cfg.output} "
+            "(manifest.json lists the failures)",
+            EXIT_PARTIAL,
+        )
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import build_trainer, preview_precision
+from sketchpatch.training import build_trainer, check_resume, preview_precision
 
 logger = logging.getLogger(__name__)
 
@@ -36,6 +36,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint": path of last.ckpt, "output_dir": run folder, "pairs": patch file,
         "stroke_width": plain-domain stroke width}``.
     """
+    ckpt_path = check_resume(cfg.get("ckpt_path"), "st")
     L.seed_everything(int(cfg.seed), workers=True)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -66,7 +67,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.data.mining.patch_size))
     model.seed_patch.copy_(torch.from_numpy(seed_patch))
     trainer = build_trainer(cfg, output_dir=str(output_dir))
-    trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.get("ckpt_path"))
+    trainer.fit(model, datamodule=datamodule, ckpt_path=ckpt_path)
 
     checkpoint = output_dir / "checkpoints" / "last.ckpt"
     result = {

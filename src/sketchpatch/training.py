@@ -7,6 +7,7 @@ import hydra
 import lightning as L
 from omegaconf import DictConfig
 
+from sketchpatch.models.checkpoint import CheckpointError, read_checkpoint
 from sketchpatch.precision import trainer_precision
 
 
@@ -46,3 +47,33 @@ def preview_precision(trainer_precision_setting: str) -> str:
     if trained == "auto":
         return "auto"
     return "bf16" if "bf16" in trained else "32"
+
+
+def check_resume(ckpt_path: str | None, kind: str) -> str | None:
+    """Read a resume checkpoint with the clean loader before any work starts.
+
+    Args:
+        ckpt_path: ``ckpt_path=`` of the run (None or empty: no resume).
+        kind: the ``sketchpatch.kind`` the run writes (``st``, ``fscg``).
+
+    Returns:
+        ``ckpt_path`` as a string, or None.
+
+    Raises:
+        CheckpointError: missing, unreadable (corrupt, or pickled objects beyond weights),
+            not a sketchpatch checkpoint, or of another kind.
+    """
+    if ckpt_path in (None, ""):
+        return None
+    ckpt = read_checkpoint(str(ckpt_path))
+    found = ckpt["sketchpatch"].get("kind")
+    if found != kind:
+        raise CheckpointError(
+            f"ckpt_path={ckpt_path}: a {found!r} checkpoint, this run resumes a {kind!r} one"
+        )
+    if "loops" not in ckpt or "optimizer_states" not in ckpt:
+        raise CheckpointError(
+            f"ckpt_path={ckpt_path}: holds no training state (an inference-only copy?); "
+            "resume from checkpoints/last.ckpt of a training run"
+        )
+    return str(ckpt_path)

@@ -23,7 +23,7 @@ from sketchpatch.data.style_source import load_exemplars, whole_images
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import build_trainer
+from sketchpatch.training import build_trainer, check_resume
 
 logger = logging.getLogger(__name__)
 
@@ -35,6 +35,7 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint", "output_dir", "styled", "plain"}`` (paths; the last two are the
         ``(N, 1, C, S, S)`` uint8 image stacks).
     """
+    ckpt_path = check_resume(cfg.get("ckpt_path"), "fscg")
     f = cfg.fscg
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -66,7 +67,7 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
     )
     trainer_cfg = OmegaConf.merge(cfg.trainer, f.get("trainer") or {})
     trainer = build_trainer(cfg, trainer_cfg, output_dir=str(output_dir))
-    trainer.fit(model, datamodule=datamodule, ckpt_path=cfg.get("ckpt_path"))
+    trainer.fit(model, datamodule=datamodule, ckpt_path=ckpt_path)
     checkpoint = output_dir / "checkpoints" / "last.ckpt"
     logger.info("FSCG checkpoint: %s", checkpoint)
     return {

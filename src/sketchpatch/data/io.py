@@ -57,6 +57,14 @@ class InputError(ValueError):
         super().__init__(_one_line(message))
 
 
+class OutputError(ValueError):
+    """An output path that cannot be written (a file where a folder belongs, no permission);
+    one line, like :class:`InputError`."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(_one_line(message))
+
+
 def _one_line(text: object) -> str:
     """Collapse all whitespace runs (newlines included) of ``str(text)`` into single spaces."""
     return " ".join(str(text).split())
@@ -102,12 +110,18 @@ def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> l
     return [path]
 
 
+def _too_large(name: str, size: str, pixels: int, max_pixels: int) -> InputError:
+    """The size error: names ``max_pixels`` and the value that would let the image in."""
+    return InputError(
+        f"{name}: image is {size}{pixels / 1e6:.1f} megapixels, more than max_pixels="
+        f"{max_pixels} ({max_pixels / 1e6:.1f} megapixels); to allow it, raise the limit: "
+        f"max_pixels={pixels} for sketchpatch.stylize, data.max_pixels={pixels} for training"
+    )
+
+
 def _check_pixels(name: str, width: int, height: int, max_pixels: int) -> None:
     if width * height > max_pixels:
-        raise InputError(
-            f"{name}: image is {width}x{height} = {width * height / 1e6:.1f} megapixels, more "
-            f"than the limit of {max_pixels / 1e6:.1f} megapixels (raise max_pixels to allow it)"
-        )
+        raise _too_large(name, f"{width}x{height} = ", width * height, max_pixels)
 
 
 def _open_image(source: Path | bytes, name: str, max_pixels: int) -> Image.Image:
@@ -121,7 +135,16 @@ def _open_image(source: Path | bytes, name: str, max_pixels: int) -> Image.Image
     except UnidentifiedImageError as err:
         raise InputError(f"{name}: not an image file (cannot identify image format)") from err
     except Image.DecompressionBombError as err:
-        raise InputError(f"{name}: image is too large to open ({_one_line(err)})") from err
+        # Pillow's own guard (2x Image.MAX_IMAGE_PIXELS) fired first: report our limit
+        found = re.search(r"\((\d+) pixels\)", str(err))
+        pixels = int(found.group(1)) if found else max_pixels + 1
+        if pixels > max_pixels:
+            raise _too_large(name, "", pixels, max_pixels) from err
+        raise InputError(
+            f"{name}: image is {pixels / 1e6:.1f} megapixels, within max_pixels={max_pixels} but "
+            f"over Pillow's decompression-bomb guard (2 x PIL.Image.MAX_IMAGE_PIXELS="
+            f"{Image.MAX_IMAGE_PIXELS}); raise PIL.Image.MAX_IMAGE_PIXELS to allow it"
+        ) from err
     except (OSError, SyntaxError, ValueError) as err:
         raise InputError(f"{name}: cannot read image file ({_one_line(err)})") from err
     try:

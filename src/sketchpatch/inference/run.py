@@ -40,7 +40,7 @@ def stylize_files(
 
     Args:
         module: the method.
-        inputs: sketch files; an input whose output would overwrite it is skipped.
+        inputs: sketch files (none may be overwritten by its output).
         output_dir: the run folder (created).
         device: ``"auto"``, ``"cpu"`` or ``"gpu"``.
         precision: ``"auto"``, ``"bf16"`` or ``"32"`` (see :mod:`sketchpatch.precision`).
@@ -51,14 +51,21 @@ def stylize_files(
         progress: show a progress bar.
 
     Returns:
-        The manifest dict (also written to ``output_dir/manifest.json``) plus ``failures``.
+        The manifest dict, also written to ``output_dir/manifest.json``: ``items`` (one per
+        written sketch) and ``failures`` (``{"input", "error"}`` per failed input).
+
+    Raises:
+        OutputError: an input would be overwritten, or the output folder cannot be made.
     """
     manifest = {**module.manifest, "exemplar": exemplar}
+    inputs = check_outputs(inputs, output_dir)
     writer = StylizedWriter(
         output_dir, gif=gif, order_png=order_png, truth=truth, manifest=manifest
     )
-    output_dir.mkdir(parents=True, exist_ok=True)
-    inputs = check_outputs(inputs, output_dir)
+    try:
+        output_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise io.OutputError(f"{output_dir}: cannot create the output folder ({err})") from None
     accelerator = (
         "gpu"
         if device == "auto" and torch.cuda.is_available()
@@ -84,7 +91,6 @@ def stylize_files(
         num_workers=0,
     )
     trainer.predict(module, loader, return_predictions=False)
-    writer.manifest["failures"] = writer.failures
     return writer.manifest
 
 

@@ -87,8 +87,13 @@ class StylizedWriter(BasePredictionWriter):
         super().__init__(write_interval="batch")
         self.output_dir, self.gif, self.order_png = Path(output_dir), gif, order_png
         self.truth = truth
-        self.manifest = {"items": [], **(manifest or {})}
-        self.failures: list[str] = []
+        self.manifest = {"items": [], **(manifest or {}), "failures": []}
+        self.failures: list[dict[str, str]] = self.manifest["failures"]
+
+    def fail(self, path: str | Path, error: str) -> None:
+        """Record a failed input (``{"input", "error"}`` in the manifest) and log it."""
+        self.failures.append({"input": str(path), "error": str(error)})
+        logger.error("%s", error)
 
     def write_on_batch_end(
         self,
@@ -103,13 +108,19 @@ class StylizedWriter(BasePredictionWriter):
         style_info = getattr(pl_module, "style_info", {})
         for item, out in zip(batch, prediction, strict=True):
             if "error" in out:
-                self.failures.append(out["error"])
-                logger.error("%s", out["error"])
+                self.fail(item["path"], out["error"])
                 continue
             truth = None
             if self.truth and not out["cropped"]:
                 truth = ground_truth(item["ink"], style_info)
-            self.manifest["items"].append(self._write(item, out, truth))
+            try:
+                self.manifest["items"].append(self._write(item, out, truth))
+            except OSError as err:  # this file cannot be written: the others still are
+                where = err.filename2 or err.filename
+                if where is None or str(where).endswith(".tmp"):  # write_ink's temp name
+                    where = self.output_dir / f"{item['stem']}.png"
+                reason = err.strerror or type(err).__name__
+                self.fail(item["path"], f"{item['path']}: cannot write {where} ({reason})")
 
     def _write(
         self, item: dict[str, Any], out: dict[str, Any], truth: np.ndarray | None
@@ -151,7 +162,10 @@ class StylizedWriter(BasePredictionWriter):
 
     def on_predict_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
         path = self.output_dir / "manifest.json"
-        path.write_text(json.dumps(self.manifest, indent=2))
+        try:
+            path.write_text(json.dumps(self.manifest, indent=2))
+        except OSError as err:
+            self.fail(path, f"{path}: cannot write the manifest ({err.strerror or err})")
 
 
 def write_rgb(path: Path, rgb_paper: np.ndarray) -> None:
@@ -161,11 +175,15 @@ def write_rgb(path: Path, rgb_paper: np.ndarray) -> None:
 
 
 def check_outputs(paths: list[Path], output_dir: Path) -> list[Path]:
-    """Refuse to overwrite inputs: drop (and report) inputs whose output path is the input."""
-    keep = []
+    """Refuse to overwrite inputs.
+
+    Raises:
+        OutputError: an input whose output path is the input itself (checked before any
+            file is written, so the run stops with nothing done).
+    """
     for p in paths:
         if (output_dir / f"{p.stem}.png").resolve() == p.resolve():
-            logger.error("%s: output would overwrite the input; choose another output=", p)
-        else:
-            keep.append(p)
-    return keep
+            raise io.OutputError(
+                f"{p}: its output would overwrite the input; choose another output folder"
+            )
+    return paths

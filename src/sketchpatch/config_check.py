@@ -1,0 +1,268 @@
+"""Check a composed config before any work starts: types, ranges and allowed names.
+
+One table of ``(key, rule)`` covers every entry point; a key a config does not have is
+skipped, so the table serves ``train``, ``train_baseline``, ``stylize`` and ``evaluate``.
+The first bad value raises :class:`ConfigError` with one line naming the key, the value and
+what is allowed, e.g. ``data.batch_size=-1: must be an integer >= 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+# Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.precision)
+TRAINER_PRECISIONS = (
+    "auto",
+    "bf16-mixed",
+    "bf16-true",
+    "16-mixed",
+    "16-true",
+    "32-true",
+    "64-true",
+    "bf16",
+    "16",
+    "32",
+    "64",
+    "transformer-engine",
+    "transformer-engine-float16",
+)
+INFERENCE_PRECISIONS = ("auto", "bf16", "32")
+
+
+class ConfigError(ValueError):
+    """A config value of the wrong type or out of range (one-line message)."""
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What a config value may be.
+
+    Attributes:
+        kind: ``int``, ``float``, ``bool``, ``choice`` (one of ``choices``) or ``str``.
+        low: smallest allowed number (inclusive), or None.
+        high: largest allowed number (inclusive), or None.
+        choices: allowed words; for numbers, words accepted besides a number (``auto``).
+        nullable: ``null`` is allowed.
+    """
+
+    kind: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    nullable: bool = False
+
+    def describe(self) -> str:
+        """What is allowed, in words (the tail of the error message)."""
+        if self.kind == "choice":
+            text = "must be one of " + ", ".join(self.choices)
+        elif self.kind == "bool":
+            text = "must be true or false"
+        elif self.kind == "str":
+            text = "must be a string"
+        else:
+            noun = "an integer" if self.kind == "int" else "a number"
+            if self.low is not None and self.high is not None:
+                text = f"must be {noun} in [{_num(self.low)}, {_num(self.high)}]"
+            elif self.low is not None:
+                text = f"must be {noun} >= {_num(self.low)}"
+            elif self.high is not None:
+                text = f"must be {noun} <= {_num(self.high)}"
+            else:
+                text = f"must be {noun}"
+            if self.choices:
+                text += " or " + " or ".join(self.choices)
+        return text + (" or null" if self.nullable else "")
+
+    def accepts(self, value: Any) -> bool:
+        """Whether ``value`` (a plain Python value from the config) is allowed."""
+        if value is None:
+            return self.nullable
+        if self.kind == "bool":
+            return isinstance(value, bool)
+        if self.kind == "str":
+            return isinstance(value, str)
+        if self.kind == "choice" or (isinstance(value, str) and self.choices):
+            return str(value) in self.choices
+        if isinstance(value, bool):
+            return False
+        if self.kind == "int" and not isinstance(value, int):
+            return False
+        if self.kind == "float" and not isinstance(value, (int, float)):
+            return False
+        if self.kind == "float" and not math.isfinite(value):
+            return False
+        low_ok = self.low is None or value >= self.low
+        return low_ok and (self.high is None or value <= self.high)
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else str(x)
+
+
+def _int(low: float | None = None, high: float | None = None, **kw: Any) -> Rule:
+    return Rule("int", low, high, **kw)
+
+
+def _float(low: float | None = None, high: float | None = None, **kw: Any) -> Rule:
+    return Rule("float", low, high, **kw)
+
+
+def _choice(*choices: str, nullable: bool = False) -> Rule:
+    return Rule("choice", choices=choices, nullable=nullable)
+
+
+BOOL = Rule("bool")
+
+# key -> rule; keys missing from a config are skipped
+RULES: dict[str, Rule] = {
+    # training (train.yaml, train_baseline.yaml)
+    "seed": _int(0),
+    "data.batch_size": _int(1),
+    "data.num_workers": _int(0, choices=("auto",)),
+    "data.channels": _int(1, 3),
+    "data.max_pixels": _int(1),
+    "data.mining.patch_size": _int(8),
+    "data.mining.stride": _int(1),
+    "data.mining.rotation_step": _float(0.001, 360),
+    "data.mining.ink_min": _float(0, 1),
+    "data.mining.ink_max": _float(0, 1),
+    "data.mining.pad": _int(0, nullable=True),
+    "data.mining.max_patches": _int(0),
+    "data.hybrid.rule": _choice("reference", "paper", "none"),
+    "data.hybrid.delta": _int(0),
+    "data.hybrid.flip": BOOL,
+    "trainer.max_epochs": _int(-1, nullable=True),
+    "trainer.max_steps": _int(-1),
+    "trainer.log_every_n_steps": _int(1),
+    "trainer.precision": _choice(*TRAINER_PRECISIONS),
+    "trainer.devices": _int(1, choices=("auto",)),
+    "trainer.num_nodes": _int(1),
+    "trainer.limit_train_batches": _float(0, nullable=True),
+    "model.optim.lr": _float(1e-12),
+    "model.optim.beta1": _float(0, 1),
+    "model.optim.beta2": _float(0, 1),
+    "model.schedule.n_constant": _int(0),
+    "model.schedule.n_decay": _int(0),
+    "model.schedule.unit": _choice("epoch", "step"),
+    "model.log_images_every_n_steps": _int(1),
+    "model.compile": BOOL,
+    "pairing.batch_size": _int(1),
+    "pairing.force": BOOL,
+    "pairing.checkpoint_every_n_steps": _int(1),
+    "pairing.trainer.max_epochs": _int(-1, nullable=True),
+    "pairing.trainer.max_steps": _int(-1),
+    "pairing.infer.batch_size": _int(1),
+    "pairing.infer.precision": _choice(*INFERENCE_PRECISIONS),
+    "pairing.model.optim.lr": _float(1e-12),
+    "fscg.resolution": _int(16),
+    "fscg.rotation_step": _float(0.001, 360),
+    "fscg.fill": _float(0.01, 1),
+    "fscg.batch_size": _int(1),
+    "fscg.trainer.max_epochs": _int(-1, nullable=True),
+    "fscg.trainer.max_steps": _int(-1),
+    "preview.enabled": BOOL,
+    "preview.gif": BOOL,
+    "order.seed": _int(0),
+    # stylize.yaml
+    "device": _choice("auto", "cpu", "gpu", "cuda"),
+    "batch": _int(1),
+    "compile": BOOL,
+    "backend": _choice("eager", "compile", "aot"),
+    "wavefront": BOOL,
+    "grid.overlap": _int(0, 63),
+    "grid.pad": _int(0),
+    "grid.strip": _int(0, nullable=True),
+    "paste_keep": _float(0, 1),
+    "seam": _choice("straight", "mincut"),
+    "margins": BOOL,
+    "clean_paper": _float(0, 1),
+    "clean_detached": _int(0, choices=("auto",)),
+    "stroke.adjust": _int(choices=("auto",)),
+    "seed_orientation": BOOL,
+    "crop.enabled": BOOL,
+    "crop.margin": _int(0),
+    "gif": BOOL,
+    "order_png": BOOL,
+    "truth": BOOL,
+    "max_pixels": _int(1),
+    "progress": BOOL,
+    # evaluate.yaml
+    "metrics.style.patch": _int(1),
+    "metrics.style.n_patches": _int(1),
+    "metrics.style.n_projections": _int(1),
+    "metrics.style.min_ink": _float(0, 1),
+    "metrics.blur_sigma": _float(0),
+    "metrics.seam_cut": _int(0, nullable=True),
+    "outputs.cell": _int(16),
+    "outputs.font_size": _int(1),
+}
+
+# keys whose rule depends on the entry point: precision means the stylization precision
+# in stylize.yaml (auto | bf16 | 32)
+TASK_RULES: dict[str, dict[str, Rule]] = {
+    "stylize": {"precision": _choice(*INFERENCE_PRECISIONS)},
+}
+
+_MISSING = object()
+
+
+def _select(cfg: DictConfig, key: str) -> Any:
+    """The plain value of ``key``, or ``_MISSING`` where absent, ``???`` or not resolvable
+    yet (``${hydra:...}`` outside a run)."""
+    try:
+        if OmegaConf.is_missing(cfg, key):
+            return _MISSING
+        value = OmegaConf.select(cfg, key, default=_MISSING, throw_on_resolution_failure=True)
+    except Exception:  # noqa: BLE001 - an interpolation only a running job can resolve
+        return _MISSING
+    if isinstance(value, DictConfig) or OmegaConf.is_list(value):
+        return _MISSING  # a node where a value belongs: left to the code that reads it
+    return value
+
+
+def check_config(cfg: DictConfig, extra: dict[str, Rule] | None = None) -> None:
+    """Check every key of :data:`RULES` that ``cfg`` has.
+
+    Args:
+        cfg: a composed config (with or without its ``hydra`` node).
+        extra: more rules, overriding :data:`RULES` for the same key.
+
+    Raises:
+        ConfigError: the first bad value, as ``KEY=VALUE: must be ...``.
+    """
+    task = _select(cfg, "task")
+    rules = {**RULES, **TASK_RULES.get(str(task), {}), **(extra or {})}
+    for key, rule in rules.items():
+        value = _select(cfg, key)
+        if value is _MISSING:
+            continue
+        if not rule.accepts(value):
+            shown = "null" if value is None else value
+            if isinstance(value, bool):
+                shown = str(value).lower()
+            raise ConfigError(f"{key}={shown}: {rule.describe()}")
+    _check_relations(cfg)
+
+
+def _check_relations(cfg: DictConfig) -> None:
+    """Checks between keys: ink_min below ink_max, overlap below the patch size."""
+    ink_min, ink_max = _select(cfg, "data.mining.ink_min"), _select(cfg, "data.mining.ink_max")
+    if _MISSING not in (ink_min, ink_max) and ink_min >= ink_max:
+        raise ConfigError(
+            f"data.mining.ink_min={ink_min}: must be below data.mining.ink_max={ink_max}"
+        )
+    patch, stride = _select(cfg, "data.mining.patch_size"), _select(cfg, "data.mining.stride")
+    if _MISSING not in (patch, stride) and stride > patch:
+        raise ConfigError(
+            f"data.mining.stride={stride}: must be <= data.mining.patch_size={patch}"
+        )
+
+
+def check_callable(fn: Callable[[DictConfig], None], cfg: DictConfig) -> None:
+    """Run one entry point's extra check ``fn(cfg)`` (kept for symmetry with the table)."""
+    fn(cfg)
