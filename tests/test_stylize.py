@@ -81,7 +81,10 @@ def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketch
         precision="32",
         progress=False,
     )
-    assert len(manifest["failures"]) == 1 and "c.png" in manifest["failures"][0]
+    assert [f["input"] for f in manifest["failures"]] == [str(sketches / "c.png")]
+    assert "c.png" in manifest["failures"][0]["error"]
+    on_disk = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert on_disk["failures"] == manifest["failures"]
     assert {i["stem"] for i in manifest["items"]} == {"a", "b", "d"}
     blank = io.read_sketch(tmp_path / "out" / "d.png")
     assert blank.max() == 0 and "no ink" in caplog.text
@@ -89,14 +92,15 @@ def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketch
 
 def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
     before = (sketches / "a.png").read_bytes()
-    manifest = stylize_files(
-        st(smoke_ckpt, QuiltSettings()),
-        [sketches / "a.png"],
-        sketches,
-        precision="32",
-        progress=False,
-    )
-    assert manifest["items"] == [] and (sketches / "a.png").read_bytes() == before
+    with pytest.raises(io.OutputError, match="would overwrite the input"):
+        stylize_files(
+            st(smoke_ckpt, QuiltSettings()),
+            [sketches / "a.png"],
+            sketches,
+            precision="32",
+            progress=False,
+        )
+    assert (sketches / "a.png").read_bytes() == before
 
 
 def test_wrong_or_corrupt_checkpoints_give_clear_errors(tmp_path, smoke_ckpt):

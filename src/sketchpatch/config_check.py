@@ -1,7 +1,7 @@
 """Check a composed config before any work starts: types, ranges and allowed names.
 
-One table of ``(key, rule)`` covers every entry point; a key a config does not have is
-skipped, so the table serves ``train``, ``train_baseline``, ``stylize`` and ``evaluate``.
+One table of ``(key, rule)`` per entry point (``train`` and ``train_baseline``, ``stylize``,
+``evaluate``, chosen by the config's ``task``); a key a config does not have is skipped.
 The first bad value raises :class:`ConfigError` with one line naming the key, the value and
 what is allowed, e.g. ``data.batch_size=-1: must be an integer >= 1``.
 """
@@ -9,7 +9,6 @@ what is allowed, e.g. ``data.batch_size=-1: must be an integer >= 1``.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -118,13 +117,12 @@ def _choice(*choices: str, nullable: bool = False) -> Rule:
 
 BOOL = Rule("bool")
 
-# key -> rule; keys missing from a config are skipped
-RULES: dict[str, Rule] = {
-    # training (train.yaml, train_baseline.yaml)
+# rules per entry point (the config's ``task``); keys a config lacks are skipped
+TRAIN_RULES: dict[str, Rule] = {
     "seed": _int(0),
     "data.batch_size": _int(1),
     "data.num_workers": _int(0, choices=("auto",)),
-    "data.channels": _int(1, 3),
+    "data.channels": _choice("1", "3"),
     "data.max_pixels": _int(1),
     "data.mining.patch_size": _int(8),
     "data.mining.stride": _int(1),
@@ -140,7 +138,6 @@ RULES: dict[str, Rule] = {
     "trainer.max_steps": _int(-1),
     "trainer.log_every_n_steps": _int(1),
     "trainer.precision": _choice(*TRAINER_PRECISIONS),
-    "trainer.devices": _int(1, choices=("auto",)),
     "trainer.num_nodes": _int(1),
     "trainer.limit_train_batches": _float(0, nullable=True),
     "model.optim.lr": _float(1e-12),
@@ -168,7 +165,8 @@ RULES: dict[str, Rule] = {
     "preview.enabled": BOOL,
     "preview.gif": BOOL,
     "order.seed": _int(0),
-    # stylize.yaml
+}
+STYLIZE_RULES: dict[str, Rule] = {
     "device": _choice("auto", "cpu", "gpu", "cuda"),
     "batch": _int(1),
     "compile": BOOL,
@@ -181,7 +179,7 @@ RULES: dict[str, Rule] = {
     "seam": _choice("straight", "mincut"),
     "margins": BOOL,
     "clean_paper": _float(0, 1),
-    "clean_detached": _int(0, choices=("auto",)),
+    "clean_detached": _float(0, choices=("auto",)),
     "stroke.adjust": _int(choices=("auto",)),
     "seed_orientation": BOOL,
     "crop.enabled": BOOL,
@@ -191,7 +189,10 @@ RULES: dict[str, Rule] = {
     "truth": BOOL,
     "max_pixels": _int(1),
     "progress": BOOL,
-    # evaluate.yaml
+    "precision": _choice(*INFERENCE_PRECISIONS),
+    "order.seed": _int(0),
+}
+EVALUATE_RULES: dict[str, Rule] = {
     "metrics.style.patch": _int(1),
     "metrics.style.n_patches": _int(1),
     "metrics.style.n_projections": _int(1),
@@ -201,12 +202,13 @@ RULES: dict[str, Rule] = {
     "outputs.cell": _int(16),
     "outputs.font_size": _int(1),
 }
-
-# keys whose rule depends on the entry point: precision means the stylization precision
-# in stylize.yaml (auto | bf16 | 32)
-TASK_RULES: dict[str, dict[str, Rule]] = {
-    "stylize": {"precision": _choice(*INFERENCE_PRECISIONS)},
+RULES: dict[str, dict[str, Rule]] = {
+    "train": TRAIN_RULES,
+    "train_baseline": TRAIN_RULES,
+    "stylize": STYLIZE_RULES,
+    "evaluate": EVALUATE_RULES,
 }
+
 
 _MISSING = object()
 
@@ -226,17 +228,17 @@ def _select(cfg: DictConfig, key: str) -> Any:
 
 
 def check_config(cfg: DictConfig, extra: dict[str, Rule] | None = None) -> None:
-    """Check every key of :data:`RULES` that ``cfg`` has.
+    """Check every key of the rules of ``cfg.task`` (:data:`RULES`) that ``cfg`` has.
 
     Args:
         cfg: a composed config (with or without its ``hydra`` node).
-        extra: more rules, overriding :data:`RULES` for the same key.
+        extra: more rules, overriding the table's for the same key.
 
     Raises:
         ConfigError: the first bad value, as ``KEY=VALUE: must be ...``.
     """
     task = _select(cfg, "task")
-    rules = {**RULES, **TASK_RULES.get(str(task), {}), **(extra or {})}
+    rules = {**RULES.get(str(task), TRAIN_RULES), **(extra or {})}
     for key, rule in rules.items():
         value = _select(cfg, key)
         if value is _MISSING:
@@ -261,8 +263,3 @@ def _check_relations(cfg: DictConfig) -> None:
         raise ConfigError(
             f"data.mining.stride={stride}: must be <= data.mining.patch_size={patch}"
         )
-
-
-def check_callable(fn: Callable[[DictConfig], None], cfg: DictConfig) -> None:
-    """Run one entry point's extra check ``fn(cfg)`` (kept for symmetry with the table)."""
-    fn(cfg)

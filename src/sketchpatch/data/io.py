@@ -113,9 +113,9 @@ def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> l
 def _too_large(name: str, size: str, pixels: int, max_pixels: int) -> InputError:
     """The size error: names ``max_pixels`` and the value that would let the image in."""
     return InputError(
-        f"{name}: image is {size}{pixels / 1e6:.1f} megapixels, more than max_pixels="
-        f"{max_pixels} ({max_pixels / 1e6:.1f} megapixels); to allow it, raise the limit: "
-        f"max_pixels={pixels} for sketchpatch.stylize, data.max_pixels={pixels} for training"
+        f"{name}: image is {size}{pixels} pixels ({pixels / 1e6:.1f} megapixels), more than "
+        f"max_pixels={max_pixels}; to allow it, raise the limit: max_pixels={pixels} for "
+        f"sketchpatch.stylize, data.max_pixels={pixels} for training"
     )
 
 

@@ -11,6 +11,7 @@ It loads with ``torch.load(weights_only=True)``.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -31,13 +32,28 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise CheckpointError(f"{path}: checkpoint not found")
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # torch warns about pickle protocols: noise here
+            warnings.simplefilter("ignore")
+            ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # noqa: BLE001 - any unpickling failure means a bad file
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise CheckpointError(f"{path}: not a readable checkpoint ({first[:160]})") from None
+        raise CheckpointError(f"{path}: not a readable checkpoint ({_load_reason(err)})") from None
     if not isinstance(ckpt, dict) or "sketchpatch" not in ckpt or "state_dict" not in ckpt:
         raise CheckpointError(f"{path}: not a sketchpatch checkpoint (no 'sketchpatch' metadata)")
     return ckpt
+
+
+def _load_reason(err: Exception) -> str:
+    """The gist of a ``torch.load`` failure, one short line."""
+    text = str(err).strip()
+    marker = "WeightsUnpickler error:"
+    if marker in text:  # torch's message is a paragraph; the cause sits after the marker
+        cause = " ".join(text.split(marker, 1)[1].split("Check the documentation")[0].split())
+        return (
+            f"refused by the weights-only loader: {cause[:120]}; a corrupt file, or pickled "
+            "objects beyond weights, which are never run"
+        )
+    first = text.splitlines()[0] if text else type(err).__name__
+    return first[:160]
 
 
 def load_generator(
