@@ -4,7 +4,11 @@ Exit codes (README, "Exit codes"): 0 everything asked for was done; 1 some items
 (each named, the others finished); 2 nothing could start (bad config, checkpoint or paths),
 printed as one ``error: <message>`` line on stderr.
 
-Two hooks give that:
+Three hooks give that:
+
+* :func:`command`, around ``@hydra.main``: composes the command line's config once with
+  Hydra's compose API, so an unknown key, a missing option or a syntax error is one line and
+  exit 2 too (Hydra itself prints a paragraph and exits 1);
 
 * :class:`Preflight`, a Hydra callback (``hydra.callbacks.preflight`` in every top-level
   config), checks the composed config and the paths *before* Hydra makes the run folder, so
@@ -33,6 +37,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.config_check import ConfigError, check_config
+from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.data.io import InputError, OutputError
 from sketchpatch.models.checkpoint import CheckpointError
@@ -259,3 +264,40 @@ def exit_on_user_error(fn: F) -> F:
             fail(err)
 
     return wrapper  # type: ignore[return-value]
+
+
+def _compose_or_exit(config_name: str, overrides: list[str]) -> None:
+    """Compose ``config_name`` with ``overrides``; a composition error exits 2 in one line."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    if GlobalHydra.instance().is_initialized():  # inside another Hydra app: leave it be
+        return
+    try:
+        with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
+            compose(config_name, overrides=overrides)
+    except (HydraException, OmegaConfBaseException) as err:
+        lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()][:12]
+        if err.__cause__ is not None:
+            lines += [ln.strip() for ln in str(err.__cause__).splitlines() if ln.strip()][:1]
+        fail("bad command line: " + " ".join(lines))
+
+
+def command(config_name: str) -> Callable[[F], F]:
+    """Decorate a ``@hydra.main`` function: compose its command line first (see
+    :func:`_compose_or_exit`). Skipped for Hydra's flags (``-m``, ``--cfg``, ``--help``, ...),
+    which Hydra handles itself; sweeps are checked per point by :func:`exit_on_user_error`."""
+
+    def decorate(hydra_main: F) -> F:
+        @functools.wraps(hydra_main)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            overrides = sys.argv[1:]
+            if not args and not any(a.startswith("-") for a in overrides):
+                _compose_or_exit(config_name, overrides)
+            return hydra_main(*args, **kwargs)
+
+        return wrapper  # type: ignore[return-value]
+
+    return decorate

@@ -13,7 +13,7 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.cli import exit_on_user_error
+from sketchpatch.cli import command, exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluation.report import (
@@ -74,6 +74,7 @@ def evaluate(cfg: DictConfig) -> dict[str, Any]:
 # the package ``sketchpatch.conf``, which needs an ``__init__.py`` there.
 
 
+@command("evaluate")
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="evaluate")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:

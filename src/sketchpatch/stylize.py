@@ -17,7 +17,7 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig
 
-from sketchpatch.cli import EXIT_PARTIAL, check_stylize_paths, exit_on_user_error, fail
+from sketchpatch.cli import EXIT_PARTIAL, check_stylize_paths, command, exit_on_user_error, fail
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.inference.methods import build_method
@@ -55,6 +55,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
     return manifest
 
 
+@command("stylize")
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="stylize")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:

@@ -16,7 +16,7 @@ import lightning as L
 import torch
 from omegaconf import DictConfig
 
-from sketchpatch.cli import exit_on_user_error
+from sketchpatch.cli import command, exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
@@ -91,6 +91,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     return result
 
 
+@command("train")
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:

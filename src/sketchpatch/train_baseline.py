@@ -23,7 +23,7 @@ import lightning as L
 from omegaconf import DictConfig
 
 from sketchpatch.baselines.training import train_fscg, train_pbcg
-from sketchpatch.cli import exit_on_user_error
+from sketchpatch.cli import command, exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR
 
 BASELINES = ("fscg", "pbcg")
@@ -46,6 +46,7 @@ def train_baseline(cfg: DictConfig) -> dict[str, Any]:
     return result
 
 
+@command("train_baseline")
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="train_baseline")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:
