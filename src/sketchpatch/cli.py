@@ -130,8 +130,19 @@ def _cleanup_after_failure() -> None:
     except ValueError:  # not inside a Hydra run
         return
     if current == run.path or run.path in current.parents:
-        logging.shutdown()  # close the job log before removing it
+        _close_file_logs(run.path)
         run.remove_hydra_leftovers()
+
+
+def _close_file_logs(folder: Path) -> None:
+    """Detach and close the log-file handlers writing into ``folder`` (Hydra's job log)."""
+    loggers = [logging.getLogger(), *logging.Logger.manager.loggerDict.values()]
+    for log in loggers:
+        for handler in list(getattr(log, "handlers", [])):
+            in_folder = folder in Path(getattr(handler, "baseFilename", "/")).parents
+            if isinstance(handler, logging.FileHandler) and in_folder:
+                log.removeHandler(handler)
+                handler.close()
 
 
 # -- checks before anything is written --------------------------------------------------------
@@ -181,6 +192,7 @@ def check_stylize_paths(cfg: DictConfig) -> None:
     output = Path(str(cfg.output)) if _is_set(cfg, "output") else None
     if output is None:
         raise OutputError("output=DIR is required (the folder the stylized sketches go to)")
+    check_output_folder(output)
     if source.is_dir() and _inside(output, source):
         raise OutputError(
             f"output={output}: is inside the input folder {source}; choose a folder outside it"
@@ -193,7 +205,6 @@ def check_stylize_paths(cfg: DictConfig) -> None:
             )
         if output.resolve() == path.resolve():
             raise OutputError(f"output={output}: is the input file; choose a folder")
-    check_output_folder(output)
 
 
 def check_train_paths(cfg: DictConfig) -> None:
