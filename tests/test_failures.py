@@ -238,6 +238,11 @@ CASES = [
          "holds no training state"),
     Case("missing_exemplar", "train", (*TRAIN, "style=paired", "style.styled=missing.png",
          "style.plain=in/a.png"), 2, "missing.png: no such file or folder"),
+    Case("sweep_bad_shared_value", "train", ("-m", "loss=recon,full", "trainer.max_steps=abc",
+         "experiment=smoke", "hydra.sweep.dir=sweep"), 2, "trainer.max_steps=abc"),
+    Case("sweep_bad_point", "train", ("-m", "data.batch_size=-1,8", "experiment=smoke",
+         "hydra.sweep.dir=sweep", "paths.cache_dir=cache"), 2,
+         "data.batch_size=-1: must be an integer >= 1"),
     Case("baseline_resume_corrupt", "train_baseline", (*TRAIN, "ckpt_path={corrupt}"), 2,
          "not a readable checkpoint"),
     # -- evaluate ------------------------------------------------------------------------

@@ -84,22 +84,35 @@ class RunFolder:
             created = created.parent
         return cls(path, created)
 
-    def remove_hydra_leftovers(self) -> None:
-        """Remove what Hydra wrote when nothing else was: created folders holding only
-        ``.hydra/`` and ``*.log`` files; in a folder that existed, new ``.hydra/`` and logs."""
-        if self.created is not None:
-            if self.created.is_dir() and _only_hydra_files(self.created):
-                shutil.rmtree(self.created, ignore_errors=True)
+    def remove_hydra_leftovers(self, current: Path) -> None:
+        """Remove what Hydra wrote for the job folder ``current`` (``path`` or, in a sweep, a
+        folder below it) when nothing else was written: folders this run created holding
+        only ``.hydra/`` and ``*.log`` files go; a folder that existed loses only its new
+        ``.hydra/`` and logs."""
+        if self.created is None and current == self.path:
+            for entry in self.path.iterdir() if self.path.is_dir() else ():
+                if entry.name not in self.before and _is_hydra_file(entry):
+                    _remove(entry)
             return
-        if not self.path.is_dir():
+        stop = self.created if self.created is not None else self.path
+        folder = current
+        while folder != stop and folder.parent != stop and stop in folder.parents:
+            folder = folder.parent  # the topmost folder of current this run made
+        if self.created is None and folder.name in self.before:
             return
-        for entry in self.path.iterdir():
-            if entry.name in self.before or not _is_hydra_file(entry):
-                continue
-            if entry.is_dir():
-                shutil.rmtree(entry, ignore_errors=True)
-            else:
-                entry.unlink(missing_ok=True)
+        if folder.is_dir() and _only_hydra_files(folder):
+            _remove(folder)
+        # the created folders above, e.g. a sweep folder holding only multirun.yaml
+        top = self.created
+        if top is not None and top != folder and top.is_dir() and _only_hydra_files(top):
+            _remove(top)
+
+
+def _remove(entry: Path) -> None:
+    if entry.is_dir() and not entry.is_symlink():
+        shutil.rmtree(entry, ignore_errors=True)
+    else:
+        entry.unlink(missing_ok=True)
 
 
 def _is_hydra_file(entry: Path) -> bool:
@@ -131,7 +144,7 @@ def _cleanup_after_failure() -> None:
         return
     if current == run.path or run.path in current.parents:
         _close_file_logs(run.path)
-        run.remove_hydra_leftovers()
+        run.remove_hydra_leftovers(current)
 
 
 def _close_file_logs(folder: Path) -> None:
