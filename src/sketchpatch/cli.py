@@ -216,8 +216,6 @@ def check_stylize_paths(cfg: DictConfig) -> None:
                 f"output={output}: {output / (path.stem + '.png')} would overwrite the input "
                 f"{path}; choose another output folder"
             )
-        if output.resolve() == path.resolve():
-            raise OutputError(f"output={output}: is the input file; choose a folder")
 
 
 def check_train_paths(cfg: DictConfig) -> None:
