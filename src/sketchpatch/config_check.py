@@ -189,6 +189,7 @@ STYLIZE_RULES: dict[str, Rule] = {
     "truth": BOOL,
     "max_pixels": _int(1),
     "progress": BOOL,
+    "svg": BOOL,
     "precision": _choice(*INFERENCE_PRECISIONS),
     "order.seed": _int(0),
 }
