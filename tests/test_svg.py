@@ -11,7 +11,7 @@ import pytest
 
 from sketchpatch.data import io
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
-from sketchpatch.inference.predict import StylizeModule
+from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import StylizeResult
 from sketchpatch.inference.svg import (
@@ -28,13 +28,13 @@ pytest.importorskip("vtracer", reason="SVG output needs the 'svg-out' extra (vtr
 pytest.importorskip("resvg_py", reason="rendering SVG back needs the 'svg' extra (resvg-py)")
 
 
-def procedural_method(style: str) -> StylizeModule:
+def procedural_method(style: str) -> StylizeMethod:
     """A stand-in method: the built-in style's procedural drawing (no network to train)."""
 
     def apply(ink: np.ndarray, device: object) -> StylizeResult:
         return StylizeResult(styled=apply_style(ink[:1], style))
 
-    return StylizeModule("procedural", apply, manifest={"method": "procedural"})
+    return StylizeMethod("procedural", apply, manifest={"method": "procedural"})
 
 
 @pytest.mark.parametrize("style", STYLE_NAMES)
