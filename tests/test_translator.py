@@ -63,3 +63,27 @@ def test_detached_reach_setting() -> None:
     assert detached_reach("auto", 0.0) == 12.0
     assert detached_reach("auto", 10.0) == 20.0
     assert detached_reach(5, 10.0) == 5.0
+
+
+def test_aot_in_bf16_runs_eager_autocast(caplog, monkeypatch):
+    """A bf16 AOT package (bf16 weights through instance norm) is inaccurate: no package is
+    built, the translator runs eager bf16 autocast instead, also under an outer autocast."""
+    import logging
+
+    import numpy as np
+    import torch
+
+    import sketchpatch.aot_backend as aot
+    from sketchpatch.inference.translator import torch_translator
+    from sketchpatch.nn import ResnetGenerator
+
+    monkeypatch.setattr(aot, "load_or_build", lambda *a, **k: pytest.fail("package built"))
+    torch.manual_seed(0)
+    gen = ResnetGenerator(1, 1, ngf=4, n_blocks=1)
+    x = np.random.default_rng(0).random((2, 1, 64, 64), dtype=np.float32)
+    eager = torch_translator(gen, autocast_dtype=torch.bfloat16)(x)
+    with caplog.at_level(logging.WARNING):
+        aot_bf16 = torch_translator(gen, autocast_dtype=torch.bfloat16, backend="aot")(x)
+    assert np.array_equal(eager, aot_bf16) and "not accurate" in caplog.text
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        torch_translator(gen, backend="aot")

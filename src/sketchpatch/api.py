@@ -37,11 +37,9 @@ Example (an untrained tiny model, so the strokes come out as noise; use
 
 from __future__ import annotations
 
-import logging
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -54,12 +52,15 @@ from sketchpatch.data import io
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.inference.translator import TRANSLATOR_BACKENDS, torch_translator
 from sketchpatch.ink import to_paper
-from sketchpatch.models.checkpoint import CHECKPOINT_VERSION, load_st_generator
+from sketchpatch.models.checkpoint import (
+    CHECKPOINT_VERSION,
+    load_st_generator,
+    write_inference_checkpoint,
+)
 from sketchpatch.precision import inference_precision
 from sketchpatch.quilting.grid import PATCH_SIZE
 
 # the translator backend when none is given: the command line's default too (conf/stylize.yaml)
-logger = logging.getLogger(__name__)
 BACKEND_ENV = "SKETCHPATCH_BACKEND"
 DEFAULT_BACKEND = "auto"
 # backend="auto": AOT only for generators at least this large. Measured (experiments/speed/
@@ -219,9 +220,7 @@ class Stylizer:
         if self.seed_patch is not None:
             seed = np.clip(np.rint(self.seed_patch * 255), 0, 255).astype(np.uint8)
             state["seed_patch"] = torch.from_numpy(seed)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        torch.save({"sketchpatch": meta, "state_dict": state}, path)
+        write_inference_checkpoint(meta, state, path)
 
     # -- stylizing -------------------------------------------------------------------------
     @staticmethod
@@ -324,13 +323,7 @@ class Stylizer:
         if key not in self._translators:
             self._translators.clear()
             aot_cache = None
-            backend = self.backend
-            if backend == "aot" and dtype == torch.bfloat16:
-                # An AOT package holds bf16 *weights*, so instance norm runs in bf16 too:
-                # measured on trained checkpoints it draws noise (GT SSIM 0.20-0.22 against
-                # 0.66-0.67 eager, experiments/speed/aot_backend); autocast keeps norms fp32.
-                logger.warning("backend=aot in bf16 is not accurate; running eager bf16")
-                backend = "eager"
+            backend = self.backend  # torch_translator runs a bf16 request eager
             if backend == "aot":
                 from sketchpatch.aot_backend import cache_dir_for
 

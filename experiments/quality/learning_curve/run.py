@@ -31,6 +31,7 @@ from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import seam_visibility
 from sketchpatch.evaluation.report import load_run, score_run
+from sketchpatch.perf import cpu_model, isa_class
 
 HERE = Path(__file__).resolve().parent
 # generator ngf x residual blocks, discriminator ndf (paper: 64 x 9, 64)
@@ -177,18 +178,8 @@ def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
 
 
 def machine_line(threads: int) -> str:
-    model = "unknown CPU"
-    flags: set[str] = set()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name") and model == "unknown CPU":
-                model = line.split(":", 1)[1].strip()
-            if line.startswith("flags") and not flags:
-                flags = set(line.split(":", 1)[1].split())
-    except OSError:
-        pass
-    isa = "AMX" if "amx_bf16" in flags else "AVX-512" if "avx512f" in flags else "AVX2"
-    return f"{model}, {isa}, {threads} thread(s), {platform.python_version()}"
+    """CPU model, ISA class, threads and Python version, for the figures and tables."""
+    return f"{cpu_model()}, {isa_class()}, {threads} thread(s), {platform.python_version()}"
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -140,13 +140,20 @@ def torch_translator(
         logger.warning("compile: no C++ compiler found (set CXX or install g++); running eager")
         compile = False
     forward: Callable[[torch.Tensor], torch.Tensor] = generator
+    if autocast_dtype is None and torch.is_autocast_enabled(device.type):
+        run_dtype = torch.get_autocast_dtype(device.type)  # an outer autocast decides
+    else:
+        run_dtype = autocast_dtype or torch.float32
+    if backend == "aot" and run_dtype == torch.bfloat16:
+        # An AOT package holds bf16 *weights*, so its instance norms run in bf16 too: on
+        # trained checkpoints it draws noise (GT SSIM 0.20-0.22 against 0.66-0.67 eager,
+        # experiments/speed/aot_backend); autocast keeps the norms in fp32.
+        logger.warning("backend=aot in bf16 is not accurate; running eager bf16")
+        backend = "eager"
     if backend == "aot":
         from sketchpatch.aot_backend import load_or_build, user_cache_dir
 
-        if autocast_dtype is None and torch.is_autocast_enabled(device.type):
-            dtype = torch.get_autocast_dtype(device.type)
-        else:
-            dtype = autocast_dtype or torch.float32
+        dtype = run_dtype
         channels = next(m for m in generator.modules() if isinstance(m, nn.Conv2d)).in_channels
         forward = load_or_build(
             generator,

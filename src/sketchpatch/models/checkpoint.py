@@ -151,10 +151,20 @@ def export_inference_checkpoint(
     }
     if half:
         state = {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
+    dst = write_inference_checkpoint(dict(ckpt["sketchpatch"]), state, dst)
+    n = sum(v.numel() for k, v in state.items() if k.startswith("generator."))
+    return {"path": str(dst), "bytes": dst.stat().st_size, "parameters": n}
+
+
+def write_inference_checkpoint(
+    meta: dict[str, Any], state: dict[str, torch.Tensor], dst: str | Path
+) -> Path:
+    """Write ``{"sketchpatch": meta, "state_dict": state}`` (``generator.*`` weights and an
+    optional uint8 ``seed_patch``) to ``dst`` atomically (its folder is created); it loads
+    like any checkpoint, with ``weights_only=True``. Returns ``dst`` as a ``Path``."""
     dst = Path(dst)
     dst.parent.mkdir(parents=True, exist_ok=True)
     tmp = dst.with_name(f".{dst.name}.tmp")
-    torch.save({"sketchpatch": dict(ckpt["sketchpatch"]), "state_dict": state}, tmp)
+    torch.save({"sketchpatch": meta, "state_dict": state}, tmp)
     tmp.replace(dst)
-    n = sum(v.numel() for k, v in state.items() if k.startswith("generator."))
-    return {"path": str(dst), "bytes": dst.stat().st_size, "parameters": n}
+    return dst
