@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
 from sketchpatch.quilting.grid import build_canvas, place_back
 from sketchpatch.quilting.orders import make_traversal
 from sketchpatch.quilting.quilt import quilt
-from sketchpatch.quilting.seams import min_cut_keep_mask, min_cut_path
+from sketchpatch.quilting.seams import min_cut_keep_mask, min_cut_path, min_cut_paths
 from test_quilting import ORDERS, identity, multi_component, nonlinear
 
 
@@ -27,6 +29,25 @@ def test_min_cut_path_moves_one_step_at_a_time_and_ties_go_to_the_middle() -> No
     assert path.min() >= 0 and path.max() <= 15 and np.abs(np.diff(path)).max() <= 1
     flat = min_cut_path(np.zeros((64, 16)))
     assert set(flat.tolist()) <= {7, 8}
+
+
+def test_min_cut_paths_are_the_cheapest_paths_by_exhaustive_search() -> None:
+    rng = np.random.default_rng(2)
+    costs = rng.integers(0, 4, size=(5, 6, 4)).astype(float)  # 5 strips, 6 steps, 4 wide
+
+    def cost_of(path: tuple[int, ...], c: np.ndarray) -> float:
+        return float(sum(c[i, j] for i, j in enumerate(path)))
+
+    paths = min_cut_paths(costs, bias=0.0)
+    for c, path in zip(costs, paths, strict=True):
+        legal = [
+            q
+            for q in itertools.product(range(4), repeat=6)
+            if all(abs(a - b) <= 1 for a, b in itertools.pairwise(q))
+        ]
+        assert np.all(np.abs(np.diff(path)) <= 1)
+        assert cost_of(tuple(path), c) == min(cost_of(q, c) for q in legal)
+        assert np.array_equal(min_cut_path(c, bias=0.0), path)  # one strip = the batch row
 
 
 def test_keep_mask_stays_in_finished_strips_and_cuts_where_outputs_agree() -> None:

@@ -32,22 +32,36 @@ def min_cut_path(cost: np.ndarray, bias: float = CENTRE_BIAS) -> np.ndarray:
         ``(L,)`` int64: for each step the first position taking the new output (the path
         moves by at most one position per step).
     """
-    n, w = cost.shape
-    c = cost + bias * np.abs(np.arange(w) - (w - 1) / 2)
-    total = c[0].copy()
-    back = np.zeros((n, w), dtype=np.int64)
-    idx = np.arange(w)
+    return min_cut_paths(cost[None], bias)[0]
+
+
+def min_cut_paths(costs: np.ndarray, bias: float = CENTRE_BIAS) -> np.ndarray:
+    """:func:`min_cut_path` of ``S`` strips at once: ``(S, L, W)`` costs -> ``(S, L)`` paths.
+
+    One dynamic-programming sweep down the ``L`` steps for all strips together (the
+    per-step work is a few numpy calls on ``(S, W)`` arrays, so batching the strips of a
+    patch costs about as much as one). Ties between predecessors go to the lowest position
+    (``j - 1``, then ``j``, then ``j + 1``), as ``np.argmin`` would pick them.
+    """
+    s, n, w = costs.shape
+    c = costs + bias * np.abs(np.arange(w) - (w - 1) / 2)
+    # totals[i, :, 1:-1]: cheapest cost of a path reaching each position of step i, padded
+    # with +inf on both sides so that every position has three predecessors
+    totals = np.full((n, s, w + 2), np.inf)
+    totals[0, :, 1:-1] = c[:, 0]
     for i in range(1, n):
-        # best predecessor among j-1, j, j+1 (edges padded with +inf)
-        padded = np.concatenate(([np.inf], total, [np.inf]))
-        options = np.stack([padded[:-2], padded[1:-1], padded[2:]])  # (3, W)
-        k = np.argmin(options, axis=0)
-        back[i] = idx + k - 1
-        total = options[k, idx] + c[i]
-    path = np.empty(n, dtype=np.int64)
-    path[-1] = int(np.argmin(total))
+        prev = totals[i - 1]
+        best = np.minimum(prev[:, :-2], prev[:, 1:-1])
+        np.minimum(best, prev[:, 2:], out=best)
+        np.add(best, c[:, i], out=totals[i, :, 1:-1])
+    # walk back: at each step the predecessor is the first minimum among j-1, j, j+1
+    path = np.empty((s, n), dtype=np.int64)
+    path[:, -1] = np.argmin(totals[-1, :, 1:-1], axis=1)
+    rows = np.arange(s)[:, None]
+    offsets = np.arange(3)[None, :]
     for i in range(n - 1, 0, -1):
-        path[i - 1] = back[i, path[i]]
+        options = totals[i - 1][rows, path[:, i : i + 1] + offsets]  # padded j-1, j, j+1
+        path[:, i - 1] = path[:, i] + np.argmin(options, axis=1) - 1
     return path
 
 
@@ -93,7 +107,10 @@ def min_cut_keep_mask(
     p = new.shape[-1]
     error = np.abs(new - canvas).sum(axis=0)  # (p, p)
     keep = np.zeros((p, p), dtype=bool)
-    for side in sides:
-        path = min_cut_path(_band(error, side, overlap))
+    sides = list(sides)
+    if not sides:
+        return keep
+    paths = min_cut_paths(np.stack([_band(error, side, overlap) for side in sides]))
+    for side, path in zip(sides, paths, strict=True):
         keep |= _keep_from_path(path, side, p)
     return keep
