@@ -148,6 +148,17 @@ def test_seam_visibility_looks_at_the_given_grid(cases):
     assert m.seam_visibility(cases["seamed"], origin=(-48, -48)) > 1.6
 
 
+def test_seam_profile_peaks_at_the_phase_of_the_defect_wherever_the_grid_is_put(cases):
+    # "shifted" moves each cell bounded by the reference cuts (phase 8) by its own offset
+    good, shifted = m.seam_profile(cases["good"]), m.seam_profile(cases["shifted"])
+    assert int(np.argmax(shifted)) == OVERLAP // 2
+    moved = m.seam_profile(cases["shifted"], origin=(OVERLAP // 2, OVERLAP // 2))
+    assert int(np.argmax(moved)) == 0  # the same defect, seen from a grid 8 px further on
+    assert m.profile_peak(moved) == pytest.approx(m.profile_peak(shifted))
+    assert m.seam_excess(shifted, good) > 1.0
+    assert m.seam_excess(good, good) == 0.0
+
+
 def test_seam_visibility_of_blank_or_tiny_image_is_one(cases):
     assert m.seam_visibility(cases["blank"]) == 1.0
     assert m.seam_visibility(np.ones((1, 30, 30), np.float32)) == 1.0
@@ -252,6 +263,7 @@ def test_score_all_keys(cases):
     base = m.score_all(cases["good"], cases["plain"])
     assert set(base) == {
         "seam_visibility",
+        "seam_peak",
         "content_coverage",
         "content_spurious",
         "content_score",
@@ -265,7 +277,7 @@ def test_score_all_keys(cases):
         truth=cases["truth"],
         style_kwargs={"n_patches": 300, "n_projections": 8},
     )
-    assert {"style_distance", "gt_blur_l1", "gt_ssim"} <= set(full)
+    assert {"style_distance", "gt_blur_l1", "gt_ssim", "seam_excess"} <= set(full)
     assert all(isinstance(v, float) for v in full.values())
 
 

@@ -28,6 +28,7 @@ from sketchpatch.evaluation.metrics import (
     content_preservation,
     ground_truth_similarity,
     profile_peak,
+    seam_excess,
     seam_profile,
     seam_visibility,
 )
@@ -142,7 +143,7 @@ def main(argv: list[str] | None = None) -> None:
             "truth_profile_peak": profile_peak(truth_profile),
             # steps the output adds over the ground truth's at its worst phase, in units of
             # the truth's median step: knots at a fixed place of every patch
-            "excess": float(np.max(profile - truth_profile) / np.median(truth_profile)),
+            "excess": seam_excess(profile, truth_profile),
             **{
                 k: float(np.mean([v[k] for v in per_item.values()]))
                 for k in ("seams", "gt_ssim", "spurious")

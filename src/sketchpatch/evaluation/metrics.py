@@ -542,10 +542,12 @@ def score_all(
 ) -> dict[str, float]:
     """Every metric that the given images allow, as one flat dict.
 
-    Keys: ``seam_visibility``, ``content_coverage``, ``content_spurious``, ``content_score``,
+    Keys: ``seam_visibility``, ``seam_peak`` (cut-independent, :func:`seam_profile`),
+    ``content_coverage``, ``content_spurious``, ``content_score``,
     ``orientation_consistency`` (relative to the strokes), ``orientation_global`` (the same
     in image axes, ``relative=False``); with an exemplar ``style_distance``; with a ground truth
-    ``gt_blur_l1`` and ``gt_ssim``. ``output``, ``sketch`` and ``truth`` must share a size.
+    ``gt_blur_l1``, ``gt_ssim`` and ``seam_excess`` (:func:`seam_excess`). ``output``,
+    ``sketch`` and ``truth`` must share a size.
 
     Args:
         output: ``(C, H, W)`` ink in [0, 1], ink = 1.
@@ -558,6 +560,8 @@ def score_all(
         seam_cut: seam offset from a patch edge (:func:`seam_visibility`'s ``cut``).
     """
     scores = {"seam_visibility": seam_visibility(output, stride, overlap, origin, seam_cut)}
+    profile = seam_profile(output, stride, origin)
+    scores["seam_peak"] = profile_peak(profile)
     content = content_preservation(output, sketch)
     scores.update({f"content_{k}": v for k, v in content.items()})
     scores["orientation_consistency"] = orientation_consistency(output, sketch)
@@ -567,6 +571,7 @@ def score_all(
     if truth is not None:
         gt = ground_truth_similarity(output, truth, sigma)
         scores.update({f"gt_{k}": v for k, v in gt.items()})
+        scores["seam_excess"] = seam_excess(profile, seam_profile(truth, stride, origin))
     return scores
 
 
@@ -624,3 +629,11 @@ def profile_peak(profile: np.ndarray) -> float:
     image, higher when every patch breaks the pattern at the same place."""
     med = float(np.median(profile))
     return float(profile.max() / med) if med > 0 else 1.0
+
+
+def seam_excess(profile: np.ndarray, truth_profile: np.ndarray) -> float:
+    """Steps an output adds over its ground truth's at the worst grid phase, in units of the
+    truth's median step (two :func:`seam_profile` results of the same grid): 0 or below = no
+    patch-periodic defect beyond the truth's own, 1 = a knot as strong as a typical step."""
+    med = float(np.median(truth_profile))
+    return float(np.max(profile - truth_profile) / med) if med > 0 else 0.0

@@ -37,6 +37,9 @@ ALIGN_SIGMA = 2.0
 # How to read each metric, shown under the Markdown table.
 METRIC_NOTES: dict[str, str] = {
     "seam_visibility": "step strength on patch seams / elsewhere; 1 = no visible seams",
+    "seam_peak": "worst grid phase's step over the median phase, wherever the cut runs; "
+    "about 1-1.3 seamless",
+    "seam_excess": "steps added over the ground truth's at the worst grid phase; <= 0 none",
     "content_coverage": "fraction of the sketch's skeleton with output ink nearby; higher",
     "content_spurious": "fraction of output ink far from every sketch stroke; lower",
     "content_score": "coverage * (1 - spurious); higher",
