@@ -60,6 +60,8 @@ TITLES = {
 }
 SHOWN = (
     "seam_visibility",
+    "seam_peak",
+    "seam_excess",
     "content_score",
     "content_spurious",
     "style_distance",
@@ -362,7 +364,7 @@ def write_tables(
     for method in unavailable:
         lines.append(f"| {method} | " + " | ".join("not run" for _ in SHOWN) + " |")
     lines += [""] + [f"`{method}` not run: {why}" for method, why in unavailable.items()]
-    for key in ("gt_blur_l1", "seam_visibility", "style_distance"):
+    for key in ("gt_blur_l1", "seam_visibility", "seam_excess", "style_distance"):
         stems = [i["stem"] for i in next(iter(results.values()))["items"]]
         lines += ["", f"## {key} per sketch", ""]
         lines.append("| method | " + " | ".join(stems) + " |")
@@ -377,7 +379,11 @@ def write_tables(
     lines += [
         "",
         "- `seam_visibility`: step strength on patch seams / elsewhere; 1 = no visible seams "
-        "(whole-image methods: measured on the ST grid, a reference)",
+        "(whole-image methods: measured on the ST grid, a reference); measured at the "
+        "reference cut, 8 px into the overlap",
+        "- `seam_peak`: the worst grid phase's mean step over the median phase's, wherever "
+        "a stitcher cuts; `seam_excess`: steps added over the ground truth's at the worst "
+        "phase, in units of the truth's median step (<= 0: no patch-periodic defect)",
         "- `content_score`: skeleton coverage x (1 - spurious ink); higher",
         "- `content_spurious`: share of output ink far from every sketch stroke; lower",
         "- `style_distance`: sliced Wasserstein distance of ink patches to the exemplar; lower",
