@@ -59,8 +59,11 @@ THRESHOLDS = {  # issue part 5
 STYLE_KW = {"patch": 8, "n_patches": 4000, "n_projections": 64, "seed": 0}
 
 
-def train_command(name: str, font: str, runs: Path, cache: str, steps: int) -> list[str]:
-    """The training command of one font (one thread, centre-line pairing, demo network)."""
+def train_command(
+    name: str, font: str, runs: Path, cache: str, steps: int, pairing: str = "centerline"
+) -> list[str]:
+    """The training command of one font (one thread, demo network; ``pairing``:
+    ``centerline`` or ``cyclegan``, the paper's, with the demo recipe's CycleGAN budget)."""
     return [
         sys.executable,
         "-m",
@@ -69,7 +72,7 @@ def train_command(name: str, font: str, runs: Path, cache: str, steps: int) -> l
         f"style.name={name}",
         f"style.font={font}",
         "plain=typeface",
-        "pairing=centerline",
+        f"pairing={'default' if pairing == 'cyclegan' else pairing}",
         "experiment=demo",
         "preview.enabled=false",
         "trainer.enable_progress_bar=false",
@@ -253,7 +256,13 @@ def main() -> None:
     parser.add_argument("--sketches", nargs="*", default=None, help="sample sketch names")
     parser.add_argument("--threshold", default=None, help="NAME: the stroke.adjust study")
     parser.add_argument("--figure", nargs="*", default=None, help="NAMES: only the figure")
-    parser.add_argument("--seam", default="straight", choices=("straight", "mincut"))
+    parser.add_argument("--seam", default="mincut", choices=("straight", "mincut"))
+    parser.add_argument(
+        "--pairing",
+        default="centerline",
+        choices=("centerline", "cyclegan"),
+        help="how plain partners are made; cyclegan runs are recorded as NAME_cyclegan",
+    )
     args = parser.parse_args()
     SEAM["seam"] = args.seam
     torch.set_num_threads(1)
@@ -275,9 +284,11 @@ def main() -> None:
     if args.sketches:
         sketches = {k: v for k, v in sketches.items() if k in args.sketches}
     for name, font in fonts.items():
+        if args.pairing == "cyclegan":
+            name = f"{name}_cyclegan"
         run_dir = args.runs / name
         if args.train or not (run_dir / "checkpoints" / "last.ckpt").exists():
-            cmd = train_command(name, font, args.runs, args.cache, args.steps)
+            cmd = train_command(name, font, args.runs, args.cache, args.steps, args.pairing)
             print("$", shlex.join(cmd), flush=True)
             subprocess.run(cmd, check=True)
         results["fonts"][name] = run_font(name, font, run_dir, args.out, sketches)
