@@ -18,8 +18,15 @@ from PIL import Image
 
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluate import evaluate, main
-from sketchpatch.evaluation.report import align_offset, contact_sheet, read_image
+from sketchpatch.evaluation.report import (
+    align_offset,
+    contact_sheet,
+    load_run,
+    read_image,
+    score_run,
+)
 from sketchpatch.ink import ink_bbox
+from sketchpatch.strokes import resample
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 SIZE = 192
@@ -270,3 +277,25 @@ def test_read_image_align_and_sheet(tmp_path):
     assert sheet.shape[2] == 3 and sheet.dtype == np.uint8 and (tmp_path / "s.png").is_file()
     with pytest.raises(ValueError, match="labels"):
         contact_sheet([[ink]], [], tmp_path / "t.png")
+
+
+def test_items_quilted_at_another_scale_are_scored_where_their_patches_met(tmp_path):
+    # quilted at half the asked size (stroke.adjust=scale: a sketch with twice the training
+    # stroke width), written back at twice that
+    at_scale, plain = seamed(), draw(LINES, hatch=False)
+    save(tmp_path / "in.png", resample(plain, 2.0))
+    save(tmp_path / "out.png", resample(at_scale, 2.0))
+    entry = {"stem": "out", "input": "in.png", "output": "out.png", "grid": grid()}
+    scores = {}
+    for scale in (None, 0.5):
+        item = entry if scale is None else {**entry, "stroke_scale": scale}
+        (tmp_path / "manifest.json").write_text(json.dumps({"items": [item]}))
+        run = load_run(tmp_path)
+        scores[scale] = score_run(run)["items"][0]["metrics"]["seam_visibility"]
+        assert run.items[0].output.shape[1:] == (
+            at_scale.shape[1:] if scale else (2 * SIZE, 2 * SIZE)
+        )
+    assert scores[0.5] > 1.5 and scores[0.5] > scores[None] + 0.3
+    (tmp_path / "manifest.json").write_text(json.dumps({"items": [{**entry, "stroke_scale": 0}]}))
+    with pytest.raises(InputError, match="bad 'stroke_scale' 0"):
+        load_run(tmp_path)

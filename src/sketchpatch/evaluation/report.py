@@ -28,6 +28,7 @@ from sketchpatch.data.io import SKETCH_SUFFIXES, InputError, read_ink, read_sket
 from sketchpatch.evaluation.metrics import score_all, to_grey
 from sketchpatch.ink import ink_mask, to_paper
 from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE, PatchGrid
+from sketchpatch.strokes import resample
 
 MANIFEST = "manifest.json"
 # Blur (px) of the images matched when an output and its input differ in size: it makes
@@ -228,6 +229,16 @@ def _common_canvas(output: np.ndarray, others: dict[str, tuple[np.ndarray, tuple
     return placed
 
 
+def _stroke_scale(entry: dict[str, Any], where: str) -> float:
+    try:
+        scale = float(entry.get("stroke_scale", 1.0))
+    except (TypeError, ValueError):
+        scale = float("nan")
+    if not (math.isfinite(scale) and scale > 0):
+        raise InputError(f"{where}: bad 'stroke_scale' {entry.get('stroke_scale')!r}")
+    return scale
+
+
 def load_run(
     run_dir: str | Path,
     exemplar: str | Path | None = None,
@@ -240,6 +251,9 @@ def load_run(
     input is aligned by :func:`align_offset`; a ground truth of the input's size follows the
     input, one of the output's size is taken as aligned, others are aligned to the output.
     All three are then put on a common paper canvas and the grid origin shifted with them.
+    An item stylized at another scale (``stroke_scale`` in the manifest: ``stroke.adjust``
+    resampled the sketch by it, quilted there and resampled back) is read back at that
+    scale, where its patch grid lies, so seams are measured where the patches met.
 
     Args:
         run_dir: the run folder.
@@ -278,10 +292,14 @@ def load_run(
             raise InputError(f"{run_dir / MANIFEST}: item {stem!r} names no input")
         gt_path = _lookup(run_dir, stem, entry.get("truth"), truth, "truth")
         output, sketch = read_image(out_path), _read_sketch(in_path)
+        scale = _stroke_scale(entry, where=f"{run_dir / MANIFEST}: item {stem!r}")
+        if scale != 1.0:
+            output, sketch = resample(output, scale), resample(sketch, scale)
         same = sketch.shape[1:] == output.shape[1:]
         others = {"input": (sketch, (0, 0) if same else align_offset(output, sketch))}
         if gt_path is not None:
             gt = read_image(gt_path)
+            gt = gt if scale == 1.0 else resample(gt, scale)
             if gt.shape[1:] == output.shape[1:]:
                 others["truth"] = (gt, (0, 0))
             elif gt.shape[1:] == sketch.shape[1:]:

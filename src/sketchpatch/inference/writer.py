@@ -155,6 +155,8 @@ class StylizedWriter:
                 "overlap": grid.overlap,
                 "origin": [0, 0] if out["cropped"] else list(grid.origin),
             }
+        if result.stroke_scale != 1.0:  # the grid is that of the sketch resampled by it
+            entry["stroke_scale"] = result.stroke_scale
         if result.info is not None:
             entry["patches"] = result.info.translated
         if self.gif and result.frames:
