@@ -4,3 +4,5 @@ kind: paired
 name: paired
 styled: ???
 plain: ???
+orientation: relative  # relative: ornaments follow the strokes (mining rotates the pairs) |
+                       # fixed: fixed angles on the page (hatching): no rotations or flips

@@ -3,3 +3,5 @@
 kind: unpaired
 name: unpaired
 styled: ???
+orientation: relative  # relative: ornaments follow the strokes (mining rotates the pairs) |
+                       # fixed: fixed angles on the page (hatching): no rotations or flips

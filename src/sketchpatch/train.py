@@ -24,7 +24,12 @@ from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import build_trainer, check_resume, preview_precision
+from sketchpatch.training import (
+    build_trainer,
+    check_resume,
+    fit_augmentation_to_style,
+    preview_precision,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -38,6 +43,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     """
     ckpt_path = check_resume(cfg.get("ckpt_path"), "st")
     L.seed_everything(int(cfg.seed), workers=True)
+    fit_augmentation_to_style(cfg)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     exemplars = load_exemplars(

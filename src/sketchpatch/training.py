@@ -3,12 +3,17 @@ a Trainer from its config node, with the run's logger, callbacks and resolved pr
 
 from __future__ import annotations
 
+import logging
+
 import hydra
 import lightning as L
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
+from sketchpatch.data.mining import augmentation_for
 from sketchpatch.models.checkpoint import CheckpointError, read_checkpoint
 from sketchpatch.precision import trainer_precision
+
+logger = logging.getLogger(__name__)
 
 
 def build_trainer(
@@ -77,3 +82,19 @@ def check_resume(ckpt_path: str | None, kind: str) -> str | None:
             "resume from checkpoints/last.ckpt of a training run"
         )
     return str(ckpt_path)
+
+
+def fit_augmentation_to_style(cfg: DictConfig) -> None:
+    """Set ``data.mining.rotation_step`` and ``data.hybrid.flip`` for ``style.orientation``
+    (:func:`sketchpatch.data.mining.augmentation_for`), in place, logging a change."""
+    orientation = str(cfg.style.get("orientation", "relative"))
+    given = (float(cfg.data.mining.rotation_step), bool(cfg.data.hybrid.flip))
+    step, flip = augmentation_for(orientation, *given)
+    if (step, flip) != given:
+        logger.info(
+            "style.orientation=%s: mining every %g degrees, hybrid flips %s (asked: %g, %s)",
+            orientation, step, "on" if flip else "off", *given,
+        )  # fmt: skip
+        with open_dict(cfg):
+            cfg.data.mining.rotation_step = step
+            cfg.data.hybrid.flip = flip
