@@ -81,8 +81,16 @@ def run(cmd: list[str], env: dict[str, str]) -> None:
     subprocess.run(cmd, check=True, env=env)
 
 
-def train(style: str, size: str, budgets: list[int], out: Path, env: dict[str, str]) -> Path:
-    """One training run with checkpoints at ``budgets`` batches; returns the checkpoint dir."""
+def train(
+    style: str,
+    size: str,
+    budgets: list[int],
+    out: Path,
+    env: dict[str, str],
+    overrides: tuple[str, ...] = (),
+) -> Path:
+    """One training run with checkpoints at ``budgets`` batches (``overrides``: more
+    ``key=value`` for the training command); returns the checkpoint dir."""
     ngf, blocks, ndf = SIZES[size]
     ckpts = out / "ckpts"
     if (ckpts / "budgets.json").exists():
@@ -109,6 +117,7 @@ def train(style: str, size: str, budgets: list[int], out: Path, env: dict[str, s
             f"+callbacks.curve.batches=[{','.join(map(str, budgets))}]",
             "trainer.enable_progress_bar=false",
             f"hydra.run.dir={out / 'train'}",
+            *overrides,
         ],
         env,
     )
@@ -147,6 +156,11 @@ def evaluate(ckpt: Path, sketches: Path, truth: Path, exemplar: Path, out: Path,
     }
 
 
+def row_key(row: dict) -> tuple[str, str, str, int]:
+    """(style, size, variant, batches) of a results row."""
+    return row["style"], row["size"], row.get("variant", ""), row["batches"]
+
+
 def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
     import matplotlib
 
@@ -154,12 +168,16 @@ def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, len(METRICS), figsize=(4 * len(METRICS), 7))
-    for size in sorted({r["size"] for r in rows}, key=list(SIZES).index):
-        sel = sorted((r for r in rows if r["size"] == size), key=lambda r: r["batches"])
+    runs = sorted({row_key(r)[1:3] for r in rows}, key=lambda k: (list(SIZES).index(k[0]), k[1]))
+    for size, variant in runs:
+        sel = sorted(
+            (r for r in rows if row_key(r)[1:3] == (size, variant)), key=lambda r: r["batches"]
+        )
+        label = f"{size} ({variant})" if variant else size
         for j, metric in enumerate(METRICS):
             ys = [r["mean"].get(metric) for r in sel]
-            axes[0, j].plot([r["batches"] for r in sel], ys, "o-", label=size)
-            axes[1, j].plot([r["cpu_s"] / 60 for r in sel], ys, "o-", label=size)
+            axes[0, j].plot([r["batches"] for r in sel], ys, "o-", label=label)
+            axes[1, j].plot([r["cpu_s"] / 60 for r in sel], ys, "o-", label=label)
     for j, metric in enumerate(METRICS):
         axes[0, j].set_title(metric)
         axes[0, j].set_xscale("log")
@@ -189,6 +207,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--budgets", nargs="+", type=int, default=[250, 1000, 2000, 4000])
     p.add_argument("--size-budgets", nargs="*", default=[], help="SIZE=B1,B2 overrides")
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument(
+        "--variant",
+        default="",
+        help="a name for runs with --overrides (rows, folders and curves are kept apart)",
+    )
+    p.add_argument("--overrides", nargs="*", default=[], help="more training key=value")
     p.add_argument("--out", default="outputs/learning_curve")
     p.add_argument("--results", default=str(HERE / "results.json"))
     a = p.parse_args(argv)
@@ -206,20 +230,19 @@ def main(argv: list[str] | None = None) -> None:
         for size in a.sizes:
             budgets = per_size.get(size, a.budgets)
             start = time.perf_counter()
-            ckpts = train(style, size, budgets, work / size, env)
+            label = f"{size}-{a.variant}" if a.variant else size
+            ckpts = train(style, size, budgets, work / label, env, tuple(a.overrides))
             print(f"{style}/{size}: trained in {time.perf_counter() - start:.0f} s", flush=True)
             for rec in json.loads((ckpts / "budgets.json").read_text()):
                 if rec["batches"] not in budgets:
                     continue
                 scores = evaluate(
-                    Path(rec["path"]), sketches, truth, work / "exemplar.png", work / size, env
+                    Path(rec["path"]), sketches, truth, work / "exemplar.png", work / label, env
                 )
-                row = {"style": style, "size": size, "precision": precision, **rec, **scores}
-                results["rows"] = [
-                    r
-                    for r in results["rows"]
-                    if (r["style"], r["size"], r["batches"]) != (style, size, rec["batches"])
-                ] + [row]
+                row = {"style": style, "size": size, "variant": a.variant, **rec, **scores}
+                row.update(precision=precision, overrides=a.overrides)
+                key = (style, size, a.variant, rec["batches"])
+                results["rows"] = [r for r in results["rows"] if row_key(r) != key] + [row]
                 results_path.write_text(json.dumps(results, indent=1, default=float))
             plot(
                 style,
@@ -235,16 +258,18 @@ def write_markdown(results: dict, path: Path) -> None:
         f"Machine: {results['machine']}",
         "",
         "| style | size | batches | CPU min | seams | truth seams | GT SSIM | style dist | "
-        "spurious | coverage |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "spurious | coverage | seam peak | seam excess |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in sorted(results["rows"], key=lambda r: (r["style"], r["size"], r["batches"])):
+    for r in sorted(results["rows"], key=row_key):
         m = r["mean"]
+        size = f"{r['size']} ({r['variant']})" if r.get("variant") else r["size"]
         lines.append(
-            f"| {r['style']} | {r['size']} | {r['batches']} | {r['cpu_s'] / 60:.1f} | "
+            f"| {r['style']} | {size} | {r['batches']} | {r['cpu_s'] / 60:.1f} | "
             f"{m['seam_visibility']:.3f} | {r['truth_seams']:.3f} | {m['gt_ssim']:.3f} | "
             f"{m['style_distance']:.4f} | {m['content_spurious']:.4f} | "
-            f"{m['content_coverage']:.3f} |"
+            f"{m['content_coverage']:.3f} | {m.get('seam_peak', float('nan')):.3f} | "
+            f"{m.get('seam_excess', float('nan')):.3f} |"
         )
     path.write_text("\n".join(lines) + "\n")
 
