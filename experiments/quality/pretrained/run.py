@@ -50,10 +50,22 @@ def scores(path: Path, style: str) -> dict[str, float]:
     }
 
 
+def training_overrides(ckpt: Path) -> list[str]:
+    """The command-line overrides of the training run that wrote ``ckpt`` (a learning-curve
+    checkpoint: ``<run>/ckpts/<name>.ckpt`` beside ``<run>/train/.hydra/overrides.yaml``)."""
+    record = ckpt.parent.parent / "train" / ".hydra" / "overrides.yaml"
+    if not record.is_file():
+        return []
+    import yaml
+
+    return [str(o) for o in yaml.safe_load(record.read_text()) or []]
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--ckpt", nargs="+", required=True, help="STYLE=PATH")
     p.add_argument("--command", default="", help="the training command, for the card")
+    p.add_argument("--half", nargs="*", default=[], help="STYLEs stored as float16 weights")
     a = p.parse_args(argv)
     rows = []
     for item in a.ckpt:
@@ -67,7 +79,10 @@ def main(argv: list[str] | None = None) -> None:
                     record = r
         meta = read_checkpoint(src)["sketchpatch"]
         gen = meta["generator"]
-        info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt")
+        half = style in a.half  # float16 weights: larger networks within the 5 MB budget
+        info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt", half=half)
+        info["half"] = half
+        info["overrides"] = training_overrides(src)
         s = scores(Path(info["path"]), style)
         rows.append((style, src, record, gen, info, s))
         print(style, info, s, flush=True)
@@ -94,14 +109,23 @@ def main(argv: list[str] | None = None) -> None:
         "spurious | coverage |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
+    commands = [
+        f"- `{style}`: `python -m sketchpatch.train {' '.join(info['overrides'])}`"
+        for style, _src, _record, _gen, info, _s in rows
+        if info["overrides"]
+    ]
     for style, _src, record, gen, info, s in rows:
         batches = record.get("batches", "?")
         cpu = f"{record['cpu_s'] / 60:.1f}" if "cpu_s" in record else "?"
         lines.append(
             f"| {style} | ngf {gen['ngf']} x {gen['n_blocks']} blocks | {batches} | {cpu} | "
-            f"{info['bytes'] / 1e6:.2f} MB | {s['gt_ssim']:.3f} | {s['seam_visibility']:.3f} | "
+            f"{info['bytes'] / 1e6:.2f} MB{' (float16)' if info['half'] else ''} | "
+            f"{s['gt_ssim']:.3f} | {s['seam_visibility']:.3f} | "
             f"{s['spurious']:.4f} | {s['coverage']:.3f} |"
         )
+    if commands:
+        lines += ["", "Each model's training command (from its run's Hydra record):", ""]
+        lines += commands
     lines += [
         "",
         "Scores: the bundled house sketch (384 px, 6 px strokes), BFS order, default stitching,",
