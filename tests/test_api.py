@@ -185,6 +185,6 @@ def test_auto_backend_compiles_only_large_generators(monkeypatch):
     assert Stylizer(small, {}).backend == "eager"  # the shipped size: no build to pay off
     monkeypatch.setattr(sketchpatch.api, "AOT_MIN_PARAMETERS", 10)
     assert Stylizer(small, {}, precision="32").backend == "aot"
-    assert Stylizer(small, {}, precision="bf16").backend == "eager"  # bf16 AOT: inaccurate
+    assert Stylizer(small, {}, precision="bf16").backend == "aot"  # convolutions in bf16
     with pytest.raises(ValueError, match="backend must be one of"):
         Stylizer(small, {}, backend="fast")

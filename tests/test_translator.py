@@ -65,11 +65,10 @@ def test_detached_reach_setting() -> None:
     assert detached_reach(5, 10.0) == 5.0
 
 
-def test_aot_in_bf16_runs_eager_autocast(caplog, monkeypatch):
-    """A bf16 AOT package (bf16 weights through instance norm) is inaccurate: no package is
-    built, the translator runs eager bf16 autocast instead, also under an outer autocast."""
-    import logging
-
+def test_bf16_package_module_runs_as_under_autocast(monkeypatch):
+    """The module a bf16 AOT package is built from (:func:`aot_backend.autocast_like`) keeps
+    norms, residual sums and output in float32 like autocast, so it stays as close to fp32
+    as autocast is; the translator hands the package builder that dtype."""
     import numpy as np
     import torch
 
@@ -77,13 +76,27 @@ def test_aot_in_bf16_runs_eager_autocast(caplog, monkeypatch):
     from sketchpatch.inference.translator import torch_translator
     from sketchpatch.nn import ResnetGenerator
 
-    monkeypatch.setattr(aot, "load_or_build", lambda *a, **k: pytest.fail("package built"))
     torch.manual_seed(0)
-    gen = ResnetGenerator(1, 1, ngf=4, n_blocks=1)
-    x = np.random.default_rng(0).random((2, 1, 64, 64), dtype=np.float32)
-    eager = torch_translator(gen, autocast_dtype=torch.bfloat16)(x)
-    with caplog.at_level(logging.WARNING):
-        aot_bf16 = torch_translator(gen, autocast_dtype=torch.bfloat16, backend="aot")(x)
-    assert np.array_equal(eager, aot_bf16) and "not accurate" in caplog.text
-    with torch.autocast("cpu", dtype=torch.bfloat16):
-        torch_translator(gen, backend="aot")
+    gen = ResnetGenerator(1, 1, ngf=8, n_blocks=2).eval()
+    x = (torch.rand(4, 1, 32, 32) > 0.8).float() * 2 - 1
+    with torch.inference_mode():
+        fp32 = gen(x)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            autocast = gen(x).float()
+        mixed = aot.autocast_like(gen, torch.bfloat16)(x)
+    assert mixed.dtype == torch.float32 and next(gen.parameters()).dtype == torch.float32
+    assert (mixed - autocast).abs().max() < 0.05
+    assert (mixed - fp32).abs().max() <= 2 * (autocast - fp32).abs().max() + 1e-3
+    kinds = {type(m).__name__ for m in aot.autocast_like(gen, torch.bfloat16).modules()}
+    assert {"_LowPrecisionConv", "_Float32Norm"} <= kinds
+
+    seen = {}
+
+    def fake_build(generator, **kwargs):
+        seen.update(kwargs)
+        return lambda t: aot.autocast_like(generator, kwargs["dtype"])(t)
+
+    monkeypatch.setattr(aot, "load_or_build", fake_build)
+    h = np.random.default_rng(0).random((2, 1, 32, 32), dtype=np.float32)
+    out = torch_translator(gen, autocast_dtype=torch.bfloat16, backend="aot", patch_size=32)(h)
+    assert seen["dtype"] == torch.bfloat16 and out.shape == h.shape

@@ -130,15 +130,67 @@ def package_key(
     return f"{safe}-{digest}"
 
 
-class _CastForward(nn.Module):
-    """``generator`` with its weights in ``dtype``: float32 in, float32 out."""
+class _LowPrecisionConv(nn.Module):
+    """A convolution with ``dtype`` weights that casts its input to ``dtype`` (autocast's
+    rule for convolutions: low-precision inputs and weights, output in ``dtype``)."""
 
-    def __init__(self, generator: nn.Module, dtype: torch.dtype) -> None:
+    def __init__(self, conv: nn.Module, dtype: torch.dtype) -> None:
         super().__init__()
-        self.generator, self.dtype = generator, dtype
+        self.conv, self.dtype = conv.to(dtype), dtype
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.generator(x.to(self.dtype)).float()
+        return self.conv(x.to(self.dtype))
+
+
+class _Float32Norm(nn.Module):
+    """A normalisation layer computed in float32 (autocast keeps norms there)."""
+
+    def __init__(self, norm: nn.Module) -> None:
+        super().__init__()
+        self.norm = norm.float()
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.norm(x.float())
+
+
+NORM_TYPES = (nn.InstanceNorm2d, nn.BatchNorm2d, nn.GroupNorm, nn.LayerNorm)
+
+
+def autocast_like(generator: nn.Module, dtype: torch.dtype) -> nn.Module:
+    """A copy of ``generator`` that runs as it does under ``torch.autocast(dtype)``, with no
+    autocast: convolutions in ``dtype`` (weights stored so), norms, activations, residual
+    sums and the output in float32. ``float32``: an unchanged copy.
+
+    Storing the whole network in bf16 instead puts the instance norms and the residual
+    stream in bf16 too, which trained generators do not survive (GT SSIM 0.20 against 0.66,
+    ``experiments/speed/aot_backend``).
+    """
+    import copy
+
+    from sketchpatch.nn.norms import InstanceNorm2d
+
+    module = copy.deepcopy(generator).float()
+    if dtype == torch.float32:
+        return module
+    convs = (nn.Conv2d, nn.ConvTranspose2d)
+    for child in list(module.modules()):
+        for attr, sub in list(child.named_children()):
+            if isinstance(sub, convs):
+                setattr(child, attr, _LowPrecisionConv(sub, dtype))
+            elif isinstance(sub, (*NORM_TYPES, InstanceNorm2d)):
+                setattr(child, attr, _Float32Norm(sub))
+    return _Float32Output(module)
+
+
+class _Float32Output(nn.Module):
+    """``module`` with its output cast to float32 (a final convolution ends in ``dtype``)."""
+
+    def __init__(self, module: nn.Module) -> None:
+        super().__init__()
+        self.module = module
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.module(x.float()).float()
 
 
 def _memory_format(channels_last: bool) -> torch.memory_format:
@@ -161,8 +213,8 @@ def build_package(
         generator: maps ``(N, C, p, p)`` in [-1, 1] to the same shape; copied, not changed.
         path: the ``.pt2`` file to write (atomically: a temporary file beside it, renamed).
         sample_shape: ``(C, p, p)`` of one input.
-        dtype: the weights' dtype in the package (``torch.bfloat16``: bf16 weights and
-            activations; input and output stay float32).
+        dtype: the convolutions' dtype in the package (``torch.bfloat16``: bf16
+            convolutions, the rest float32, as under autocast: :func:`autocast_like`).
         max_batch: the largest batch the package accepts.
         channels_last: the memory format of the inputs it is fed.
         device: where it runs.
@@ -170,15 +222,12 @@ def build_package(
     Raises:
         Exception: whatever ``torch.export`` or AOTInductor raise (no compiler, export error).
     """
-    import copy
-
     from torch._inductor import aoti_compile_and_package  # only a build needs inductor
 
     device = torch.device(device)
     fmt = _memory_format(channels_last)
-    module = copy.deepcopy(generator).to(device=device, dtype=dtype).eval()
-    module = module.to(memory_format=fmt) if channels_last else module
-    wrapped = _CastForward(module, dtype).eval()
+    wrapped = autocast_like(generator, dtype).to(device=device).eval()
+    wrapped = wrapped.to(memory_format=fmt) if channels_last else wrapped
     example = torch.zeros(min(2, max_batch), *sample_shape, device=device)
     example = example.contiguous(memory_format=fmt)
     batch = torch.export.Dim("batch", min=1, max=max_batch)

@@ -151,10 +151,9 @@ class Stylizer:
         backend: str | None = None,
     ) -> None:
         backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
-        if backend == "auto":  # aot pays off for large fp32 generators only (see _translator)
+        if backend == "auto":  # aot pays off for large generators only (AOT_MIN_PARAMETERS)
             size = sum(p.numel() for p in generator.parameters())
-            fp32 = precision is not None and inference_precision(precision, "cpu") == "32"
-            backend = "aot" if size >= AOT_MIN_PARAMETERS and fp32 else "eager"
+            backend = "aot" if size >= AOT_MIN_PARAMETERS else "eager"
         if backend not in TRANSLATOR_BACKENDS:
             allowed = ("auto", *TRANSLATOR_BACKENDS)
             raise ValueError(f"backend must be one of {allowed}, got {backend!r}")

@@ -144,12 +144,6 @@ def torch_translator(
         run_dtype = torch.get_autocast_dtype(device.type)  # an outer autocast decides
     else:
         run_dtype = autocast_dtype or torch.float32
-    if backend == "aot" and run_dtype == torch.bfloat16:
-        # An AOT package holds bf16 *weights*, so its instance norms run in bf16 too: on
-        # trained checkpoints it draws noise (GT SSIM 0.20-0.22 against 0.66-0.67 eager,
-        # experiments/speed/aot_backend); autocast keeps the norms in fp32.
-        logger.warning("backend=aot in bf16 is not accurate; running eager bf16")
-        backend = "eager"
     if backend == "aot":
         from sketchpatch.aot_backend import load_or_build, user_cache_dir
 
