@@ -7,7 +7,9 @@ import pytest
 from omegaconf import OmegaConf
 
 from sketchpatch.data.mining import MiningConfig, augmentation_for, mine_patches, rotations
-from sketchpatch.training import fit_augmentation_to_style
+from sketchpatch.data.procedural import paired_exemplar
+from sketchpatch.data.style_source import StyleSource
+from sketchpatch.training import fit_augmentation_to_style, measured_orientation
 
 
 def test_relative_keeps_the_given_augmentation_and_fixed_keeps_only_the_half_turn():
@@ -48,3 +50,25 @@ def test_training_config_follows_the_style_orientation(caplog):
     cfg.data.mining.rotation_step, cfg.data.hybrid.flip = 8.0, True
     fit_augmentation_to_style(cfg)
     assert cfg.data.mining.rotation_step == 8.0 and cfg.data.hybrid.flip is True
+
+
+@pytest.mark.parametrize(
+    ("style", "expected"),
+    [("hatched", "fixed"), ("double", "relative"), ("beads", "relative")],
+)
+def test_auto_measures_the_orientation_on_the_exemplar_pair(style, expected, caplog):
+    styled, plain = paired_exemplar(style, 256, 6.0, 0)
+    source = StyleSource(style, [styled], [plain], aligned=True)
+    assert measured_orientation(source)[0] == expected
+    cfg = OmegaConf.create(
+        {
+            "style": {"orientation": "auto"},
+            "data": {"mining": {"rotation_step": 15.0}, "hybrid": {"flip": True}},
+        }
+    )
+    with caplog.at_level("INFO"):
+        fit_augmentation_to_style(cfg, source)
+    assert f"style.orientation=auto: {expected}" in caplog.text
+    assert cfg.data.mining.rotation_step == (180.0 if expected == "fixed" else 15.0)
+    # unpaired: nothing to measure against, the paper's case
+    assert measured_orientation(StyleSource(style, [styled]))[0] == "relative"

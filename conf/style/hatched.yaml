@@ -5,4 +5,6 @@ pattern: hatched
 size: 512          # exemplar canvas (px)
 stroke_width: 6    # plain stroke width of the exemplar (px)
 seed: 0
-orientation: fixed     # 45-degree hatching on the page: no rotations (but the half turn) or flips
+orientation: auto  # auto (measured on the exemplar pair) | relative: ornaments follow the
+                   # strokes (mining rotates the pairs) | fixed: fixed angles on the page
+                   # (e.g. hatching): no rotations but the half turn, no flips

@@ -4,5 +4,6 @@ kind: paired
 name: paired
 styled: ???
 plain: ???
-orientation: relative  # relative: ornaments follow the strokes (mining rotates the pairs) |
-                       # fixed: fixed angles on the page (hatching): no rotations or flips
+orientation: auto  # auto (measured on the exemplar pair) | relative: ornaments follow the
+                   # strokes (mining rotates the pairs) | fixed: fixed angles on the page
+                   # (e.g. hatching): no rotations but the half turn, no flips

@@ -8,5 +8,5 @@ fonts_dir: null
 charset: ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789
 canvas: 400        # px, square canvas per glyph
 cap_height: 200    # px
-orientation: relative  # relative: ornaments follow the strokes (mining rotates the pairs) |
-                       # fixed: fixed angles on the page (hatching): no rotations or flips
+orientation: auto  # auto = relative here (no plain exemplar to measure against) | relative:
+                   # ornaments follow the strokes | fixed: fixed angles on the page (hatching)

@@ -3,5 +3,5 @@
 kind: unpaired
 name: unpaired
 styled: ???
-orientation: relative  # relative: ornaments follow the strokes (mining rotates the pairs) |
-                       # fixed: fixed angles on the page (hatching): no rotations or flips
+orientation: auto  # auto = relative here (no plain exemplar to measure against) | relative:
+                   # ornaments follow the strokes | fixed: fixed angles on the page (hatching)

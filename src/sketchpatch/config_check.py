@@ -134,7 +134,7 @@ TRAIN_RULES: dict[str, Rule] = {
     "data.hybrid.rule": _choice("reference", "paper", "none"),
     "data.hybrid.delta": _int(0),
     "data.hybrid.flip": BOOL,
-    "style.orientation": _choice("relative", "fixed"),
+    "style.orientation": _choice("auto", "relative", "fixed"),
     "trainer.max_epochs": _int(-1, nullable=True),
     "trainer.max_steps": _int(-1),
     "trainer.log_every_n_steps": _int(1),

@@ -43,12 +43,12 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     """
     ckpt_path = check_resume(cfg.get("ckpt_path"), "st")
     L.seed_everything(int(cfg.seed), workers=True)
-    fit_augmentation_to_style(cfg)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     exemplars = load_exemplars(
         to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
     )
+    fit_augmentation_to_style(cfg, exemplars)
     if exemplars.paired:
         mining = MiningConfig(**to_container(cfg.data.mining))
         pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)

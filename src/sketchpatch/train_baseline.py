@@ -25,7 +25,6 @@ from omegaconf import DictConfig
 from sketchpatch.baselines.training import train_fscg, train_pbcg
 from sketchpatch.cli import command, exit_on_user_error
 from sketchpatch.config_utils import CONFIG_DIR
-from sketchpatch.training import fit_augmentation_to_style
 
 BASELINES = ("fscg", "pbcg")
 
@@ -38,8 +37,6 @@ def train_baseline(cfg: DictConfig) -> dict[str, Any]:
         ``<output_dir>/checkpoint.txt``.
     """
     L.seed_everything(int(cfg.seed), workers=True)
-    if "data" in cfg:
-        fit_augmentation_to_style(cfg)
     name = str(cfg.baseline)
     if name not in BASELINES:
         raise ValueError(f"unknown baseline {name!r}: choose one of {', '.join(BASELINES)}")

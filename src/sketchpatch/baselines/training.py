@@ -23,7 +23,7 @@ from sketchpatch.data.style_source import load_exemplars, whole_images
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import build_trainer, check_resume
+from sketchpatch.training import build_trainer, check_resume, fit_augmentation_to_style
 
 logger = logging.getLogger(__name__)
 
@@ -89,6 +89,7 @@ def train_pbcg(cfg: DictConfig) -> dict[str, Any]:
     exemplars = load_exemplars(
         to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
     )
+    fit_augmentation_to_style(cfg, exemplars)
     if exemplars.paired:
         assert exemplars.plain is not None
         mining = MiningConfig(**to_container(cfg.data.mining))
