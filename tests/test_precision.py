@@ -6,6 +6,7 @@ import logging
 import warnings
 
 import pytest
+import torch
 
 from sketchpatch import precision as P
 
@@ -55,6 +56,20 @@ def test_avx512_without_bf16_instructions_counts_as_slow(cpu) -> None:
     assert P.inference_precision("auto", "cpu") == "32"
 
 
+def test_x86_answer_needs_no_torch(cpu, monkeypatch) -> None:
+    # on x86 the flags alone decide: torch's oneDNN check is not asked (nor torch imported)
+    def refuse() -> bool:
+        raise AssertionError("torch asked on x86")
+
+    cpu(True, AMX)
+    monkeypatch.setattr(P, "_mkldnn_bf16_supported", refuse)
+    assert P.cpu_bf16_support().fast and "amx_bf16" in P.cpu_bf16_support().reason
+    cpu(True, AVX2)
+    monkeypatch.setattr(P, "_mkldnn_bf16_supported", refuse)
+    support = P.cpu_bf16_support()
+    assert not support.fast and "no native bf16" in support.reason and "AVX2" in support.reason
+
+
 def test_environment_override(cpu, monkeypatch) -> None:
     cpu(True, AMX)
     monkeypatch.setenv(P.CPU_BF16_ENV, "0")
@@ -99,15 +114,15 @@ def test_explicit_fp32_and_others_pass_through(cpu) -> None:
 
 
 def test_cuda_without_a_gpu_is_not_bf16(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(P.torch.cuda, "is_available", lambda: False)
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     assert not P.bf16_support("cuda").fast
     assert P.trainer_precision("auto", "gpu") == "32-true"
 
 
 def test_gpu_with_bf16(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(P.torch.cuda, "is_available", lambda: True)
-    monkeypatch.setattr(P.torch.cuda, "is_bf16_supported", lambda: True)
-    monkeypatch.setattr(P.torch.cuda, "get_device_name", lambda d=None: "TestGPU")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "is_bf16_supported", lambda: True)
+    monkeypatch.setattr(torch.cuda, "get_device_name", lambda d=None: "TestGPU")
     assert P.inference_precision("auto", "cuda") == "bf16"
     assert P.trainer_precision("auto", "auto") == "bf16-mixed"
 

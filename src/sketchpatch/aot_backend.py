@@ -33,6 +33,8 @@ from pathlib import Path
 import torch
 from torch import nn
 
+from sketchpatch.cpuinfo import cpu_flags
+
 logger = logging.getLogger(__name__)
 
 # Bump when the export recipe below changes: old packages then stop matching.
@@ -85,12 +87,7 @@ def weights_digest(module: nn.Module) -> str:
 
 def _cpu_isa() -> str:
     """torch's CPU capability plus the ISA flags that change the generated kernels."""
-    flags: set[str] = set()
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith(("flags", "Features")):
-                flags = set(line.split(":", 1)[1].split())
-                break
+    flags = cpu_flags() or set()
     return "+".join([torch.backends.cpu.get_cpu_capability(), *sorted(flags & set(_ISA_FLAGS))])
 
 

@@ -18,15 +18,15 @@ A benchmark's patches/s says how fast we are; this module says how fast the mach
 from __future__ import annotations
 
 import os
-import platform
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, Literal
 
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
+from sketchpatch.cpuinfo import cpu_flags as cpu_flag_set
+from sketchpatch.cpuinfo import cpu_model, isa_class
 from sketchpatch.precision import bf16_support
 
 PeakKind = Literal["matmul", "conv"]
@@ -41,48 +41,15 @@ BENCH_FLAGS = ("avx2", "avx512f", "avx512_bf16", "amx_bf16")
 
 
 # -- which machine ----------------------------------------------------------------------------
-def _cpuinfo_value(*keys: str) -> str | None:
-    """The first ``/proc/cpuinfo`` line starting with one of ``keys``: its value, or None."""
-    try:
-        text = Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return None
-    for line in text.splitlines():
-        if line.startswith(keys):
-            return line.split(":", 1)[1].strip()
-    return None
-
-
-def cpu_model() -> str:
-    """The CPU's ``model name`` from ``/proc/cpuinfo`` (else :func:`platform.processor`)."""
-    return _cpuinfo_value("model name") or platform.processor() or platform.machine()
-
-
 def all_cpu_flags() -> set[str]:
     """Every CPU feature flag of ``/proc/cpuinfo`` (empty where unreadable)."""
-    return set((_cpuinfo_value("flags", "Features") or "").split())
+    return cpu_flag_set() or set()
 
 
 def cpu_flags(wanted: tuple[str, ...] = BENCH_FLAGS) -> list[str]:
     """Which of the ``wanted`` instruction-set flags (bf16 speed depends on them) the CPU has."""
     have = all_cpu_flags()
     return [f for f in wanted if f in have]
-
-
-def isa_class(flags: set[str] | None = None) -> str:
-    """``"AMX"``, ``"AVX-512"``, ``"AVX2"`` or ``"other"``: the widest matrix / vector unit.
-
-    Args:
-        flags: CPU flags (default: this CPU's, :func:`all_cpu_flags`).
-    """
-    flags = all_cpu_flags() if flags is None else flags
-    if "amx_bf16" in flags or "amx_tile" in flags:
-        return "AMX"
-    if "avx512f" in flags:
-        return "AVX-512"
-    if "avx2" in flags:
-        return "AVX2"
-    return "other"
 
 
 def cpu_info() -> dict[str, Any]:

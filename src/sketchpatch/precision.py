@@ -5,6 +5,9 @@ instructions (AMX, AVX-512 BF16), but on a CPU without them (e.g. AVX2 only) PyT
 back to a reference convolution that is about 16x *slower* than fp32. ``auto`` therefore
 picks bf16 only where it is native. Names: inference uses ``bf16`` / ``32``, the Lightning
 Trainer ``bf16-mixed`` / ``32-true`` (any other Trainer precision passes through).
+
+On x86 (Linux) the CPU answer comes from ``/proc/cpuinfo`` alone, so a torch-free stylization
+(``backend=onnx``) decides ``auto`` without importing torch; elsewhere torch's oneDNN answers.
 """
 
 from __future__ import annotations
@@ -14,9 +17,12 @@ import logging
 import os
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
+from typing import TYPE_CHECKING
 
-import torch
+from sketchpatch import cpuinfo
+
+if TYPE_CHECKING:
+    import torch
 
 logger = logging.getLogger(__name__)
 
@@ -24,7 +30,6 @@ INFERENCE_PRECISIONS = ("auto", "bf16", "32")
 # Lightning's names for the two this project tunes for; others (16-mixed, 64-true, ...)
 # are passed through untouched
 TRAINER_BF16, TRAINER_FP32 = "bf16-mixed", "32-true"
-_NATIVE_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
 CPU_BF16_ENV = "SKETCHPATCH_CPU_BF16"
 
 
@@ -37,19 +42,14 @@ class BF16Support:
 
 
 def _cpu_flags() -> set[str] | None:
-    """The CPU feature flags of ``/proc/cpuinfo`` (Linux), or ``None`` where unreadable."""
-    try:
-        text = Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return None
-    for line in text.splitlines():
-        if line.startswith(("flags", "Features")):
-            return set(line.split(":", 1)[1].split())
-    return None
+    """The CPU feature flags (:func:`sketchpatch.cpuinfo.cpu_flags`), None where unreadable."""
+    return cpuinfo.cpu_flags()
 
 
 def _mkldnn_bf16_supported() -> bool:
     """torch's own answer: does oneDNN run bf16 natively on this CPU?"""
+    import torch
+
     try:
         return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
     except (AttributeError, RuntimeError):
@@ -58,29 +58,43 @@ def _mkldnn_bf16_supported() -> bool:
 
 @functools.cache
 def cpu_bf16_support() -> BF16Support:
-    """bf16 support of this CPU: torch's oneDNN check, and on x86 Linux also the native
-    bf16 instructions (AVX-512 without AVX-512 BF16 / AMX only emulates bf16).
-    ``SKETCHPATCH_CPU_BF16=0`` (or ``1``) overrides the answer, e.g. to run fp32 anyway or
-    to reproduce an AVX2-only machine's choice together with ``ONEDNN_MAX_CPU_ISA=AVX2``."""
+    """bf16 support of this CPU. On x86 Linux the native bf16 instructions decide (AMX or
+    AVX-512 BF16 in ``/proc/cpuinfo``; AVX-512 without them only emulates bf16), no torch
+    needed; elsewhere torch's oneDNN check. ``SKETCHPATCH_CPU_BF16=0`` (or ``1``) overrides
+    the answer, e.g. to run fp32 anyway or to reproduce an AVX2-only machine's choice together
+    with ``ONEDNN_MAX_CPU_ISA=AVX2``."""
     forced = os.environ.get(CPU_BF16_ENV, "").strip()
     if forced in ("0", "1"):
         return BF16Support(forced == "1", f"{CPU_BF16_ENV}={forced}")
+    flags = _cpu_flags()
+    if flags is not None and "avx2" in flags:  # x86: the bf16 instructions decide
+        native = cpuinfo.native_bf16_flags(flags)
+        if not native:
+            isa = cpuinfo.isa_class(flags)
+            return BF16Support(
+                False, f"CPU ({isa}) has no native bf16 (lacks AMX / AVX-512 BF16)"
+            )
+        return BF16Support(True, f"CPU has native bf16 ({', '.join(native)})")
+    import torch
+
     capability = torch.backends.cpu.get_cpu_capability()
     if not _mkldnn_bf16_supported():
         return BF16Support(False, f"CPU ({capability}) has no native bf16 in torch's oneDNN")
-    flags = _cpu_flags()
-    if flags is not None and "avx2" in flags:  # x86: ask for the bf16 instructions too
-        native = [f for f in _NATIVE_BF16_FLAGS if f in flags]
-        if not native:
-            return BF16Support(False, f"CPU ({capability}) lacks AMX / AVX-512 BF16")
-        return BF16Support(True, f"CPU has native bf16 ({', '.join(native)})")
     return BF16Support(True, f"CPU ({capability}) has native bf16 in torch's oneDNN")
+
+
+def device_type(device: str | torch.device) -> str:
+    """``"cuda"`` for ``cuda[:i]`` / ``gpu`` (or such a ``torch.device``), else ``"cpu"``."""
+    kind = getattr(device, "type", None) or str(device).split(":", 1)[0]
+    return "cuda" if kind in ("cuda", "gpu") else "cpu"
 
 
 def bf16_support(device: str | torch.device) -> BF16Support:
     """bf16 support of ``device`` (``cpu``, ``cuda[:i]``; anything else counts as CPU)."""
-    device = torch.device(device)
-    if device.type == "cuda":
+    if device_type(device) == "cuda":
+        import torch
+
+        device = torch.device("cuda" if str(device) == "gpu" else device)
         if torch.cuda.is_available() and torch.cuda.is_bf16_supported():
             return BF16Support(True, f"GPU {torch.cuda.get_device_name(device)} supports bf16")
         return BF16Support(False, "GPU without bf16 support")
@@ -132,6 +146,8 @@ def _accelerator_device(accelerator: str) -> str:
     """The torch device type Lightning will pick for ``accelerator``."""
     if accelerator in ("gpu", "cuda"):
         return "cuda"
-    if accelerator == "auto" and torch.cuda.is_available():
-        return "cuda"
+    if accelerator == "auto":
+        import torch
+
+        return "cuda" if torch.cuda.is_available() else "cpu"
     return "cpu"
