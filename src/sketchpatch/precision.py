@@ -71,9 +71,7 @@ def cpu_bf16_support() -> BF16Support:
         native = cpuinfo.native_bf16_flags(flags)
         if not native:
             isa = cpuinfo.isa_class(flags)
-            return BF16Support(
-                False, f"CPU ({isa}) has no native bf16 (lacks AMX / AVX-512 BF16)"
-            )
+            return BF16Support(False, f"CPU ({isa}) has no native bf16 (lacks AMX / AVX-512 BF16)")
         return BF16Support(True, f"CPU has native bf16 ({', '.join(native)})")
     import torch
 
