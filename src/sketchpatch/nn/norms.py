@@ -28,7 +28,7 @@ class InstanceNorm2d(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if x.is_contiguous():
-            return F.group_norm(x, x.shape[1], eps=self.eps)
+            return F.group_norm(x, self.num_features, eps=self.eps)
         return F.instance_norm(x, eps=self.eps)
 
     def extra_repr(self) -> str:
