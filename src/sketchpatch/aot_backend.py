@@ -33,13 +33,14 @@ from pathlib import Path
 import torch
 from torch import nn
 
+from sketchpatch import cache_dirs
 from sketchpatch.cpuinfo import cpu_flags
 
 logger = logging.getLogger(__name__)
 
 # Bump when the export recipe below changes: old packages then stop matching.
 RECIPE_VERSION = 1
-CACHE_ENV = "SKETCHPATCH_CACHE"
+CACHE_ENV = cache_dirs.CACHE_ENV
 PACKAGE_SUFFIX = ".pt2"
 # Inductor settings of a package build: weights frozen into the library (constant-folded,
 # prepacked where inductor can).
@@ -57,21 +58,13 @@ def have_cpp_compiler() -> bool:
 
 def user_cache_dir() -> Path:
     """``$SKETCHPATCH_CACHE``, else ``~/.cache/sketchpatch``, with an ``aot`` subfolder."""
-    root = os.environ.get(CACHE_ENV) or str(Path.home() / ".cache" / "sketchpatch")
-    return Path(root) / "aot"
+    return cache_dirs.user_cache_dir("aot")
 
 
 def cache_dir_for(checkpoint: str | Path | None) -> Path:
     """Where the packages of ``checkpoint`` live: ``<its folder>/.sketchpatch-aot`` when that
     folder is writable, else :func:`user_cache_dir` (also for ``None``)."""
-    if checkpoint is not None:
-        folder = Path(checkpoint).resolve().parent
-        target = folder / ".sketchpatch-aot"
-        if target.is_dir() and os.access(target, os.W_OK | os.X_OK):
-            return target
-        if not target.exists() and os.access(folder, os.W_OK | os.X_OK):
-            return target
-    return user_cache_dir()
+    return cache_dirs.cache_dir_for(checkpoint, "aot")
 
 
 def weights_digest(module: nn.Module) -> str:

@@ -6,9 +6,12 @@ Convention: ``float32`` arrays ``(C, H, W)`` in ``[0, 1]``, ink = 1, paper = 0.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
+
+if TYPE_CHECKING:  # torch only for the tensor helpers: numpy-only callers never import it
+    import torch
 
 # Reference behaviour: a pixel counts as ink above 50 / 255 on the inverted image when
 # cropping (the reference implementation's image conventions).
@@ -73,6 +76,8 @@ def from_uint8(ink: np.ndarray) -> np.ndarray:
 
 def to_net(ink: torch.Tensor) -> torch.Tensor:
     """Ink in ``[0, 1]`` (or uint8 ink = 255) -> network range ``[-1, 1]`` (ink = +1)."""
+    import torch  # already imported by whoever holds a tensor
+
     if ink.dtype == torch.uint8:
         return ink.float().div_(127.5).sub_(1.0)
     return ink * 2.0 - 1.0

@@ -15,15 +15,15 @@ from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
-from torch import nn
 
 from sketchpatch.inference.sketch import StylizeResult
 
-if TYPE_CHECKING:  # Lightning is imported only where a Trainer runs
+if TYPE_CHECKING:  # Lightning is imported only where a Trainer runs, torch where a method needs it
     import lightning as L
+    import torch
+    from torch import nn
 
-ApplyFn = Callable[[np.ndarray, torch.device], StylizeResult]
+ApplyFn = Callable[[np.ndarray, "torch.device | str"], StylizeResult]
 
 
 class StylizeMethod:
@@ -43,6 +43,8 @@ class StylizeMethod:
             autograd, e.g. NST optimising pixels).
         trainer: run through ``Trainer.predict`` (False: a plain loop in this process, with
             ``apply`` placing its own networks on the device).
+        needs_torch: ``apply`` runs torch (False: an ONNX Runtime ST translator; the plain
+            loop then sets no torch context and passes the device as a string).
     """
 
     def __init__(
@@ -57,6 +59,7 @@ class StylizeMethod:
         cropped: bool = False,
         inference_mode: bool = True,
         trainer: bool = True,
+        needs_torch: bool = True,
     ) -> None:
         self.name, self.stylize_fn, self.channels = name, apply, channels
         self.networks = dict(networks or {})
@@ -64,8 +67,11 @@ class StylizeMethod:
         self.manifest = dict(manifest or {"method": name})
         self.expected_by = expected_by or f"method {name}"
         self.cropped, self.inference_mode, self.trainer = cropped, inference_mode, trainer
+        self.needs_torch = needs_torch
 
-    def predict(self, batch: list[dict[str, Any]], device: torch.device) -> list[dict[str, Any]]:
+    def predict(
+        self, batch: list[dict[str, Any]], device: torch.device | str
+    ) -> list[dict[str, Any]]:
         """Stylize every item ``{"stem", "path", "ink" (C, H, W)}`` (or pass its ``error`` on).
 
         Returns:
@@ -94,6 +100,7 @@ class StylizeMethod:
 def _module_class() -> type[L.LightningModule]:
     """The LightningModule class (built on first use: importing Lightning takes seconds)."""
     import lightning as L
+    from torch import nn
 
     class StylizeModule(L.LightningModule):
         """Inference-only module running a :class:`StylizeMethod` per sketch."""

@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 from PIL import Image
-from torch.utils.data import Dataset
 
 from sketchpatch.data import io
 from sketchpatch.data.procedural import apply_style
@@ -27,11 +26,12 @@ from sketchpatch.quilting.render import order_image, save_gif
 logger = logging.getLogger(__name__)
 
 
-class SketchFiles(Dataset):
+class SketchFiles:
     """Sketch files as items ``{"stem", "path", "ink" (C, H, W) float32}`` or ``{"error"}``.
 
     A file that cannot be read yields an item with an ``error`` message instead of raising,
-    so that one bad file of a folder does not stop the others.
+    so that one bad file of a folder does not stop the others. A map-style dataset (length
+    and indexing) for ``DataLoader``, without importing torch.
     """
 
     def __init__(

@@ -6,19 +6,22 @@ Every training module writes ``checkpoint["sketchpatch"]``: a dict of primitives
      "generator": {...ResnetGenerator kwargs...}, "exemplar_stroke_width": 6.1,
      "style": "hatched", "version": 1}
 
-It loads with ``torch.load(weights_only=True)``.
+It loads with ``torch.load(weights_only=True)``. torch is imported by the functions that
+read or write one, not by this module (:class:`CheckpointError` is needed torch-free).
 """
 
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 
-from sketchpatch.nn import ResnetGenerator
+if TYPE_CHECKING:
+    import torch
+
+    from sketchpatch.nn import ResnetGenerator
 
 CHECKPOINT_VERSION = 1
 
@@ -32,6 +35,8 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"{path}: checkpoint not found")
+    import torch
+
     try:
         with warnings.catch_warnings():  # torch warns about pickle protocols: noise here
             warnings.simplefilter("ignore")
@@ -71,6 +76,8 @@ def load_generator(
     Returns:
         ``(generator in eval mode on CPU, metadata dict)``.
     """
+    from sketchpatch.nn import ResnetGenerator
+
     ckpt = read_checkpoint(path)
     meta = dict(ckpt["sketchpatch"])
     if meta.get("kind") != kind:
@@ -95,6 +102,10 @@ def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any]
         CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do not
             fit the stored network.
     """
+    import torch
+
+    from sketchpatch.nn import ResnetGenerator
+
     ckpt = read_checkpoint(path)
     meta = dict(ckpt["sketchpatch"])
     if meta.get("kind") != "st":
@@ -162,6 +173,8 @@ def write_inference_checkpoint(
     """Write ``{"sketchpatch": meta, "state_dict": state}`` (``generator.*`` weights and an
     optional uint8 ``seed_patch``) to ``dst`` atomically (its folder is created); it loads
     like any checkpoint, with ``weights_only=True``. Returns ``dst`` as a ``Path``."""
+    import torch
+
     dst = Path(dst)
     dst.parent.mkdir(parents=True, exist_ok=True)
     tmp = dst.with_name(f".{dst.name}.tmp")

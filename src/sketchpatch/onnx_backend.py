@@ -1,0 +1,384 @@
+"""ONNX Runtime translator: an ST checkpoint's generator exported once to ONNX, run without torch.
+
+Importing torch takes about 1.4 s, more than a whole small stylization. An ONNX file holds
+the generator *and* everything the stylizer reads from the checkpoint (the ``sketchpatch``
+metadata as JSON, the orientation seed patch, the parameter and FLOP counts) in its
+``metadata_props``, so a process that finds one runs with ``onnxruntime`` alone.
+
+The graph maps ink to ink: ``(N, C, p, p)`` float32 in [0, 1] (ink = 1) in, the same out
+(the [-1, 1] network range is converted inside, as :mod:`sketchpatch.ink` does), float32
+throughout (opset 17, a dynamic batch dimension).
+
+One file per checkpoint, named after a hash of the checkpoint file's bytes (so a changed
+checkpoint gets a new file and a stale one is never used) and built once, with torch and the
+``onnx`` package: into ``.sketchpatch-onnx/`` beside the checkpoint when that folder is
+writable, else into the user cache (:mod:`sketchpatch.cache_dirs`). ``<stem>.onnx`` right
+beside ``<stem>.ckpt`` is used too when it records the same hash: how the shipped models
+come with theirs (:func:`export_checkpoint_onnx`).
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import hashlib
+import importlib.util
+import json
+import logging
+import os
+import sys
+import tempfile
+import time
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sketchpatch import cache_dirs
+from sketchpatch.models.checkpoint import CheckpointError
+
+if TYPE_CHECKING:
+    from torch import nn
+
+    from sketchpatch.quilting.quilt import Translator
+
+logger = logging.getLogger(__name__)
+
+# Bump when the export recipe changes: old files then stop matching.
+RECIPE_VERSION = 1
+OPSET = 17
+SUFFIX = ".onnx"
+INPUT, OUTPUT = "ink", "styled"
+META_KEY = "sketchpatch.meta"  # the checkpoint's ``sketchpatch`` dict, JSON
+SEED_KEY = "sketchpatch.seed_patch"  # {"shape": [C, p, p], "uint8": base64}
+DIGEST_KEY = "sketchpatch.checkpoint_blake2b"  # hash of the checkpoint file's bytes
+RECIPE_KEY = "sketchpatch.recipe"
+PARAMETERS_KEY = "sketchpatch.parameters"
+FLOPS_KEY = "sketchpatch.flops_per_patch"  # forward FLOPs of one patch (2 per multiply-add)
+
+
+class OnnxExportError(RuntimeError):
+    """The generator could not be exported (no ``onnx`` package, an exporter error, no
+    writable cache folder)."""
+
+
+def onnxruntime_available() -> bool:
+    """Whether ``onnxruntime`` can be imported (checked without importing it)."""
+    if "onnxruntime" in sys.modules:
+        return sys.modules["onnxruntime"] is not None
+    try:
+        return importlib.util.find_spec("onnxruntime") is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def checkpoint_digest(path: str | os.PathLike[str]) -> str:
+    """Hex blake2b digest (16 bytes) of a file's bytes."""
+    h = hashlib.blake2b(digest_size=16)
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def onnx_file_name(checkpoint: str | os.PathLike[str], digest: str) -> str:
+    """``<checkpoint stem>-<digest>-r<recipe>.onnx``: the cache file of a checkpoint."""
+    stem = "".join(c if c.isalnum() or c in "-_." else "_" for c in Path(checkpoint).stem)
+    return f"{stem or 'generator'}-{digest}-r{RECIPE_VERSION}{SUFFIX}"
+
+
+def cache_dir_for(checkpoint: str | os.PathLike[str] | None) -> Path:
+    """``<checkpoint's folder>/.sketchpatch-onnx`` when writable, else the user cache."""
+    return cache_dirs.cache_dir_for(checkpoint, "onnx")
+
+
+# -- reading ----------------------------------------------------------------------------------
+@dataclass
+class OnnxModel:
+    """An exported generator opened in ONNX Runtime, with what its file records.
+
+    Attributes:
+        session: the ``onnxruntime.InferenceSession`` (CPU).
+        meta: the checkpoint's ``sketchpatch`` metadata.
+        seed_patch: ``(C, p, p)`` float32 ink in [0, 1] (all zero: the checkpoint had none).
+        checkpoint_digest: hash of the checkpoint it was exported from ("" where unknown).
+        parameters: the generator's parameter count.
+        flops_per_patch: forward FLOPs of one patch (2 per multiply-add).
+        path: the file, or None for an in-memory export.
+    """
+
+    session: Any
+    meta: dict[str, Any]
+    seed_patch: np.ndarray
+    checkpoint_digest: str
+    parameters: int
+    flops_per_patch: int
+    path: Path | None = None
+
+    def translator(self) -> Translator:
+        """``translate(hybrids (N, C, p, p) float32 ink in [0, 1]) -> same shape and range``."""
+        run = self.session.run
+
+        def translate(hybrids: np.ndarray) -> np.ndarray:
+            x = np.ascontiguousarray(hybrids, dtype=np.float32)
+            if len(x) == 0:
+                return x.copy()
+            return run([OUTPUT], {INPUT: x})[0]
+
+        return translate
+
+
+def session_threads() -> int:
+    """ONNX Runtime's intra-op threads: ``$OMP_NUM_THREADS`` as torch reads it, else 0
+    (ONNX Runtime's default, one per physical core)."""
+    try:
+        return max(0, int(os.environ.get("OMP_NUM_THREADS", "0")))
+    except ValueError:
+        return 0
+
+
+def open_onnx(source: str | os.PathLike[str] | bytes, threads: int | None = None) -> OnnxModel:
+    """Open an ONNX file of :func:`export_onnx` (or its bytes) in ONNX Runtime, no torch.
+
+    Args:
+        source: the file, or the serialized model.
+        threads: intra-op threads (None: :func:`session_threads`).
+
+    Raises:
+        ValueError: not a readable ONNX model, or one without sketchpatch metadata.
+    """
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = session_threads() if threads is None else threads
+    options.inter_op_num_threads = 1
+    options.log_severity_level = 3  # errors only
+    where = source if isinstance(source, bytes) else str(source)
+    try:
+        session = ort.InferenceSession(
+            where, sess_options=options, providers=["CPUExecutionProvider"]
+        )
+    except Exception as err:  # noqa: BLE001 - ONNX Runtime raises its own exception types
+        raise ValueError(f"not a loadable ONNX model ({str(err).splitlines()[0][:160]})") from None
+    props = session.get_modelmeta().custom_metadata_map
+    if META_KEY not in props or SEED_KEY not in props:
+        raise ValueError("an ONNX model without sketchpatch metadata")
+    seed = json.loads(props[SEED_KEY])
+    raw = np.frombuffer(base64.b64decode(seed["uint8"]), np.uint8)
+    return OnnxModel(
+        session=session,
+        meta=json.loads(props[META_KEY]),
+        seed_patch=raw.reshape(seed["shape"]).astype(np.float32) / 255.0,
+        checkpoint_digest=props.get(DIGEST_KEY, ""),
+        parameters=int(props.get(PARAMETERS_KEY, 0)),
+        flops_per_patch=int(props.get(FLOPS_KEY, 0)),
+        path=None if isinstance(source, bytes) else Path(source),
+    )
+
+
+def candidates(checkpoint: Path, digest: str) -> list[Path]:
+    """Where the ONNX file of ``checkpoint`` may be: ``<stem>.onnx`` beside it (shipped
+    models), its cache folder, the user cache."""
+    name = onnx_file_name(checkpoint, digest)
+    paths = [checkpoint.with_suffix(SUFFIX), cache_dir_for(checkpoint) / name]
+    paths.append(cache_dirs.user_cache_dir("onnx") / name)
+    return list(dict.fromkeys(paths))
+
+
+def load_cached(checkpoint: str | os.PathLike[str], digest: str | None = None) -> OnnxModel | None:
+    """The ONNX file exported from exactly this checkpoint file, opened; None where there is
+    none (a file of another hash or recipe, or an unreadable one, is skipped). No torch.
+
+    Raises:
+        CheckpointError: the checkpoint does not exist.
+    """
+    checkpoint = Path(checkpoint)
+    if not checkpoint.is_file():
+        raise CheckpointError(f"{checkpoint}: checkpoint not found")
+    digest = digest or checkpoint_digest(checkpoint)
+    for path in candidates(checkpoint, digest):
+        if not path.is_file():
+            continue
+        try:
+            model = open_onnx(path)
+        except ValueError as err:
+            logger.warning("ONNX file %s skipped: %s", path, err)
+            continue
+        if model.checkpoint_digest == digest and _recipe(model) == RECIPE_VERSION:
+            logger.info("ONNX file loaded: %s", path)
+            return model
+    return None
+
+
+def _recipe(model: OnnxModel) -> int:
+    props = model.session.get_modelmeta().custom_metadata_map
+    return int(props.get(RECIPE_KEY, -1))
+
+
+def load_or_export(checkpoint: str | os.PathLike[str]) -> OnnxModel:
+    """The ONNX model of an ST checkpoint: its cached file (no torch), exported first if none
+    matches (torch and ``onnx`` needed, once per checkpoint).
+
+    Raises:
+        CheckpointError: missing, unreadable or not an ST checkpoint.
+        OnnxExportError: the export failed.
+    """
+    checkpoint = Path(checkpoint)
+    digest = checkpoint_digest(checkpoint) if checkpoint.is_file() else ""
+    model = load_cached(checkpoint, digest or None)
+    if model is not None:
+        return model
+    from sketchpatch.models.checkpoint import load_st_generator
+
+    generator, meta, seed = load_st_generator(checkpoint)
+    logger.info("exporting %s to ONNX (once per checkpoint)", checkpoint)
+    data = onnx_bytes(generator, meta, seed, checkpoint_digest=digest)
+    name = onnx_file_name(checkpoint, digest)
+    for folder in dict.fromkeys([cache_dir_for(checkpoint), cache_dirs.user_cache_dir("onnx")]):
+        try:
+            path = _write_atomic(folder / name, data)
+        except OSError as err:
+            logger.warning("cannot write the ONNX file into %s (%s)", folder, err)
+            continue
+        return open_onnx(path)
+    raise OnnxExportError(f"{checkpoint}: no writable folder for its ONNX file")
+
+
+# -- writing (torch) --------------------------------------------------------------------------
+def onnx_bytes(
+    generator: nn.Module,
+    meta: Mapping[str, Any],
+    seed_patch: np.ndarray | None = None,
+    *,
+    checkpoint_digest: str = "",
+) -> bytes:
+    """Export ``generator`` as a serialized ONNX model, ink to ink, with the metadata.
+
+    Args:
+        generator: maps ``(N, C, p, p)`` in [-1, 1] (ink = +1) to the same shape (copied).
+        meta: the checkpoint's ``sketchpatch`` dict (``channels``, ``patch_size``, ...).
+        seed_patch: ``(C, p, p)`` ink in [0, 1] (float) or 0..255 (uint8), or None.
+        checkpoint_digest: :func:`checkpoint_digest` of the checkpoint file ("" for none).
+
+    Raises:
+        OnnxExportError: no ``onnx`` package, or the exporter failed.
+    """
+    import copy
+    import io
+
+    import torch
+
+    from sketchpatch.ink import from_net, to_net
+    from sketchpatch.perf import model_flops
+
+    try:
+        import onnx
+    except ImportError as err:
+        raise OnnxExportError(f"exporting to ONNX needs the onnx package ({err})") from None
+
+    class InkForward(torch.nn.Module):
+        """The generator between ink images: [0, 1] in, [0, 1] out."""
+
+        def __init__(self, net: nn.Module) -> None:
+            super().__init__()
+            self.net = net
+
+        def forward(self, x: torch.Tensor) -> torch.Tensor:
+            return from_net(self.net(to_net(x)))
+
+    net = copy.deepcopy(generator).float().cpu().eval()
+    channels, patch = int(meta["channels"]), int(meta["patch_size"])
+    example = torch.zeros(2, channels, patch, patch)
+    buffer = io.BytesIO()
+    try:
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the exporter's deprecation notes
+            torch.onnx.export(
+                InkForward(net).eval(),
+                (example,),
+                buffer,
+                dynamo=False,
+                input_names=[INPUT],
+                output_names=[OUTPUT],
+                dynamic_axes={INPUT: {0: "n"}, OUTPUT: {0: "n"}},
+                opset_version=OPSET,
+            )
+    except Exception as err:  # noqa: BLE001 - the exporter raises many kinds
+        raise OnnxExportError(f"ONNX export failed ({str(err).splitlines()[0][:160]})") from None
+    if seed_patch is None:
+        seed = np.zeros((channels, patch, patch), np.uint8)
+    elif seed_patch.dtype == np.uint8:
+        seed = np.ascontiguousarray(seed_patch)
+    else:
+        seed = np.clip(np.rint(np.asarray(seed_patch) * 255), 0, 255).astype(np.uint8)
+    props = {
+        META_KEY: json.dumps(dict(meta), sort_keys=True, default=str),
+        SEED_KEY: json.dumps(
+            {"shape": list(seed.shape), "uint8": base64.b64encode(seed.tobytes()).decode()}
+        ),
+        DIGEST_KEY: checkpoint_digest,
+        RECIPE_KEY: str(RECIPE_VERSION),
+        PARAMETERS_KEY: str(sum(p.numel() for p in net.parameters())),
+        FLOPS_KEY: str(model_flops(net, example[:1])),
+    }
+    model = onnx.load_from_string(buffer.getvalue())
+    for key, value in props.items():
+        entry = model.metadata_props.add()
+        entry.key, entry.value = key, value
+    model.producer_name = "sketchpatch"
+    model.doc_string = "sketchpatch ST generator: ink (N, C, p, p) in [0, 1] -> styled ink"
+    return model.SerializeToString()
+
+
+def _write_atomic(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file beside it (folders created)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=SUFFIX, prefix=f".{path.stem}-", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide a shared cache from other users
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+    return path
+
+
+def export_onnx(
+    generator: nn.Module,
+    meta: Mapping[str, Any],
+    seed_patch: np.ndarray | None,
+    path: str | os.PathLike[str],
+    *,
+    checkpoint_digest: str = "",
+) -> Path:
+    """Write :func:`onnx_bytes` to ``path`` atomically; returns ``path``."""
+    start = time.perf_counter()
+    data = onnx_bytes(generator, meta, seed_patch, checkpoint_digest=checkpoint_digest)
+    path = _write_atomic(Path(path), data)
+    logger.info("ONNX file written in %.1f s: %s", time.perf_counter() - start, path)
+    return path
+
+
+def export_checkpoint_onnx(
+    checkpoint: str | os.PathLike[str], dst: str | os.PathLike[str] | None = None
+) -> Path:
+    """Export an ST checkpoint's generator to ``dst`` (default ``<stem>.onnx`` beside it,
+    where :func:`load_cached` looks first): how the shipped models get their ONNX files.
+
+    Raises:
+        CheckpointError: not a readable ST checkpoint.
+        OnnxExportError: the export failed.
+    """
+    from sketchpatch.models.checkpoint import load_st_generator
+
+    checkpoint = Path(checkpoint)
+    generator, meta, seed = load_st_generator(checkpoint)
+    target = checkpoint.with_suffix(SUFFIX) if dst is None else Path(dst)
+    return export_onnx(
+        generator, meta, seed, target, checkpoint_digest=checkpoint_digest(checkpoint)
+    )
