@@ -166,7 +166,7 @@ def test_bad_settings_models_and_backends_raise(tmp_path, tiny_ckpt, sketch_u8):
     with pytest.raises(CheckpointError, match="not found"):
         Stylizer.from_checkpoint(tmp_path / "missing.ckpt")
     with pytest.raises(ValueError, match="backend must be one of"):
-        Stylizer.from_checkpoint(tiny_ckpt, backend="onnx")
+        Stylizer.from_checkpoint(tiny_ckpt, backend="tflite")
     with pytest.raises(ValueError, match=r"ink must be \(1, H, W\)"):
         stylizer.stylize_ink(np.zeros((3, 8, 8), np.float32), QuiltSettings())
 

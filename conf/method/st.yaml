@@ -8,6 +8,8 @@ stylizer:
   style: ${oc.select:style.name,null}
   compile: ${compile}
   backend: ${backend}
+  device: ${device}          # the run's device and precision: backend=auto chooses by them
+  precision: ${precision}
   settings:
     order: ${order.name}
     seed: ${oc.select:order.seed,0}

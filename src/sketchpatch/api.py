@@ -37,28 +37,33 @@ Example (an untrained tiny model, so the strokes come out as noise; use
 
 from __future__ import annotations
 
+import logging
 import os
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 from PIL import Image
-from torch import nn
 
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data import io
+from sketchpatch.device import device_type
+from sketchpatch.inference.backend_choice import BACKENDS, choose_backend, onnxruntime_available
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
-from sketchpatch.inference.translator import TRANSLATOR_BACKENDS, torch_translator
 from sketchpatch.ink import to_paper
-from sketchpatch.models.checkpoint import (
-    CHECKPOINT_VERSION,
-    load_st_generator,
-    write_inference_checkpoint,
-)
+from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
 from sketchpatch.precision import inference_precision
 from sketchpatch.quilting.grid import PATCH_SIZE
+
+if TYPE_CHECKING:  # torch is imported where a torch backend runs, not for ONNX
+    import torch
+    from torch import nn
+
+    from sketchpatch.onnx_backend import OnnxModel
+
+logger = logging.getLogger(__name__)
 
 # the translator backend when none is given: the command line's default too (conf/stylize.yaml)
 BACKEND_ENV = "SKETCHPATCH_BACKEND"
@@ -70,6 +75,7 @@ DEFAULT_BACKEND = "auto"
 AOT_MIN_PARAMETERS = 2_000_000
 
 ImageInput = str | os.PathLike[str] | Image.Image | np.ndarray
+Loaded = tuple[Any, dict[str, Any], np.ndarray]  # (generator, meta, seed patch)
 
 
 @dataclass
@@ -119,7 +125,8 @@ class Stylizer:
 
     Args:
         generator: maps ``(N, C, p, p)`` in [-1, 1] (ink = +1) to the same shape, e.g. a
-            :class:`~sketchpatch.nn.ResnetGenerator`.
+            :class:`~sketchpatch.nn.ResnetGenerator`; None with ``onnx_model`` (read from
+            ``checkpoint`` on first access of :attr:`generator`).
         meta: the checkpoint's metadata (``channels``, ``patch_size``, ``generator``,
             ``exemplar_stroke_width``, ``style``, ``style_info``); missing keys are taken
             from ``generator`` or left empty.
@@ -127,21 +134,29 @@ class Stylizer:
             ``seed_orientation=True``), or None.
         checkpoint: the file it was read from (AOT packages are cached beside it).
         device: ``"auto"`` (a GPU if there is one), ``"cpu"``, ``"gpu"`` / ``"cuda"``, or a
-            ``torch.device``.
+            ``torch.device`` (``backend="onnx"``: the CPU, kept as the string ``"cpu"``).
         precision: ``"auto"`` (bf16 where native), ``"bf16"`` or ``"32"``; None: whatever
             autocast the caller has active (how the command line runs it).
-        backend: translator backend, ``"auto"`` (default: ``"aot"`` for generators of at
-            least :data:`AOT_MIN_PARAMETERS` parameters, else ``"eager"``), ``"eager"``,
-            ``"compile"`` or ``"aot"`` (see
+        backend: translator backend, ``"auto"`` (default: ``"aot"`` for float32 generators
+            of at least :data:`AOT_MIN_PARAMETERS` parameters, else ``"eager"``; from a
+            checkpoint it may pick ``"onnx"``, see :meth:`from_checkpoint`), ``"onnx"`` (ONNX
+            Runtime on the CPU, float32, :mod:`sketchpatch.onnx_backend`; a generator given
+            here is exported in memory), ``"eager"``, ``"compile"`` or ``"aot"`` (see
             :func:`~sketchpatch.inference.translator.torch_translator`); None:
             ``$SKETCHPATCH_BACKEND``, else ``"auto"`` (``aot``: a package built once per
             checkpoint and machine, about a minute at the paper's size, then loaded in under
             a second).
+        onnx_model: the opened ONNX file of ``backend="onnx"`` (its meta and seed patch are
+            the checkpoint's).
+
+    Raises:
+        ValueError: an unknown backend, or ``backend="onnx"`` on a GPU.
+        ConfigError: ``backend="onnx"`` without ``onnxruntime`` installed.
     """
 
     def __init__(
         self,
-        generator: nn.Module,
+        generator: nn.Module | None,
         meta: Mapping[str, Any] | None = None,
         seed_patch: np.ndarray | None = None,
         *,
@@ -149,43 +164,114 @@ class Stylizer:
         device: str | torch.device = "auto",
         precision: str | None = "auto",
         backend: str | None = None,
+        onnx_model: OnnxModel | None = None,
     ) -> None:
-        backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
+        backend = requested_backend(backend)
+        if generator is None and onnx_model is None:
+            raise ValueError("Stylizer needs a generator or an ONNX model")
+        if backend == "auto" and onnx_model is not None:
+            backend = "onnx"
         if backend == "auto":  # aot pays off for large fp32 generators only (see _translator)
             size = sum(p.numel() for p in generator.parameters())
             fp32 = precision is not None and inference_precision(precision, "cpu") == "32"
             backend = "aot" if size >= AOT_MIN_PARAMETERS and fp32 else "eager"
-        if backend not in TRANSLATOR_BACKENDS:
-            allowed = ("auto", *TRANSLATOR_BACKENDS)
-            raise ValueError(f"backend must be one of {allowed}, got {backend!r}")
-        self.generator = generator.eval()
-        self.meta = dict(meta or {})
-        self.meta.setdefault("channels", _in_channels(generator))
+        self._generator = None if generator is None else generator.eval()
+        self.meta = dict(meta or (onnx_model.meta if onnx_model is not None else {}))
+        if "channels" not in self.meta:
+            self.meta["channels"] = _in_channels(generator)
         self.meta.setdefault("patch_size", PATCH_SIZE)
         self.channels, self.patch_size = int(self.meta["channels"]), int(self.meta["patch_size"])
+        if seed_patch is None and onnx_model is not None:
+            seed_patch = onnx_model.seed_patch
         self.seed_patch = seed_patch if seed_patch is not None and seed_patch.any() else None
         self.checkpoint = None if checkpoint is None else str(checkpoint)
-        self.device = _device(device)
         self.precision, self.backend = precision, backend
+        if backend == "onnx":
+            if str(device) != "auto" and device_type(device) != "cpu":
+                raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
+            if onnx_model is None:  # a generator given here: exported in memory
+                from sketchpatch.config_check import require_onnxruntime
+                from sketchpatch.onnx_backend import onnx_bytes, open_onnx
+
+                require_onnxruntime()
+                onnx_model = open_onnx(onnx_bytes(generator, self.meta, self.seed_patch))
+            self.device: Any = "cpu"
+        else:
+            self.device = _device(device)
+        self.onnx_model = onnx_model
         # one translator per (device, dtype, batch cap), built on first use: a compiled or
         # AOT one keeps its graphs / package
-        self._translators: dict[tuple[torch.device, torch.dtype | None, int], Any] = {}
+        # (ONNX: one, under "onnx")
+        self._translators: dict[Any, Any] = {}
 
     # -- loading ---------------------------------------------------------------------------
+    @property
+    def generator(self) -> nn.Module:
+        """The torch generator (read from the checkpoint on first access where an ONNX file
+        was loaded instead)."""
+        if self._generator is None:
+            from sketchpatch.models.checkpoint import load_st_generator
+
+            if self.checkpoint is None:
+                raise ValueError("this Stylizer holds an ONNX model only, and no checkpoint")
+            self._generator = load_st_generator(self.checkpoint)[0]
+        return self._generator
+
     @classmethod
-    def from_checkpoint(cls, path: str | os.PathLike[str], **kwargs: Any) -> Stylizer:
+    def from_checkpoint(
+        cls,
+        path: str | os.PathLike[str],
+        *,
+        device: str | torch.device = "auto",
+        precision: str | None = "auto",
+        backend: str | None = None,
+        patches: int | None = None,
+        run_precision: str | None = None,
+    ) -> Stylizer:
         """The generator of an ST checkpoint (``last.ckpt`` of a training run).
+
+        ``backend="onnx"`` loads the checkpoint's ONNX file (no torch), exporting it once
+        first where there is none (:func:`sketchpatch.onnx_backend.load_or_export`; eager
+        torch with a warning where that fails). ``backend="auto"`` takes ONNX on a CPU when
+        ``onnxruntime`` is installed and either the precision is float32 or the run is small
+        enough that the torch import it saves outweighs its slower patches
+        (:func:`sketchpatch.inference.backend_choice.choose_backend`, one INFO line says
+        which and why); otherwise as :class:`Stylizer` does.
 
         Args:
             path: the checkpoint.
-            **kwargs: ``device``, ``precision``, ``backend`` (see :class:`Stylizer`).
+            device, precision, backend: see :class:`Stylizer`.
+            patches: the run's estimated patch count (``auto``'s choice; None: unknown).
+            run_precision: the precision the caller's autocast runs in where ``precision`` is
+                None (the command line's ``precision=``), for ``auto``'s choice.
 
         Raises:
             CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do
                 not fit the stored network.
+            ConfigError: ``backend="onnx"`` without ``onnxruntime``.
         """
-        generator, meta, seed = load_st_generator(path)
-        return cls(generator, meta, seed, checkpoint=path, **kwargs)
+        backend = requested_backend(backend)
+        torch_imported = "torch" in sys.modules
+        model, loaded = None, None
+        if backend == "onnx":
+            from sketchpatch.config_check import require_onnxruntime
+
+            require_onnxruntime()
+            model = _load_onnx(path)
+            backend = "onnx" if model is not None else "eager"
+        elif backend == "auto":
+            wanted = str(precision if precision is not None else (run_precision or "auto"))
+            model, loaded = _auto_onnx(path, device, wanted, patches, torch_imported)
+        kwargs = {"checkpoint": path, "device": device, "precision": precision}
+        if model is not None:
+            return cls(None, model.meta, model.seed_patch, backend="onnx", onnx_model=model,
+                       **kwargs)  # fmt: skip
+        if loaded is None:
+            from sketchpatch.models.checkpoint import load_st_generator
+
+            loaded = load_st_generator(path)
+        generator, meta, seed = loaded
+        return cls(generator, meta, seed, backend=backend, **kwargs)
 
     @classmethod
     def from_pretrained(cls, style: str, **kwargs: Any) -> Stylizer:
@@ -214,6 +300,10 @@ class Stylizer:
         }
         if "generator" not in meta:
             raise ValueError("save: meta has no 'generator' (the network's keyword arguments)")
+        import torch
+
+        from sketchpatch.models.checkpoint import write_inference_checkpoint
+
         state = {
             f"generator.{k}": v.detach().cpu() for k, v in self.generator.state_dict().items()
         }
@@ -296,21 +386,37 @@ class Stylizer:
         Args:
             ink: ``(C, H, W)`` float32 in [0, 1], ink = 1, C = the model's channels.
             settings: cutting, ordering and stitching settings.
-            device: where to run (None: the stylizer's device).
+            device: where to run (None: the stylizer's device; ``backend="onnx"``: the CPU).
 
         Returns:
             The :class:`~sketchpatch.inference.sketch.StylizeResult` (``styled`` is ink = 1).
         """
         if ink.ndim != 3 or ink.shape[0] != self.channels:
             raise ValueError(f"ink must be ({self.channels}, H, W), not {ink.shape}")
-        device = self.device if device is None else torch.device(device)
-        translate = self._translator(device, self._autocast_dtype(device), settings.max_batch)
+        if self.onnx_model is not None:
+            if device is not None and device_type(device) != "cpu":
+                raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
+            translate = self._onnx_translator()
+        else:
+            import torch
+
+            device = self.device if device is None else torch.device(device)
+            dtype = self._autocast_dtype(device)
+            translate = self._translator(device, dtype, settings.max_batch)
         width = float(self.meta.get("exemplar_stroke_width", 0.0))
         return stylize_array(
             ink, translate, settings, self.patch_size, width, seed_patch=self.seed_patch
         )
 
+    def _onnx_translator(self) -> Any:
+        if "onnx" not in self._translators:
+            self._translators.clear()
+            self._translators["onnx"] = self.onnx_model.translator()
+        return self._translators["onnx"]
+
     def _autocast_dtype(self, device: torch.device) -> torch.dtype | None:
+        import torch
+
         if self.precision is None:
             if torch.is_autocast_enabled(device.type):
                 return torch.get_autocast_dtype(device.type)
@@ -319,6 +425,8 @@ class Stylizer:
         return torch.bfloat16 if bf16 else None
 
     def _translator(self, device: torch.device, dtype: torch.dtype | None, max_batch: int) -> Any:
+        from sketchpatch.inference.translator import torch_translator
+
         key = (device, dtype, max_batch)
         if key not in self._translators:
             self._translators.clear()
@@ -381,11 +489,83 @@ def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
     return io.ink_from_paper(paper, channels)
 
 
+def requested_backend(backend: str | None) -> str:
+    """``backend``, else ``$SKETCHPATCH_BACKEND``, else ``"auto"``.
+
+    Raises:
+        ValueError: not one of :data:`~sketchpatch.inference.backend_choice.BACKENDS`.
+    """
+    backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    return backend
+
+
+def _load_onnx(path: str | os.PathLike[str], loaded: Loaded | None = None) -> OnnxModel | None:
+    """The checkpoint's ONNX model (exported first if missing); None, with a warning, where
+    the export fails (the caller runs torch)."""
+    from sketchpatch.onnx_backend import OnnxExportError, load_or_export
+
+    try:
+        return load_or_export(path, loaded=loaded)
+    except OnnxExportError as err:
+        logger.warning("backend=onnx: %s; running torch (eager)", err)
+        return None
+
+
+def _auto_onnx(
+    path: str | os.PathLike[str],
+    device: str | torch.device,
+    precision: str,
+    patches: int | None,
+    torch_imported: bool,
+) -> tuple[OnnxModel | None, Loaded | None]:
+    """``backend="auto"`` from a checkpoint: (the ONNX model where ONNX is chosen, else None;
+    the torch generator where it had to be read to count its FLOPs, else None)."""
+    from sketchpatch.onnx_backend import load_cached
+
+    available, kind = onnxruntime_available(), device_type(device)
+    candidate = available and kind == "cpu" and precision != "bf16"
+    resolved = inference_precision(precision, kind, log=False) if candidate else precision
+    model, loaded, flops = None, None, None
+    if candidate:
+        model = load_cached(path)
+        if model is not None:
+            flops = model.flops_per_patch
+        elif resolved == "bf16" and patches is not None:  # its FLOPs decide: read it
+            import torch
+
+            from sketchpatch.models.checkpoint import load_st_generator
+            from sketchpatch.perf import model_flops
+
+            loaded = load_st_generator(path)
+            c, p = int(loaded[1]["channels"]), int(loaded[1]["patch_size"])
+            flops = model_flops(loaded[0], torch.zeros(1, c, p, p))
+    choice = choose_backend(
+        onnx_available=available,
+        device_type=kind,
+        precision_requested=precision,
+        precision=resolved,
+        torch_imported=torch_imported,
+        patches=patches,
+        flops_per_patch=flops,
+    )
+    if available:  # without onnxruntime auto stays silent: torch, as ever
+        logger.info("backend=auto -> %s: %s", choice.backend, choice.reason)
+    if choice.backend != "onnx":
+        return None, loaded
+    return (model or _load_onnx(path, loaded)), loaded
+
+
 def _in_channels(generator: nn.Module) -> int:
+    from torch import nn
+
     return next(m for m in generator.modules() if isinstance(m, nn.Conv2d)).in_channels
 
 
 def _device(device: str | torch.device) -> torch.device:
+    import torch
+
     if isinstance(device, torch.device):
         return device
     if device == "auto":

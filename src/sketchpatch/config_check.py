@@ -170,7 +170,7 @@ STYLIZE_RULES: dict[str, Rule] = {
     "device": _choice("auto", "cpu", "gpu", "cuda"),
     "batch": _int(1),
     "compile": BOOL,
-    "backend": _choice("auto", "eager", "compile", "aot"),
+    "backend": _choice("auto", "onnx", "eager", "compile", "aot"),
     "wavefront": BOOL,
     "grid.overlap": _int(0, 63),
     "grid.pad": _int(0),
@@ -252,8 +252,34 @@ def check_config(cfg: DictConfig, extra: dict[str, Rule] | None = None) -> None:
     _check_relations(cfg)
 
 
+def require_onnxruntime() -> None:
+    """Raise :class:`ConfigError` (one line) where ``onnxruntime`` cannot be imported: what
+    ``backend=onnx`` says then."""
+    from sketchpatch.inference.backend_choice import onnxruntime_available
+
+    if not onnxruntime_available():
+        raise ConfigError(
+            "backend=onnx: onnxruntime is not installed (pip install onnxruntime, or choose "
+            "backend=auto or eager)"
+        )
+
+
+def _check_onnx_backend(cfg: DictConfig) -> None:
+    """``backend=onnx`` (stylize): onnxruntime installed, the CPU, float32."""
+    if _select(cfg, "task") != "stylize" or _select(cfg, "backend") != "onnx":
+        return
+    require_onnxruntime()
+    device, precision = _select(cfg, "device"), _select(cfg, "precision")
+    if device in ("gpu", "cuda"):
+        raise ConfigError(f"backend=onnx runs on the CPU: device={device} needs backend=eager")
+    if str(precision) == "bf16":
+        raise ConfigError("backend=onnx runs float32: precision=bf16 needs backend=eager")
+
+
 def _check_relations(cfg: DictConfig) -> None:
-    """Checks between keys: ink_min below ink_max, overlap below the patch size."""
+    """Checks between keys: ink_min below ink_max, overlap below the patch size, what
+    ``backend=onnx`` needs."""
+    _check_onnx_backend(cfg)
     ink_min, ink_max = _select(cfg, "data.mining.ink_min"), _select(cfg, "data.mining.ink_max")
     if _MISSING not in (ink_min, ink_max) and ink_min >= ink_max:
         raise ConfigError(

@@ -22,11 +22,9 @@ from __future__ import annotations
 import base64
 import contextlib
 import hashlib
-import importlib.util
 import json
 import logging
 import os
-import sys
 import tempfile
 import time
 import warnings
@@ -63,16 +61,6 @@ FLOPS_KEY = "sketchpatch.flops_per_patch"  # forward FLOPs of one patch (2 per m
 class OnnxExportError(RuntimeError):
     """The generator could not be exported (no ``onnx`` package, an exporter error, no
     writable cache folder)."""
-
-
-def onnxruntime_available() -> bool:
-    """Whether ``onnxruntime`` can be imported (checked without importing it)."""
-    if "onnxruntime" in sys.modules:
-        return sys.modules["onnxruntime"] is not None
-    try:
-        return importlib.util.find_spec("onnxruntime") is not None
-    except (ImportError, ValueError):
-        return False
 
 
 def checkpoint_digest(path: str | os.PathLike[str]) -> str:
@@ -218,9 +206,15 @@ def _recipe(model: OnnxModel) -> int:
     return int(props.get(RECIPE_KEY, -1))
 
 
-def load_or_export(checkpoint: str | os.PathLike[str]) -> OnnxModel:
+def load_or_export(
+    checkpoint: str | os.PathLike[str], loaded: tuple[Any, dict[str, Any], Any] | None = None
+) -> OnnxModel:
     """The ONNX model of an ST checkpoint: its cached file (no torch), exported first if none
     matches (torch and ``onnx`` needed, once per checkpoint).
+
+    Args:
+        checkpoint: the ST checkpoint.
+        loaded: its ``load_st_generator`` result where the caller has it already.
 
     Raises:
         CheckpointError: missing, unreadable or not an ST checkpoint.
@@ -233,7 +227,7 @@ def load_or_export(checkpoint: str | os.PathLike[str]) -> OnnxModel:
         return model
     from sketchpatch.models.checkpoint import load_st_generator
 
-    generator, meta, seed = load_st_generator(checkpoint)
+    generator, meta, seed = loaded or load_st_generator(checkpoint)
     logger.info("exporting %s to ONNX (once per checkpoint)", checkpoint)
     data = onnx_bytes(generator, meta, seed, checkpoint_digest=digest)
     name = onnx_file_name(checkpoint, digest)

@@ -81,15 +81,10 @@ def cpu_bf16_support() -> BF16Support:
     return BF16Support(True, f"CPU ({capability}) has native bf16 in torch's oneDNN")
 
 
-def device_type(device: str | torch.device) -> str:
-    """``"cuda"`` for ``cuda[:i]`` / ``gpu`` (or such a ``torch.device``), else ``"cpu"``."""
-    kind = getattr(device, "type", None) or str(device).split(":", 1)[0]
-    return "cuda" if kind in ("cuda", "gpu") else "cpu"
-
-
 def bf16_support(device: str | torch.device) -> BF16Support:
     """bf16 support of ``device`` (``cpu``, ``cuda[:i]``; anything else counts as CPU)."""
-    if device_type(device) == "cuda":
+    kind = getattr(device, "type", None) or str(device).split(":", 1)[0]
+    if kind in ("cuda", "gpu"):
         import torch
 
         device = torch.device("cuda" if str(device) == "gpu" else device)
@@ -110,9 +105,10 @@ def _warn_slow_bf16(reason: str) -> None:
     )
 
 
-def inference_precision(requested: str, device: str | torch.device) -> str:
+def inference_precision(requested: str, device: str | torch.device, log: bool = True) -> str:
     """``bf16`` or ``32`` for ``requested`` in ``auto | bf16 | 32`` on ``device``; logs the
-    choice of ``auto`` and warns once when bf16 is asked for where it is slow."""
+    choice of ``auto`` (unless ``log`` is false) and warns once when bf16 is asked for where
+    it is slow."""
     requested = str(requested)
     if requested in ("32", "fp32", "32-true"):
         return "32"
@@ -124,7 +120,8 @@ def inference_precision(requested: str, device: str | torch.device) -> str:
     if requested != "auto":
         raise ValueError(f"precision={requested!r}: expected one of {INFERENCE_PRECISIONS}")
     chosen = "bf16" if support.fast else "32"
-    logger.info("precision=auto -> %s: %s", chosen, support.reason)
+    if log:
+        logger.info("precision=auto -> %s: %s", chosen, support.reason)
     return chosen
 
 

@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 from sketchpatch.cli import EXIT_PARTIAL, check_stylize_paths, command, exit_on_user_error, fail
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
+from sketchpatch.inference.backend_choice import estimate_patches
 from sketchpatch.inference.methods import build_method
 from sketchpatch.inference.run import stylize_files
 
@@ -36,7 +37,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
     check_stylize_paths(cfg)
     inputs = io.list_images(cfg.input, io.SKETCH_SUFFIXES)
     manifest = stylize_files(
-        build_method(cfg),
+        build_method(cfg, patches=estimate_patches(inputs)),
         inputs,
         Path(cfg.output),
         device=str(cfg.device),

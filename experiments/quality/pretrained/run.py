@@ -1,6 +1,7 @@
 """Ship one pretrained model per built-in style: export chosen training checkpoints as
-generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt`` and write the
-model card (``README.md`` there: how each was trained, its CPU time, its scores).
+generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt``, each with its
+ONNX file ``<style>.onnx`` (``backend=onnx``: stylization without torch), and write the model
+card (``README.md`` there: how each was trained, its CPU time, its scores).
 
     python -m experiments.quality.pretrained.run --ckpt double=PATH hatched=PATH ... \
         [--budgets double=path/to/budgets.json ...]
@@ -30,6 +31,7 @@ from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
+from sketchpatch.onnx_backend import export_checkpoint_onnx
 
 
 def scores(path: Path, style: str) -> dict[str, float]:
@@ -68,6 +70,7 @@ def main(argv: list[str] | None = None) -> None:
         meta = read_checkpoint(src)["sketchpatch"]
         gen = meta["generator"]
         info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt")
+        export_checkpoint_onnx(info["path"])  # <style>.onnx beside it
         s = scores(Path(info["path"]), style)
         rows.append((style, src, record, gen, info, s))
         print(style, info, s, flush=True)
@@ -77,7 +80,9 @@ def main(argv: list[str] | None = None) -> None:
         "",
         "One seamless-translation (ST) generator per built-in style, generator weights only",
         "(`sketchpatch.models.checkpoint.export_inference_checkpoint`), loaded by",
-        "`python -m sketchpatch.stylize style=<name>` and `make demo`.",
+        "`python -m sketchpatch.stylize style=<name>` and `make demo`; beside each, its ONNX",
+        "file (`sketchpatch.onnx_backend.export_checkpoint_onnx`, the checkpoint's hash in its",
+        "metadata), which `backend=onnx` / `auto` run without torch.",
         "",
         f"Exported at commit `{git_commit()['commit']}` on {machine['cpu_model']} "
         f"({machine.get('isa', '')}), with `python -m experiments.quality.pretrained.run`.",

@@ -19,39 +19,30 @@ Each builder returns a :class:`~sketchpatch.inference.predict.StylizeMethod` who
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 from hydra.utils import get_method
 from omegaconf import DictConfig
 
 from sketchpatch.api import Stylizer
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
-from sketchpatch.baselines.fscg import translate_whole
-from sketchpatch.baselines.gpdm import gpdm_transfer
-from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
-from sketchpatch.baselines.nst import (
-    NSTSettings,
-    NSTUnavailable,
-    load_vgg19_features,
-    style_transfer,
-)
-from sketchpatch.baselines.patchwise import translate_tiles
 from sketchpatch.config_utils import to_container
 from sketchpatch.data.io import InputError
 from sketchpatch.data.procedural import STYLE_NAMES
-from sketchpatch.data.style_source import style_images
 from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult
-from sketchpatch.inference.translator import torch_translator
 from sketchpatch.ink import ink_mask
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.models.checkpoint import load_st_generator as load_st_generator  # re-export
 from sketchpatch.quilting.grid import CANVAS_PAD
 from sketchpatch.quilting.quilt import MAX_BATCH
+
+if TYPE_CHECKING:  # the baselines (and torch) are imported by their builders only
+    import torch
 
 METHODS = ("st", "pbcg", "pix2pix", "fscg", "image_analogies", "nst")
 # methods that read a trained checkpoint (ckpt=PATH), and its kind
@@ -62,26 +53,39 @@ class MethodUnavailable(InputError):
     """A method that cannot run here (e.g. missing pretrained weights); one-line reason."""
 
 
-def build_stylizer(node: DictConfig | Mapping[str, Any]) -> StylizeMethod:
+def build_stylizer(node: DictConfig | Mapping[str, Any], **run: Any) -> StylizeMethod:
     """Call the builder named by ``node["_target_"]`` with the node's other keys.
 
     Unlike ``hydra.utils.instantiate`` this lets the builder's own errors (a missing
     checkpoint, an unavailable method) through unwrapped, so the command line reports them
     in one line.
+
+    Args:
+        node: the ``stylizer`` node.
+        **run: facts about the run (``patches``: its estimated patch count), passed to
+            builders that take them.
     """
     kwargs = dict(to_container(node))
-    return get_method(kwargs.pop("_target_"))(**kwargs)
+    builder = get_method(kwargs.pop("_target_"))
+    takes = inspect.signature(builder).parameters
+    kwargs.update({k: v for k, v in run.items() if k in takes and k not in kwargs})
+    return builder(**kwargs)
 
 
-def build_method(cfg: DictConfig) -> StylizeMethod:
+def build_method(cfg: DictConfig, patches: int | None = None) -> StylizeMethod:
     """The :class:`StylizeMethod` of a ``stylize.yaml``-shaped config (its ``stylizer`` node).
+
+    Args:
+        cfg: the config.
+        patches: the run's estimated patch count (ST's ``backend=auto`` choice).
 
     Raises:
         InputError: missing checkpoint or exemplar.
         MethodUnavailable: the method cannot run here (its message says why).
         CheckpointError: a checkpoint of the wrong kind or unreadable.
+        ConfigError: ``backend=onnx`` without ``onnxruntime``.
     """
-    return build_stylizer(cfg.stylizer)
+    return build_stylizer(cfg.stylizer, patches=patches)
 
 
 # -- checkpoints -----------------------------------------------------------------------------
@@ -96,6 +100,9 @@ def _require_ckpt(ckpt: str | Path | None, name: str) -> str:
 def fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
     """Plain version of each styled glyph by a full-sketch CycleGAN's ``g_ab`` (the plain grid
     of an Image Analogies / NST exemplar ``font=... fscg=CKPT``)."""
+    from sketchpatch.baselines.fscg import translate_whole
+    from sketchpatch.inference.translator import torch_translator
+
     g_ab, meta = load_generator(ckpt, kind="fscg", prefix="g_ab.")
     translate = torch_translator(g_ab)
     res, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
@@ -146,6 +153,9 @@ def st(
     compile: bool = False,
     style: str | None = None,
     backend: str | None = None,
+    device: str = "auto",
+    precision: str = "auto",
+    patches: int | None = None,
 ) -> StylizeMethod:
     """SketchPatch: hybrid quilting with an ST checkpoint (paper Sec. 3.3).
 
@@ -158,21 +168,31 @@ def st(
         settings: cutting, ordering and stitching settings (or their keyword arguments).
         compile: run a ``torch.compile``'d generator (overrides ``backend``).
         style: see ``ckpt``.
-        backend: ``"eager"``, ``"compile"`` or ``"aot"`` (see
-            :func:`sketchpatch.inference.translator.torch_translator`; AOT packages are
-            cached beside the checkpoint, or in the user cache where its folder is read-only);
-            None: the API's default.
+        backend: ``"auto"``, ``"onnx"`` (ONNX Runtime, no torch), ``"eager"``,
+            ``"compile"`` or ``"aot"`` (see :meth:`sketchpatch.api.Stylizer.from_checkpoint`
+            and :func:`sketchpatch.inference.translator.torch_translator`; ONNX files and AOT
+            packages are cached beside the checkpoint, or in the user cache where its folder
+            is read-only); None: the API's default.
+        device, precision: the run's (``backend=auto`` chooses by them; the run sets the
+            device and autocast of torch backends).
+        patches: the run's estimated patch count (``backend=auto``'s choice).
     """
     ckpt = _require_ckpt(shipped_or_given(ckpt, style), "st")
     if not isinstance(settings, QuiltSettings):
         settings = QuiltSettings(**settings)
     stylizer = Stylizer.from_checkpoint(
-        ckpt, precision=None, backend="compile" if compile else backend
+        ckpt,
+        device=str(device),
+        precision=None,
+        backend="compile" if compile else backend,
+        patches=patches,
+        run_precision=str(precision),
     )
     meta = stylizer.meta
+    onnx = stylizer.onnx_model is not None
 
-    def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
-        return stylizer.stylize_ink(ink, settings, device)
+    def apply(ink: np.ndarray, device: torch.device | str) -> StylizeResult:
+        return stylizer.stylize_ink(ink, settings, None if onnx else device)
 
     manifest = {
         "style": meta.get("style", ""),
@@ -185,12 +205,13 @@ def st(
         "st",
         apply,
         stylizer.channels,
-        {"generator": stylizer.generator},
+        None,  # no Trainer moves it: stylize_ink places the generator itself
         meta.get("style_info") or {},
         manifest,
         expected_by="the checkpoint",
         cropped=settings.crop,
         trainer=False,
+        needs_torch=not onnx,
     )
 
 
@@ -204,6 +225,9 @@ def patchwise(
 ) -> StylizeMethod:
     """A generator on independent non-overlapping patches: ``name="pbcg"`` (the patch
     CycleGAN's ``g_ba``, Sec. 4.2) or ``"pix2pix"`` (an ST generator, supplementary)."""
+    from sketchpatch.baselines.patchwise import translate_tiles
+    from sketchpatch.inference.translator import torch_translator
+
     ckpt = _require_ckpt(ckpt, name)
     generator, meta = load_generator(ckpt, kind=CHECKPOINT_KIND[name])
     adjust = (
@@ -234,6 +258,9 @@ def patchwise(
 
 def fscg(ckpt: str | Path | None) -> StylizeMethod:
     """Full-sketch CycleGAN baseline (Sec. 4.2): the whole sketch at the training size."""
+    from sketchpatch.baselines.fscg import translate_whole
+    from sketchpatch.inference.translator import torch_translator
+
     ckpt = _require_ckpt(ckpt, "fscg")
     generator, meta = load_generator(ckpt, kind="fscg")
     resolution, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
@@ -258,6 +285,9 @@ def image_analogies(options: Mapping[str, Any]) -> StylizeMethod:
         options: the ``image_analogies`` node (``exemplar``, ``channels``, ``levels``,
             ``patch``, ``coarse_patch``, ``kappa``, ``search``, ``pca_dims``, ``seed``).
     """
+    from sketchpatch.baselines.image_analogies import image_analogies as run_image_analogies
+    from sketchpatch.data.style_source import style_images
+
     opts = dict(options or {})
     channels = int(opts.get("channels", 1))
     images = style_images(opts.get("exemplar") or {}, channels, fscg_plain)
@@ -297,6 +327,11 @@ def gpdm(options: Mapping[str, Any]) -> StylizeMethod:
         options: the ``gpdm`` node (``exemplar`` as for Image Analogies, ``channels`` and the
             keyword arguments of :func:`sketchpatch.baselines.gpdm.gpdm_transfer`).
     """
+    import torch
+
+    from sketchpatch.baselines.gpdm import gpdm_transfer
+    from sketchpatch.data.style_source import style_images
+
     opts = dict(options or {})
     channels = int(opts.pop("channels", 1))
     images = style_images(opts.pop("exemplar", None) or {}, channels, fscg_plain)
@@ -324,6 +359,16 @@ def nst(options: Mapping[str, Any]) -> StylizeMethod:
     Args:
         options: the ``nst`` node (``weights``, ``exemplar`` and :class:`NSTSettings` keys).
     """
+    import torch
+
+    from sketchpatch.baselines.nst import (
+        NSTSettings,
+        NSTUnavailable,
+        load_vgg19_features,
+        style_transfer,
+    )
+    from sketchpatch.data.style_source import style_images
+
     opts = dict(options or {})
     try:
         features = load_vgg19_features(opts.get("weights"))

@@ -4,18 +4,19 @@ The method's :class:`~sketchpatch.inference.predict.StylizeMethod` stylizes each
 :class:`~sketchpatch.inference.writer.StylizedWriter` writes it. ST runs in a plain loop over
 the files (device, precision and inference mode set here as a Trainer would set them), so
 ``python -m sketchpatch.stylize`` never imports Lightning for it (seconds of start-up); the
-baselines run through ``Trainer.predict``, Lightning imported only then.
+baselines run through ``Trainer.predict``, Lightning imported only then. An ST method on ONNX
+Runtime (``needs_torch`` false) runs without torch at all.
 """
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
+from sketchpatch.device import device_type as resolve_device_type
 from sketchpatch.inference.methods import st
 from sketchpatch.inference.predict import StylizeMethod, lightning_module
 from sketchpatch.inference.sketch import QuiltSettings
@@ -69,30 +70,43 @@ def stylize_files(
         output_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise io.OutputError(f"{output_dir}: cannot create the output folder ({err})") from None
-    accelerator = (
-        "gpu"
-        if device == "auto" and torch.cuda.is_available()
-        else ("cpu" if device == "auto" else device)
-    )
-    device_type = "cuda" if accelerator in ("gpu", "cuda") else "cpu"
-    bf16 = inference_precision(precision, device_type) == "bf16"
+    # device=auto asks torch only where a GPU driver is present (sketchpatch.device)
+    device_type = resolve_device_type(device)
+    accelerator = ("gpu" if device_type == "cuda" else "cpu") if device == "auto" else device
+    # ONNX Runtime runs float32 whatever the precision: no autocast to choose
+    bf16 = module.needs_torch and inference_precision(precision, device_type) == "bf16"
     files = SketchFiles(inputs, module.channels, max_pixels)
     if module.trainer:
         _trainer_predict(module, files, writer, accelerator, bf16, progress)
     else:
-        # what Trainer.predict sets around predict_step: inference mode, bf16-mixed autocast
-        target = torch.device(device_type)
+        target: Any = device_type
+        if module.needs_torch:
+            import torch
+
+            target = torch.device(device_type)
         for i in range(len(files)):
             item = files[i]
-            with (
-                torch.inference_mode(module.inference_mode),
-                torch.autocast(device_type, dtype=torch.bfloat16, enabled=bf16),
-            ):
+            with _torch_context(module, device_type, bf16):
                 prediction = module.predict([item], target)
             writer.write_batch([item], prediction, module.style_info)
         writer.finish()
     writer.manifest["failures"] = writer.failures
     return writer.manifest
+
+
+def _torch_context(
+    module: StylizeMethod, device_type: str, bf16: bool
+) -> contextlib.AbstractContextManager[Any]:
+    """What ``Trainer.predict`` sets around ``predict_step``: inference mode and bf16-mixed
+    autocast; nothing for a method that runs no torch."""
+    if not module.needs_torch:
+        return contextlib.nullcontext()
+    import torch
+
+    stack = contextlib.ExitStack()
+    stack.enter_context(torch.inference_mode(module.inference_mode))
+    stack.enter_context(torch.autocast(device_type, dtype=torch.bfloat16, enabled=bf16))
+    return stack
 
 
 def _trainer_predict(

@@ -20,6 +20,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from sketchpatch.inference.backend_choice import TORCH_BACKENDS
 from sketchpatch.ink import from_net, to_net
 from sketchpatch.quilting.quilt import Translator
 
@@ -79,7 +80,7 @@ def compiled_guard_options() -> dict[str, Any] | None:
     return {"guard_filter_fn": keep_inputs} if keep_inputs else None
 
 
-TRANSLATOR_BACKENDS = ("eager", "compile", "aot")
+TRANSLATOR_BACKENDS = TORCH_BACKENDS
 
 
 def torch_translator(
