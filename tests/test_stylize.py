@@ -134,7 +134,7 @@ def test_st_translator_is_built_once_per_device(smoke_ckpt, paired_images, monke
         built.append(args[1])
         return real(*args, **kwargs)
 
-    monkeypatch.setattr("sketchpatch.api.torch_translator", counting)
+    monkeypatch.setattr("sketchpatch.inference.translator.torch_translator", counting)
     module = st(smoke_ckpt, QuiltSettings())
     for _ in range(2):  # kept across sketches
         module.stylize_fn(paired_images[1], torch.device("cpu"))
