@@ -8,7 +8,11 @@ Three hooks give that:
 
 * :func:`command`, around ``@hydra.main``: composes the command line's config once with
   Hydra's compose API, so an unknown key, a missing option or a syntax error is one line and
-  exit 2 too (Hydra itself prints a paragraph and exits 1);
+  exit 2 too (Hydra itself prints a paragraph and exits 1). With ``direct=True`` (stylize)
+  a plain single run (``key=value`` overrides only) then runs the task on that composition
+  itself: the checks below, then Hydra's own job runner writing what ``@hydra.main`` writes
+  (``.hydra/*.yaml``, ``<task>.log``), about a second sooner than Hydra's three
+  compositions; ``-m``, ``--cfg``, ``--help`` and ``hydra.*`` overrides go through Hydra;
 
 * :class:`Preflight`, a Hydra callback (``hydra.callbacks.preflight`` in every top-level
   config), checks the composed config and the paths *before* Hydra makes the run folder, so
@@ -288,36 +292,86 @@ def exit_on_user_error(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def _compose_or_exit(config_name: str, overrides: list[str]) -> None:
-    """Compose ``config_name`` with ``overrides``; a composition error exits 2 in one line."""
+def _compose_or_exit(
+    config_name: str, overrides: list[str], task: Callable[[DictConfig], Any] | None = None
+) -> bool:
+    """Compose ``config_name`` with ``overrides``; a composition error exits 2 in one line.
+
+    With ``task``, run it on this composition as ``@hydra.main`` would (see
+    :func:`_run_job`) and return True; else False (the caller runs Hydra)."""
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
     if GlobalHydra.instance().is_initialized():  # inside another Hydra app: leave it be
-        return
-    try:
-        with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
-            compose(config_name, overrides=overrides)
-    except (HydraException, OmegaConfBaseException) as err:
-        lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()][:12]
-        if err.__cause__ is not None:
-            lines += [ln.strip() for ln in str(err.__cause__).splitlines() if ln.strip()][:1]
-        fail("bad command line: " + " ".join(lines))
+        return False
+    with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3", job_name=config_name):
+        try:
+            if task is None:
+                cfg = compose(config_name, overrides=overrides)
+            else:  # hydra.mode=RUN: as @hydra.main records a single run
+                cfg = compose(config_name, [*overrides, "hydra.mode=RUN"], True)
+        except (HydraException, OmegaConfBaseException) as err:
+            lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()][:12]
+            if err.__cause__ is not None:
+                lines += [ln.strip() for ln in str(err.__cause__).splitlines() if ln.strip()][:1]
+            fail("bad command line: " + " ".join(lines))
+        if task is None:
+            return False
+        _run_job(task, cfg)
+    return True
 
 
-def command(config_name: str) -> Callable[[F], F]:
+def _run_job(task: Callable[[DictConfig], Any], cfg: DictConfig) -> None:
+    """What ``@hydra.main`` does for a single run, on a composed config (with its ``hydra``
+    node): the :class:`Preflight` checks, then Hydra's job runner (run folder,
+    ``.hydra/config.yaml``, ``hydra.yaml``, ``overrides.yaml``, the job log, callbacks)."""
+    from hydra._internal.callbacks import Callbacks
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.utils import run_job
+    from hydra.types import HydraContext
+
+    name = cfg.hydra.job.config_name
+    callbacks = Callbacks(cfg)  # hydra.callbacks: Preflight checks here, exit 2 on an error
+    callbacks.on_run_start(config=cfg, config_name=name)
+    loader = GlobalHydra.instance().config_loader()
+    context = HydraContext(config_loader=loader, callbacks=callbacks)
+    ret = run_job(task, cfg, "hydra.run.dir", None, hydra_context=context)
+    callbacks.on_run_end(config=cfg, config_name=name, job_return=ret)
+    _ = ret.return_value  # re-raises what the task raised
+
+
+def _plain_run(overrides: list[str]) -> bool:
+    """Whether the command line is a single run with ``key=value`` overrides only (no flag,
+    no ``hydra.*`` / ``hydra/*`` override)."""
+    return not any(
+        a.startswith("-") or a.lstrip("+~").startswith(("hydra.", "hydra/", "hydra="))
+        for a in overrides
+    )
+
+
+def command(config_name: str, direct: bool = False) -> Callable[[F], F]:
     """Decorate a ``@hydra.main`` function: compose its command line first (see
     :func:`_compose_or_exit`). Skipped for Hydra's flags (``-m``, ``--cfg``, ``--help``, ...),
-    which Hydra handles itself; sweeps are checked per point by :func:`exit_on_user_error`."""
+    which Hydra handles itself; sweeps are checked per point by :func:`exit_on_user_error`.
+
+    Args:
+        config_name: the entry point's config.
+        direct: run a plain single run (:func:`_plain_run`) on that one composition, without
+            ``@hydra.main`` (the task is the function ``@hydra.main`` wraps).
+    """
 
     def decorate(hydra_main: F) -> F:
+        task = getattr(hydra_main, "__wrapped__", None) if direct else None
+
         @functools.wraps(hydra_main)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
             overrides = sys.argv[1:]
             if not args and not any(a.startswith("-") for a in overrides):
-                _compose_or_exit(config_name, overrides)
+                run = task if task is not None and _plain_run(overrides) else None
+                if _compose_or_exit(config_name, overrides, run):
+                    return None
             return hydra_main(*args, **kwargs)
 
         return wrapper  # type: ignore[return-value]

@@ -57,7 +57,7 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
     return manifest
 
 
-@command("stylize")
+@command("stylize", direct=True)
 @hydra.main(version_base="1.3", config_path=CONFIG_DIR, config_name="stylize")
 @exit_on_user_error
 def main(cfg: DictConfig) -> None:
