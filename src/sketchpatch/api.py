@@ -251,7 +251,7 @@ class Stylizer:
             ConfigError: ``backend="onnx"`` without ``onnxruntime``.
         """
         backend = requested_backend(backend)
-        torch_imported = "torch" in sys.modules
+        torch_imported = torch_is_imported()
         model, loaded = None, None
         if backend == "onnx":
             from sketchpatch.config_check import require_onnxruntime
@@ -487,6 +487,11 @@ def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
     else:
         paper = paper[None]
     return io.ink_from_paper(paper, channels)
+
+
+def torch_is_imported() -> bool:
+    """Whether this process has imported torch already (then ONNX saves no import time)."""
+    return "torch" in sys.modules
 
 
 def requested_backend(backend: str | None) -> str:
