@@ -18,9 +18,14 @@ batch: 64              # most patches per forward pass (wavefront batches are sp
 compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
                        # CPU at the paper's size after 30-50 s of one-off graph building per
                        # process (kernels cached on disk); pays off from a few hundred patches
-backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | aot | eager | compile. auto: aot for
-                       # generators of 2 M parameters or more (the paper's size), else eager
-                       # (no gain at the shipped size). aot: the generator
+backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compile. onnx:
+                       # ONNX Runtime, float32, CPU, no torch imported (the ONNX file exported
+                       # once per checkpoint, cached like aot's; shipped models have theirs).
+                       # auto: onnx on a CPU with onnxruntime when fp32, or when bf16 is native
+                       # and the run is small enough that the saved torch import (~1.25 s)
+                       # beats bf16's faster patches (inference/backend_choice.py); else aot
+                       # for fp32 generators of 2 M parameters or more (the paper's size),
+                       # else eager (no gain at the shipped size). aot: the generator
                        # compiled ahead of time once per checkpoint and machine (~1 min at the
                        # paper's size, cached beside the checkpoint or in ~/.cache/sketchpatch),
                        # then loaded in < 1 s; 2-3x faster bf16 on an AMX CPU; eager where no

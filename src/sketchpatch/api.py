@@ -9,6 +9,12 @@ the two give the same pixels for the same model and settings.
 Ink polarity: images go in and come out **black on white** (what users draw and see);
 inside, ink = 1 on paper = 0 (see :mod:`sketchpatch`).
 
+torch is imported only where a torch backend runs: with ``backend="onnx"`` (or an ``auto``
+that picks it) and the checkpoint's ONNX file on disk, loading and stylizing need
+``onnxruntime`` and numpy only (:mod:`sketchpatch.onnx_backend`). ``auto`` knows the run's
+size on the command line only (``from_checkpoint(patches=...)``), so pass the same
+``backend`` to both where the pixels must be the same.
+
 Example (an untrained tiny model, so the strokes come out as noise; use
 ``Stylizer.from_pretrained("hatched")`` or ``Stylizer.from_checkpoint("last.ckpt")``):
 

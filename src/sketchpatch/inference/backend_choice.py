@@ -1,15 +1,17 @@
 """``backend=auto``: ONNX Runtime or torch, by what a whole call would cost.
 
 ONNX Runtime (:mod:`sketchpatch.onnx_backend`) runs float32 only, but a process that uses it
-never imports torch (about 1.4 s). Measured on an AMX CPU at one thread
-(``experiments/speed/start_up``): per patch, ONNX float32 is about 1.6x faster than torch
-float32 and about 2x slower than torch bf16 autocast. So:
+never imports torch. Measured on an AMX CPU at one thread (``experiments/speed/start_up``):
+a whole call on ONNX saves about 1.25 s of start-up; per patch, ONNX float32 is 1.2-1.4x
+faster than torch float32 and 1.4-2.1x slower than torch bf16 autocast, which makes
+a stylization about 6.5 ms longer per GFLOP of patches translated. So:
 
 * float32 (``precision=32``, or ``auto`` on a CPU without native bf16): ONNX, always;
-* bf16 by ``auto``: ONNX while the patches' extra cost stays below the import it saves
-  (zero where torch is imported already), i.e. up to ``TORCH_IMPORT_S / (FLOPs per patch x
-  (ONNX - bf16 seconds per FLOP))`` patches: about 900 at the shipped size (0.16 GFLOP a
-  patch), far fewer at the paper's;
+* bf16 by ``auto``: ONNX while the patches' extra cost stays below the start-up it saves
+  (zero where torch is imported already), i.e. up to ``TORCH_IMPORT_S / (GFLOP per patch x
+  ONNX_EXTRA_S_PER_GFLOP)`` patches: about 1200 at the shipped size (0.16 GFLOP a patch,
+  a 1024 px sketch has at most ~500), about 180 for ngf 32 x 6 (1.08 GFLOP), a handful at
+  the paper's size;
 * ``precision=bf16`` asked for, a GPU, no ``onnxruntime``: torch, as before.
 
 The patch count is estimated from the inputs' pixels (``pixels / stride^2``, stride 48): an
@@ -29,11 +31,12 @@ from pathlib import Path
 TORCH_BACKENDS = ("eager", "compile", "aot")
 BACKENDS = ("auto", "onnx", *TORCH_BACKENDS)
 STRIDE = 48  # the default grid: 64 px patches overlapping by 16
-# Measured by experiments/speed/start_up (one thread, AMX CPU): what a torch-free process
-# saves (torch's import and the parts of sketchpatch that need it) and the generator's cost.
-TORCH_IMPORT_S = 1.4
-ONNX_FP32_S_PER_GFLOP = 0.0173
-TORCH_BF16_S_PER_GFLOP = 0.0079
+# Measured by experiments/speed/start_up (one thread, AMX CPU, 1024 px sketch): what a
+# torch-free call saves (torch's import and the parts of sketchpatch that need it: 1.25 s
+# and 1.31 s at the two model sizes), and how much longer stylize_ink runs on ONNX float32
+# than on torch bf16, per GFLOP of translated patches (6.8 ms and 5.9 ms).
+TORCH_IMPORT_S = 1.25
+ONNX_EXTRA_S_PER_GFLOP = 0.0065
 
 
 def onnxruntime_available() -> bool:
@@ -109,7 +112,7 @@ def choose_backend(
     if patches is None or not flops_per_patch:
         return BackendChoice("torch", "bf16 is native here and the patch count is unknown")
     saved = 0.0 if torch_imported else TORCH_IMPORT_S
-    extra = patches * flops_per_patch / 1e9 * (ONNX_FP32_S_PER_GFLOP - TORCH_BF16_S_PER_GFLOP)
+    extra = patches * flops_per_patch / 1e9 * ONNX_EXTRA_S_PER_GFLOP
     costs = (
         f"~{patches} patches x {flops_per_patch / 1e9:.2f} GFLOP: ONNX float32 costs "
         f"~{extra:.2f} s more than torch bf16, against {saved:.1f} s of torch import saved"
