@@ -1,6 +1,7 @@
 """Ship one pretrained model per built-in style: export chosen training checkpoints as
-generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt`` and write the
-model card (``README.md`` there: how each was trained, its CPU time, its scores).
+generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt``, each with its
+ONNX file ``<style>.onnx`` (``backend=onnx``: stylization without torch), and write the model
+card (``README.md`` there: how each was trained, its CPU time, its scores).
 
     python -m experiments.quality.pretrained.run --ckpt double=PATH hatched=PATH ... \
         [--budgets double=path/to/budgets.json ...]
@@ -30,6 +31,7 @@ from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
+from sketchpatch.onnx_backend import export_checkpoint_onnx
 
 
 def scores(path: Path, style: str) -> dict[str, float]:
@@ -48,6 +50,9 @@ def scores(path: Path, style: str) -> dict[str, float]:
         "spurious": content["spurious"],
         "coverage": content["coverage"],
     }
+
+
+MAX_SHIPPED_BYTES = 5 * 1024 * 1024  # the budget of one shipped file
 
 
 def training_overrides(ckpt: Path) -> list[str]:
@@ -83,6 +88,10 @@ def main(argv: list[str] | None = None) -> None:
         info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt", half=half)
         info["half"] = half
         info["overrides"] = training_overrides(src)
+        onnx = Path(export_checkpoint_onnx(info["path"]))  # <style>.onnx beside it
+        info["onnx"] = onnx.stat().st_size <= MAX_SHIPPED_BYTES
+        if not info["onnx"]:  # its float32 graph is over budget: built on first use instead
+            onnx.unlink()
         s = scores(Path(info["path"]), style)
         rows.append((style, src, record, gen, info, s))
         print(style, info, s, flush=True)
@@ -92,7 +101,9 @@ def main(argv: list[str] | None = None) -> None:
         "",
         "One seamless-translation (ST) generator per built-in style, generator weights only",
         "(`sketchpatch.models.checkpoint.export_inference_checkpoint`), loaded by",
-        "`python -m sketchpatch.stylize style=<name>` and `make demo`.",
+        "`python -m sketchpatch.stylize style=<name>` and `make demo`; beside each, its ONNX",
+        "file (`sketchpatch.onnx_backend.export_checkpoint_onnx`, the checkpoint's hash in its",
+        "metadata), which `backend=onnx` / `auto` run without torch.",
         "",
         f"Exported at commit `{git_commit()['commit']}` on {machine['cpu_model']} "
         f"({machine.get('isa', '')}), with `python -m experiments.quality.pretrained.run`.",
@@ -119,7 +130,8 @@ def main(argv: list[str] | None = None) -> None:
         cpu = f"{record['cpu_s'] / 60:.1f}" if "cpu_s" in record else "?"
         lines.append(
             f"| {style} | ngf {gen['ngf']} x {gen['n_blocks']} blocks | {batches} | {cpu} | "
-            f"{info['bytes'] / 1e6:.2f} MB{' (float16)' if info['half'] else ''} | "
+            f"{info['bytes'] / 1e6:.2f} MB{' (float16)' if info['half'] else ''}"
+            f"{'' if info['onnx'] else ', ONNX built on first use'} | "
             f"{s['gt_ssim']:.3f} | {s['seam_visibility']:.3f} | "
             f"{s['spurious']:.4f} | {s['coverage']:.3f} |"
         )
