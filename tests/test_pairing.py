@@ -13,8 +13,10 @@ import pytest
 import torch
 
 from helpers import compose_cfg, write_paper_png
+from sketchpatch.config_utils import to_container
 from sketchpatch.data.datamodule import load_patches
 from sketchpatch.data.io import InputError
+from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
     check_widths,
@@ -22,7 +24,9 @@ from sketchpatch.data.plain_domain import (
     target_stroke_width,
 )
 from sketchpatch.data.procedural import paired_exemplar
+from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.models.cyclegan import PatchCycleGAN
+from sketchpatch.stages.centerline import CentrelineSettings, pair_by_centre_line
 from sketchpatch.train import train
 
 SMOKE = ["experiment=smoke", "preview.enabled=false"]
@@ -186,6 +190,34 @@ def test_centerline_pairing_trains_without_cyclegan_and_reuses_its_stages(tmp_pa
     with caplog.at_level(logging.INFO):
         train(cfg)
     assert "reusing centre-line partners" in caplog.text and "patch cache hit" in caplog.text
+    assert info["orientation"] in ("relative", "fixed")  # auto: measured on the pairs
+    assert "style.orientation=auto" in caplog.text
+
+
+def test_centerline_pairs_of_a_page_fixed_style_are_mined_with_the_half_turn(tmp_path):
+    overrides = [
+        "style=akronim",
+        "style.charset=HE",
+        "style.orientation=fixed",
+        "plain=typeface",
+        "pairing=centerline",
+        "pairing.min_score=0.5",
+        *SMOKE,
+    ]
+    cfg = compose_cfg("train", overrides, tmp_path / "run", tmp_path / "cache")
+    pairs, _, orientation = pair_by_centre_line(
+        load_exemplars(to_container(cfg.style), 1, 10**8),
+        to_container(cfg.plain),
+        to_container(cfg.style),
+        MiningConfig(**to_container(cfg.data.mining)),
+        CentrelineSettings.from_config(cfg),
+        tmp_path / "cache",
+        tmp_path / "run",
+        orientation=str(cfg.style.orientation),
+    )
+    info = json.loads((tmp_path / "run" / "centerline" / "pairing.json").read_text())
+    assert orientation == info["orientation"] == "fixed"
+    assert info["mining"]["rotation_step"] == 180.0 and pairs.exists()
 
 
 def test_pairing_method_is_checked(tmp_path, styled_png):

@@ -7,10 +7,9 @@ import logging
 
 import hydra
 import lightning as L
-import numpy as np
 from omegaconf import DictConfig, open_dict
 
-from sketchpatch.data.mining import augmentation_for
+from sketchpatch.data.orientation import augmentation_for, measured_orientation
 from sketchpatch.data.style_source import StyleSource
 from sketchpatch.models.checkpoint import CheckpointError, read_checkpoint
 from sketchpatch.precision import trainer_precision
@@ -86,43 +85,11 @@ def check_resume(ckpt_path: str | None, kind: str) -> str | None:
     return str(ckpt_path)
 
 
-# style.orientation=auto: "fixed" when the exemplar's ornaments keep one angle on the page at
-# least this consistently and this many times more than one angle to their strokes (built-in
-# exemplars: hatched 1.00 on the page vs 0.06 to the strokes; beads, double, barbed 0.04-0.06
-# vs 0.73-0.99)
-FIXED_MIN_CONSISTENCY = 0.5
-FIXED_MIN_RATIO = 2.0
-
-
-def measured_orientation(exemplars: StyleSource) -> tuple[str, str]:
-    """Whether a style's ornaments follow its strokes or keep fixed angles on the page.
-
-    Measured on the aligned exemplar pairs with
-    :func:`~sketchpatch.evaluation.metrics.orientation_consistency`, relative to the plain
-    strokes and to the image axes (means over the pairs).
-
-    Returns:
-        ``("relative" | "fixed", reason)``; ``"relative"`` (the paper's case) for unpaired
-        styles, which have no plain strokes to measure against.
-    """
-    from sketchpatch.evaluation.metrics import orientation_consistency
-
-    if not exemplars.paired or not exemplars.plain:
-        return "relative", "no plain exemplar to measure against"
-    pairs = list(zip(exemplars.styled, exemplars.plain, strict=True))
-    to_strokes = np.nanmean([orientation_consistency(s, p) for s, p in pairs])
-    on_page = np.nanmean([orientation_consistency(s, p, relative=False) for s, p in pairs])
-    fixed = on_page >= FIXED_MIN_CONSISTENCY and on_page >= FIXED_MIN_RATIO * to_strokes
-    reason = (
-        f"ornament angle consistency on the page {on_page:.2f}, to the strokes {to_strokes:.2f}"
-    )
-    return ("fixed" if fixed else "relative"), reason
-
-
 def fit_augmentation_to_style(cfg: DictConfig, exemplars: StyleSource | None = None) -> None:
     """Set ``data.mining.rotation_step`` and ``data.hybrid.flip`` for ``style.orientation``
-    (:func:`sketchpatch.data.mining.augmentation_for`; ``auto``:
-    :func:`measured_orientation` of ``exemplars``), in place, logging the choice."""
+    (:func:`sketchpatch.data.orientation.augmentation_for`; ``auto``:
+    :func:`~sketchpatch.data.orientation.measured_orientation` of ``exemplars``), in place,
+    logging the choice."""
     orientation = str(cfg.style.get("orientation", "auto"))
     if orientation == "auto":
         orientation, reason = (

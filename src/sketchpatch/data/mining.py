@@ -96,34 +96,6 @@ def rotate_ink(ink: np.ndarray, angle: float) -> np.ndarray:
     )
 
 
-# How a style's ornaments are oriented (``style.orientation``): ``relative`` to the stroke
-# (outlines, beads, barbs: the paper's case) or ``fixed`` on the page (45-degree hatching).
-ORIENTATIONS = ("relative", "fixed")
-HALF_TURN = 180.0
-
-
-def augmentation_for(orientation: str, rotation_step: float, flip: bool) -> tuple[float, bool]:
-    """The mining rotation step and hybrid flips that keep a style learnable.
-
-    ``relative``: as given (rotated and flipped pairs are pairs of the same style). ``fixed``:
-    a rotation by ``a`` or a single flip turns a page-fixed ornament (45-degree hatching)
-    into another angle for the same stroke direction, so a network taught all of them
-    learns none and draws their mean (outlines with smudges); only the half turn, which
-    maps every line onto itself, and no flips are kept.
-
-    Returns:
-        ``(rotation_step in degrees, flip)``.
-
-    Raises:
-        ValueError: an unknown orientation.
-    """
-    if orientation == "relative":
-        return float(rotation_step), bool(flip)
-    if orientation == "fixed":
-        return HALF_TURN, False
-    raise ValueError(f"style.orientation must be one of {ORIENTATIONS}, got {orientation!r}")
-
-
 def rotations(step: float) -> np.ndarray:
     """Angles in degrees ``0, step, 2 step, ...`` below 360."""
     return np.arange(0.0, 360.0 - 1e-9, step)

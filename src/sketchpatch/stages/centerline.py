@@ -22,17 +22,18 @@ import json
 import logging
 import time
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.centerline import pair_glyphs
 from sketchpatch.data.io import DEFAULT_MAX_PIXELS
 from sketchpatch.data.mining import MiningConfig
+from sketchpatch.data.orientation import augmentation_for, measured_orientation
 from sketchpatch.data.plain_domain import build_plain_domain, close_radius, target_stroke_width
 from sketchpatch.data.style_source import StyleSource
 from sketchpatch.ink import from_uint8, to_uint8
@@ -150,7 +151,8 @@ def pair_by_centre_line(
     output_dir: Path,
     channels: int = 1,
     max_pixels: int = DEFAULT_MAX_PIXELS,
-) -> tuple[Path, float]:
+    orientation: str = "relative",
+) -> tuple[Path, float, str]:
     """Run the centre-line pairing stages (see the module docstring).
 
     Args:
@@ -162,9 +164,12 @@ def pair_by_centre_line(
         cache_dir: cache folder of every stage.
         output_dir: the run folder (``centerline/pairing.json``).
         channels, max_pixels: how the plain domain's images are read.
+        orientation: the style's (:mod:`sketchpatch.data.orientation`); ``auto`` measures it
+            on the centre-line pairs, and ``fixed`` mines them with the half turn only.
 
     Returns:
-        ``(path of the (N, 2, C, p, p) uint8 pairs, plain stroke width in px)``.
+        ``(path of the (N, 2, C, p, p) uint8 pairs, plain stroke width in px, orientation:
+        relative or fixed)``.
 
     Raises:
         ValueError: no exemplar reaches ``min_score``.
@@ -212,6 +217,14 @@ def pair_by_centre_line(
         style_info=exemplars.style_info,
         source=exemplars.source,
     )
+    if orientation == "auto":
+        orientation, reason = measured_orientation(paired)
+        logger.info(
+            "style.orientation=auto: %s on the centre-line pairs (%s)", orientation, reason
+        )
+    mining = replace(
+        mining, rotation_step=augmentation_for(orientation, mining.rotation_step, True)[0]
+    )
     pairs_path = mine_paired(paired, mining, cache_dir)
     n_pairs = int(len(np.load(pairs_path, mmap_mode="r")))
     plain_width = float(width) if not isinstance(width, str) else float("nan")
@@ -230,16 +243,18 @@ def pair_by_centre_line(
             "min_score": settings.min_score,
             "scores": scores,
             "mining": asdict(mining),
+            "orientation": orientation,
             "seconds": time.perf_counter() - start,
         },
         output_dir / "centerline" / "pairing.json",
     )
-    return pairs_path, plain_width
+    return pairs_path, plain_width, orientation
 
 
 def pair_by_centre_line_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float]:
-    """:func:`pair_by_centre_line` with its arguments read from a ``train.yaml``-shaped config."""
-    return pair_by_centre_line(
+    """:func:`pair_by_centre_line` with its arguments read from a ``train.yaml``-shaped config;
+    a style measured ``fixed`` there turns ``data.hybrid.flip`` off (in place)."""
+    pairs_path, width, orientation = pair_by_centre_line(
         exemplars,
         to_container(cfg.plain),
         to_container(cfg.style),
@@ -249,4 +264,10 @@ def pair_by_centre_line_from_config(exemplars: StyleSource, cfg: DictConfig) -> 
         Path(cfg.paths.output_dir),
         channels=int(cfg.data.channels),
         max_pixels=int(cfg.data.max_pixels),
+        orientation=str(cfg.style.get("orientation", "auto")),
     )
+    flip = augmentation_for(orientation, 0.0, bool(cfg.data.hybrid.flip))[1]
+    if flip != bool(cfg.data.hybrid.flip):
+        with open_dict(cfg):
+            cfg.data.hybrid.flip = flip
+    return pairs_path, width
