@@ -47,6 +47,8 @@ from sketchpatch.evaluation.report import (
     score_run,
     write_json,
 )
+from sketchpatch.inference.sketch import detached_reach
+from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
 
 METHODS = ("st", "pix2pix", "pbcg", "fscg", "image_analogies", "gpdm", "nst")
 TITLES = {
@@ -149,9 +151,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--cleanup",
         default="none",
-        choices=["none", "st"],
+        choices=["none", "st", "all"],
         help="none: every method without clean-up (ST's paper and stray-fragment clean-ups "
-        "off, like the baselines, which have none); st: ST with its default clean-ups",
+        "off, like the baselines, which have none); st: ST with its default clean-ups; all: "
+        "every method's output through ST's two clean-ups (the same for all)",
     )
     p.add_argument("--nst-weights", default=None, help="local VGG-19 state dict (torchvision)")
     p.add_argument("--nst-steps", type=int, default=200)
@@ -294,7 +297,7 @@ def stylize_command(
     ]
     if ckpt is not None:
         args.append(f"ckpt={ckpt}")
-    if method in ("st", "pix2pix") and a.cleanup == "none":
+    if method in ("st", "pix2pix") and a.cleanup in ("none", "all"):
         args += ["clean_paper=0", "clean_detached=0"]
     if method == "st":
         args.append("order=bfs")
@@ -317,9 +320,15 @@ def stylize_command(
 
 
 def score(
-    runs: dict[str, Path], exemplar: Path, truth: Path | None, metrics_cfg: Any
+    runs: dict[str, Path],
+    exemplar: Path,
+    truth: Path | None,
+    metrics_cfg: Any,
+    cleanup_reach: float | None = None,
 ) -> dict[str, Any]:
-    """Score every method's run folder; whole-image methods use the ST grid of each sketch."""
+    """Score every method's run folder; whole-image methods use the ST grid of each sketch.
+    ``cleanup_reach``: first put every output through ST's clean-ups (faint ink on paper,
+    ink farther than this many px from every stroke), the same for every method."""
     style_kwargs = OmegaConf.to_container(metrics_cfg.style, resolve=True)
     style_kwargs["scales"] = tuple(style_kwargs["scales"])
     loaded = {m: load_run(d, exemplar=exemplar, truth=truth) for m, d in runs.items()}
@@ -331,6 +340,10 @@ def score(
                 st_grids[entry["stem"]] = entry["grid"]
     results = {}
     for method, run in loaded.items():
+        if cleanup_reach is not None:
+            for item in run.items:
+                cleaned = clean_paper(item.output, item.sketch, CLEAN_PAPER)
+                item.output = drop_detached(cleaned, item.sketch, cleanup_reach)
         manifest = json.loads((runs[method] / "manifest.json").read_text())
         has_grid = {e["stem"]: bool(e.get("grid")) for e in manifest["items"]}
         for item in run.items:
@@ -484,7 +497,8 @@ def main(argv: list[str] | None = None) -> None:
         runs[method] = out
 
     metrics_cfg = OmegaConf.load(ROOT / "conf" / "evaluate.yaml").metrics
-    scored = score(runs, ex_styled, truth, metrics_cfg)
+    reach = detached_reach("auto", a.stroke_width) if a.cleanup == "all" else None
+    scored = score(runs, ex_styled, truth, metrics_cfg, reach)
     grid = comparison_grid(scored["loaded"], [m for m in a.methods if m in runs], record)
     detail_figure(work / "stylized", record)
     about = {
