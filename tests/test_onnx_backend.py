@@ -320,3 +320,22 @@ def test_shipped_onnx_matches_its_checkpoint(style):
     )
     ssim = ground_truth_similarity(result.styled, apply_style(sketch, style, 6.0, 0))["ssim"]
     assert ssim >= THRESHOLDS[style][0], ssim
+
+
+def test_weights_that_float16_holds_exactly_are_stored_half_size(tmp_path):
+    torch.manual_seed(0)
+    generator = ResnetGenerator(1, 1, ngf=8, n_blocks=2).eval()
+    meta = {"channels": 1, "patch_size": 64, "generator": {"ngf": 8, "n_blocks": 2}}
+    full = onnx_backend.open_onnx(onnx_backend.onnx_bytes(generator, meta))
+    with torch.no_grad():  # as a checkpoint saved in float16 loads: exact in float16
+        for p in generator.parameters():
+            p.copy_(p.half().float())
+    data = onnx_backend.onnx_bytes(generator, meta)
+    half = onnx_backend.open_onnx(data)
+    raw = len(onnx_backend.onnx_bytes(ResnetGenerator(1, 1, ngf=8, n_blocks=2), meta))
+    assert len(data) < 0.6 * raw  # the float32 export of a generator of the same size
+    x = hybrids(4)
+    np.testing.assert_allclose(
+        half.translator()(x), torch_translator(generator)(x), rtol=0, atol=PATCH_ATOL
+    )
+    assert full.translator()(x).shape == x.shape

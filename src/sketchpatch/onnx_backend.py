@@ -319,12 +319,40 @@ def onnx_bytes(
         FLOPS_KEY: str(model_flops(net, example[:1])),
     }
     model = onnx.load_from_string(buffer.getvalue())
+    store_float16_where_exact(model)
     for key, value in props.items():
         entry = model.metadata_props.add()
         entry.key, entry.value = key, value
     model.producer_name = "sketchpatch"
     model.doc_string = "sketchpatch ST generator: ink (N, C, p, p) in [0, 1] -> styled ink"
     return model.SerializeToString()
+
+
+def store_float16_where_exact(model: Any) -> int:
+    """Store each float32 initializer that float16 holds exactly (the weights of a model
+    saved in float16, as the larger shipped ones are) as float16, cast back to float32 by a
+    ``Cast`` node that ONNX Runtime folds when it opens the file: half the file, the same
+    numbers. Changes ``model`` (an ``onnx.ModelProto``) in place; returns how many."""
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+
+    graph, casts, done = model.graph, [], 0
+    for init in graph.initializer:
+        if init.data_type != TensorProto.FLOAT:
+            continue
+        values = numpy_helper.to_array(init)
+        half = values.astype(np.float16)
+        if values.size < 16 or not np.array_equal(half.astype(np.float32), values):
+            continue
+        name = init.name
+        init.CopyFrom(numpy_helper.from_array(half, f"{name}__float16"))
+        casts.append(helper.make_node("Cast", [init.name], [name], to=TensorProto.FLOAT))
+        done += 1
+    for node in reversed(casts):  # before every node that reads the weights
+        graph.node.insert(0, node)
+    if done:
+        onnx.checker.check_model(model)
+    return done
 
 
 def _write_atomic(path: Path, data: bytes) -> Path:
