@@ -66,12 +66,41 @@ def training_overrides(ckpt: Path) -> list[str]:
     return [str(o) for o in yaml.safe_load(record.read_text()) or []]
 
 
+def figure(path: Path, cell: int = 420) -> Path:
+    """``house_shipped_vs_truth.png``: per shipped style a row of shipped model | truth."""
+    from PIL import Image
+
+    from sketchpatch.assets import shipped_checkpoint, shipped_styles
+
+    sketch = sample_sketches()["house"]
+    rows = []
+    for style in shipped_styles():
+        generator, meta, _ = load_st_generator(shipped_checkpoint(style))
+        res = stylize_array(
+            sketch, torch_translator(generator, "cpu"), QuiltSettings(),
+            exemplar_width=meta["exemplar_stroke_width"],
+        )  # fmt: skip
+        rows.append((res.styled, apply_style(sketch, style, 6.0, 0)))
+    canvas = Image.new("L", (2 * cell + 8, len(rows) * (cell + 8)), 128)
+    for r, pair in enumerate(rows):
+        for c, ink in enumerate(pair):
+            im = Image.fromarray(np.rint(255 * (1 - ink.max(axis=0))).astype(np.uint8))
+            im.thumbnail((cell, cell))
+            canvas.paste(im, (c * (cell + 8), r * (cell + 8)))
+    canvas.save(path)
+    return path
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--ckpt", nargs="+", required=True, help="STYLE=PATH")
+    p.add_argument("--ckpt", nargs="+", default=[], help="STYLE=PATH")
     p.add_argument("--command", default="", help="the training command, for the card")
     p.add_argument("--half", nargs="*", default=[], help="STYLEs stored as float16 weights")
+    p.add_argument("--figure", action="store_true", help="only the house figure of the models")
     a = p.parse_args(argv)
+    if a.figure:
+        print(figure(Path(__file__).resolve().parent / "house_shipped_vs_truth.png"))
+        return
     rows = []
     for item in a.ckpt:
         style, src = item.split("=", 1)
