@@ -228,9 +228,9 @@ def figure(out: Path, names: list[str], stems: list[str], cell: int = 220) -> Pa
 
 def markdown(results: dict[str, Any]) -> str:
     lines = [
-        "| font | kept glyphs | pairs | spurious | style out / in | seams | coverage | "
-        "stylize CPU s | passes |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---|",
+        "| font | kept glyphs | pairs | spurious | style out / in | seams | seam peak | "
+        "coverage | stylize CPU s | passes |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for name, r in results["fonts"].items():
         m = r["mean"]
@@ -238,7 +238,8 @@ def markdown(results: dict[str, Any]) -> str:
         lines.append(
             f"| {name} | {len(r['kept'])}/36 | {r['n_pairs']} | {m['content_spurious']:.4f} | "
             f"{m['style_distance']:.4f} / {m['style_input']:.4f} = {m['style_ratio']:.2f} | "
-            f"{m['seam_visibility']:.2f} | {m['content_coverage']:.3f} | "
+            f"{m['seam_visibility']:.2f} | {m.get('seam_peak', float('nan')):.2f} | "
+            f"{m['content_coverage']:.3f} | "
             f"{sum(i['stylize_cpu_s'] for i in r['items'].values()):.0f} | "
             f"{'all' if ok == 'all' else 'fails ' + ok} |"
         )
