@@ -41,10 +41,12 @@ def augmentation_for(orientation: str, rotation_step: float, flip: bool) -> tupl
 # style.orientation=auto: "fixed" when the exemplar's ornaments keep one angle on the page at
 # least this consistently and this many times more than one angle to their strokes (built-in
 # exemplars: hatched 1.00 on the page vs 0.06 to the strokes; beads, double, barbed 0.04-0.06
-# vs 0.73-0.99; typefaces after centre-line pairing: Cabin Sketch's hatching 0.96 vs 0.51,
-# Monoton's stripes 0.61 vs 0.93, as vertical stems make page and stroke angles agree)
+# vs 0.73-0.99; typefaces after centre-line pairing: Monoton's stripes 0.61 vs 0.93, Cabin
+# Sketch's outline-and-hatching 0.96 vs 0.52, which stays relative: mined with the half turn
+# only, its 36 glyphs gave 12 k pairs instead of 177 k and the model missed the style, style
+# distance ratio 0.36 against 0.12 with rotations, experiments/typefaces/unpaired_typeface)
 FIXED_MIN_CONSISTENCY = 0.5
-FIXED_MIN_RATIO = 1.5
+FIXED_MIN_RATIO = 2.0
 
 
 def measured_orientation(exemplars: StyleSource) -> tuple[str, str]:
