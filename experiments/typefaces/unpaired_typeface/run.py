@@ -162,13 +162,20 @@ def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> 
         print(name, stem, {k: round(v, 4) for k, v in items[stem].items()}, flush=True)
     sheet(rows, folder / "sheet.png")
     mean = {k: float(np.mean([m[k] for m in items.values()])) for k in next(iter(items.values()))}
-    pairing = json.loads((run_dir / "centerline" / "pairing.json").read_text())
-    return {
+    record = {
         "font": font,
         "items": items,
         "mean": mean,
         "passes": passes(mean),
         "training_width": float(meta.get("exemplar_stroke_width", 0.0)),
+    }
+    if not (run_dir / "centerline" / "pairing.json").exists():  # CycleGAN pairing
+        pairing = json.loads((run_dir / "cyclegan" / "pairing.json").read_text())
+        keys = ("n_pairs", "plain_width", "width_plain", "styled_width")
+        return {**record, "pairing": "cyclegan", **{k: pairing[k] for k in keys}, "kept": []}
+    pairing = json.loads((run_dir / "centerline" / "pairing.json").read_text())
+    return {
+        **record,
         "kept": pairing["kept"],
         "dropped": pairing["dropped"],
         "n_pairs": pairing["n_pairs"],
