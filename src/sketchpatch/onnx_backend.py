@@ -20,12 +20,10 @@ come with theirs (:func:`export_checkpoint_onnx`).
 from __future__ import annotations
 
 import base64
-import contextlib
 import hashlib
 import json
 import logging
 import os
-import tempfile
 import time
 import warnings
 from collections.abc import Mapping
@@ -356,17 +354,11 @@ def store_float16_where_exact(model: Any) -> int:
 
 
 def _write_atomic(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file beside it (folders created)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=SUFFIX, prefix=f".{path.stem}-", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide a shared cache from other users
-        os.replace(tmp, path)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+    """Write ``data`` to ``path`` through :func:`sketchpatch.stages.cache.atomic_path`."""
+    from sketchpatch.stages.cache import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
     return path
 
 
