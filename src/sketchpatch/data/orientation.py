@@ -53,20 +53,19 @@ def measured_orientation(exemplars: StyleSource) -> tuple[str, str]:
     """Whether a style's ornaments follow its strokes or keep fixed angles on the page.
 
     Measured on the aligned exemplar pairs with
-    :func:`~sketchpatch.evaluation.metrics.orientation_consistency`, relative to the plain
+    :func:`~sketchpatch.evaluation.metrics.orientation_consistencies`, relative to the plain
     strokes and to the image axes (means over the pairs).
 
     Returns:
         ``("relative" | "fixed", reason)``; ``"relative"`` (the paper's case) for unpaired
         styles, which have no plain strokes to measure against.
     """
-    from sketchpatch.evaluation.metrics import orientation_consistency
+    from sketchpatch.evaluation.metrics import orientation_consistencies
 
     if not exemplars.paired or not exemplars.plain:
         return "relative", "no plain exemplar to measure against"
     pairs = list(zip(exemplars.styled, exemplars.plain, strict=True))
-    to_strokes = np.nanmean([orientation_consistency(s, p) for s, p in pairs])
-    on_page = np.nanmean([orientation_consistency(s, p, relative=False) for s, p in pairs])
+    to_strokes, on_page = np.nanmean([orientation_consistencies(s, p) for s, p in pairs], axis=0)
     fixed = on_page >= FIXED_MIN_CONSISTENCY and on_page >= FIXED_MIN_RATIO * to_strokes
     reason = (
         f"ornament angle consistency on the page {on_page:.2f}, to the strokes {to_strokes:.2f}"

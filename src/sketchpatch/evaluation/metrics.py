@@ -475,7 +475,21 @@ def orientation_consistency(
     min_coherence: float = 0.5,
     relative: bool = True,
 ) -> float:
-    """Consistency of the ornament's orientation relative to the local stroke direction.
+    """Consistency of the ornament's orientation relative to the local stroke direction
+    (``relative=False``: to the image axes); one of :func:`orientation_consistencies`."""
+    pair = orientation_consistencies(output, sketch, sigma, stroke_sigma, min_coherence)
+    return pair[0] if relative else pair[1]
+
+
+def orientation_consistencies(
+    output: np.ndarray,
+    sketch: np.ndarray,
+    sigma: float | None = None,
+    stroke_sigma: float | None = None,
+    min_coherence: float = 0.5,
+) -> tuple[float, float]:
+    """Consistency of the ornament's orientation relative to the local stroke direction,
+    and to the image axes, from one pass over the structure tensors.
 
     Definition: ``z_o`` is the output's structure tensor (integration std ``sigma``, default
     ``max(1.5, w / 2)`` with ``w`` = :func:`stroke_width` of the sketch) written as a doubled
@@ -486,7 +500,7 @@ def orientation_consistency(
     doubled angle ``2 theta_o - 2 theta_s`` is collected with weight ``|z_o|``. The metric is
     the weighted mean resultant length ``|sum z_o conj(z_s) / |z_s|| / sum |z_o|`` in [0, 1]:
     1 when the ornament keeps one angle relative to the stroke everywhere, near 0 when it
-    flips at random. With ``relative=False`` the stroke direction is left out
+    flips at random. The second value leaves the stroke direction out
     (``|sum z_o| / sum |z_o|`` over the same pixels): the consistency of one global pattern
     angle, for styles such as engraving hatching that keep a fixed angle on the page.
 
@@ -496,17 +510,16 @@ def orientation_consistency(
         sigma: integration std (px) of the output's structure tensor.
         stroke_sigma: integration std (px) of the sketch's structure tensor.
         min_coherence: minimal stroke coherence of a sampled skeleton pixel.
-        relative: measure angles relative to the stroke (True) or to the image axes.
 
     Returns:
-        The concentration, or ``nan`` when the output has no oriented structure on the
-        strokes (e.g. blank) or the sketch has no usable stroke.
+        ``(relative to the strokes, to the image axes)``, each ``nan`` when the output has
+        no oriented structure on the strokes (e.g. blank) or the sketch has no usable stroke.
     """
     out, sk = to_grey(output), to_grey(sketch)
     _same_shape(out, sk, "orientation_consistency")
     sk_mask = sk > INK_THRESHOLD
     if not sk_mask.any() or not (out > INK_THRESHOLD).any():
-        return math.nan
+        return math.nan, math.nan
     width = stroke_width(sk)
     width = 1.0 if math.isnan(width) else width  # ink too faint to measure
     sigma = max(1.5, width / 2) if sigma is None else float(sigma)
@@ -517,12 +530,12 @@ def orientation_consistency(
     mag_s = np.abs(z_s)
     keep = skeleton & (mag_s >= min_coherence * np.maximum(trace_s, 1e-12)) & (mag_s > 0)
     if not keep.any():
-        return math.nan
-    rel = z_o[keep] * np.conj(z_s[keep]) / mag_s[keep] if relative else z_o[keep]
+        return math.nan, math.nan
     total = float(np.abs(z_o[keep]).sum())
     if total <= 1e-12:
-        return math.nan
-    return float(abs(rel.sum()) / total)
+        return math.nan, math.nan
+    rel = z_o[keep] * np.conj(z_s[keep]) / mag_s[keep]
+    return float(abs(rel.sum()) / total), float(abs(z_o[keep].sum()) / total)
 
 
 # --------------------------------------------------------------------------- all
@@ -564,8 +577,8 @@ def score_all(
     scores["seam_peak"] = profile_peak(profile)
     content = content_preservation(output, sketch)
     scores.update({f"content_{k}": v for k, v in content.items()})
-    scores["orientation_consistency"] = orientation_consistency(output, sketch)
-    scores["orientation_global"] = orientation_consistency(output, sketch, relative=False)
+    relative, on_page = orientation_consistencies(output, sketch)
+    scores["orientation_consistency"], scores["orientation_global"] = relative, on_page
     if exemplar is not None:
         scores["style_distance"] = style_distance(output, exemplar, **(style_kwargs or {}))
     if truth is not None:
