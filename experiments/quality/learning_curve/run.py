@@ -141,14 +141,14 @@ def evaluate(ckpt: Path, sketches: Path, truth: Path, exemplar: Path, out: Path,
             ],
             env,
         )
-    scored = score_run(load_run(target, exemplar=exemplar, truth=truth))
+    loaded = load_run(target, exemplar=exemplar, truth=truth)
+    scored = score_run(loaded)
     per_item = {i["stem"]: i["metrics"] for i in scored["items"]}
-    truth_seams = {}
-    for item in scored["items"]:  # the ground truth's own seam score on the same grid
-        ref = load_run(target, exemplar=exemplar, truth=truth)
-        it = next(r for r in ref.items if r.stem == item["stem"])
-        g = it.grid
-        truth_seams[item["stem"]] = seam_visibility(it.truth, g.stride, g.overlap, g.origin)
+    # the ground truth's own seam score on the same grid
+    truth_seams = {
+        it.stem: seam_visibility(it.truth, it.grid.stride, it.grid.overlap, it.grid.origin)
+        for it in loaded.items
+    }
     return {
         "mean": scored["mean"],
         "items": per_item,
