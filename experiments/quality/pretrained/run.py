@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from experiments.common import git_commit, machine_facts
@@ -34,14 +35,21 @@ from sketchpatch.models.checkpoint import export_inference_checkpoint, read_chec
 from sketchpatch.onnx_backend import export_checkpoint_onnx
 
 
-def scores(path: Path, style: str) -> dict[str, float]:
-    """The shipped-model test's metrics of ``path`` on the house sketch (fp32)."""
+def stylized_house(path: Path) -> tuple[np.ndarray, Any]:
+    """The bundled house sketch and its stylization by the checkpoint ``path`` (fp32, BFS,
+    default stitching), as the shipped-model test makes it."""
     generator, meta, _ = load_st_generator(path)
     sketch = sample_sketches()["house"]
     res = stylize_array(
         sketch, torch_translator(generator, "cpu"), QuiltSettings(),
         exemplar_width=meta["exemplar_stroke_width"],
     )  # fmt: skip
+    return sketch, res
+
+
+def scores(path: Path, style: str) -> dict[str, float]:
+    """The shipped-model test's metrics of ``path`` on the house sketch (fp32)."""
+    sketch, res = stylized_house(path)
     g = res.grid
     content = content_preservation(res.styled, sketch)
     return {
@@ -72,14 +80,9 @@ def figure(path: Path, cell: int = 420) -> Path:
 
     from sketchpatch.assets import shipped_checkpoint, shipped_styles
 
-    sketch = sample_sketches()["house"]
     rows = []
     for style in shipped_styles():
-        generator, meta, _ = load_st_generator(shipped_checkpoint(style))
-        res = stylize_array(
-            sketch, torch_translator(generator, "cpu"), QuiltSettings(),
-            exemplar_width=meta["exemplar_stroke_width"],
-        )  # fmt: skip
+        sketch, res = stylized_house(shipped_checkpoint(style))
         rows.append((res.styled, apply_style(sketch, style, 6.0, 0)))
     canvas = Image.new("L", (2 * cell + 8, len(rows) * (cell + 8)), 128)
     for r, pair in enumerate(rows):
