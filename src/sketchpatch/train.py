@@ -54,7 +54,9 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)
         stroke_width = plain_stroke_width(exemplars)
     else:
-        pairs_path, stroke_width = pair_from_config(exemplars, cfg)
+        pairs_path, stroke_width, orientation = pair_from_config(exemplars, cfg)
+        if orientation is not None:  # measured on the pairs: hybrid flips follow it
+            fit_augmentation_to_style(cfg, orientation=orientation)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
 
     datamodule = PairedPatchDataModule(

@@ -85,12 +85,15 @@ def check_resume(ckpt_path: str | None, kind: str) -> str | None:
     return str(ckpt_path)
 
 
-def fit_augmentation_to_style(cfg: DictConfig, exemplars: StyleSource | None = None) -> None:
+def fit_augmentation_to_style(
+    cfg: DictConfig, exemplars: StyleSource | None = None, orientation: str | None = None
+) -> None:
     """Set ``data.mining.rotation_step`` and ``data.hybrid.flip`` for ``style.orientation``
     (:func:`sketchpatch.data.orientation.augmentation_for`; ``auto``:
     :func:`~sketchpatch.data.orientation.measured_orientation` of ``exemplars``), in place,
-    logging the choice."""
-    orientation = str(cfg.style.get("orientation", "auto"))
+    logging the choice. ``orientation``: one already decided (e.g. measured on centre-line
+    pairs), instead of ``style.orientation``."""
+    orientation = orientation or str(cfg.style.get("orientation", "auto"))
     if orientation == "auto":
         orientation, reason = (
             measured_orientation(exemplars)

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, open_dict
+from omegaconf import DictConfig
 
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.centerline import pair_glyphs
@@ -251,10 +251,12 @@ def pair_by_centre_line(
     return pairs_path, plain_width, orientation
 
 
-def pair_by_centre_line_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float]:
-    """:func:`pair_by_centre_line` with its arguments read from a ``train.yaml``-shaped config;
-    a style measured ``fixed`` there turns ``data.hybrid.flip`` off (in place)."""
-    pairs_path, width, orientation = pair_by_centre_line(
+def pair_by_centre_line_from_config(
+    exemplars: StyleSource, cfg: DictConfig
+) -> tuple[Path, float, str]:
+    """:func:`pair_by_centre_line` with its arguments read from a ``train.yaml``-shaped
+    config; returns its ``(pairs, plain width, orientation)``."""
+    return pair_by_centre_line(
         exemplars,
         to_container(cfg.plain),
         to_container(cfg.style),
@@ -266,8 +268,3 @@ def pair_by_centre_line_from_config(exemplars: StyleSource, cfg: DictConfig) -> 
         max_pixels=int(cfg.data.max_pixels),
         orientation=str(cfg.style.get("orientation", "auto")),
     )
-    flip = augmentation_for(orientation, 0.0, bool(cfg.data.hybrid.flip))[1]
-    if flip != bool(cfg.data.hybrid.flip):
-        with open_dict(cfg):
-            cfg.data.hybrid.flip = flip
-    return pairs_path, width

@@ -317,17 +317,18 @@ def pair_unpaired_style(
     return pairs_path, stats["width_plain"] or domain.stroke_width
 
 
-def pair_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float]:
+def pair_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, float, str | None]:
     """:func:`pair_unpaired_style` with its arguments read from a ``train.yaml``-shaped config
     (``plain``, ``style``, ``data``, ``pairing``, ``trainer``, ``logger``, ``paths``, ``seed``);
     ``pairing.method=centerline``: :func:`~sketchpatch.stages.centerline.pair_by_centre_line`
-    instead (no CycleGAN)."""
+    instead (no CycleGAN), which also returns the style orientation it measured on its pairs
+    (CycleGAN pairing: None)."""
     method = str(cfg.pairing.get("method", "cyclegan"))
     if method == "centerline":
         return pair_by_centre_line_from_config(exemplars, cfg)
     if method != "cyclegan":
         raise ValueError(f"pairing.method must be cyclegan or centerline, got {method!r}")
-    return pair_unpaired_style(
+    pairs, width = pair_unpaired_style(
         exemplars,
         to_container(cfg.plain),
         to_container(cfg.style),
@@ -339,3 +340,4 @@ def pair_from_config(exemplars: StyleSource, cfg: DictConfig) -> tuple[Path, flo
         channels=int(cfg.data.channels),
         max_pixels=int(cfg.data.max_pixels),
     )
+    return pairs, width, None
