@@ -13,18 +13,20 @@ input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a fo
 output: stylized       # output folder (never the input files)
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step
 device: auto           # auto | cpu | gpu
-precision: auto       # auto: bf16 where native (AMX / AVX-512 BF16 CPU, bf16 GPU), else 32 | bf16 | 32
+precision: auto        # auto: bf16 where native (AMX / AVX-512 BF16 CPU, bf16 GPU), else 32;
+                       # on ONNX Runtime int8 where the CPU has int8 dot products (VNNI / AMX)
+                       # | bf16 | 32 | int8 (ST on ONNX Runtime, the model quantized once)
 batch: 64              # most patches per forward pass (wavefront batches are split)
 compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
                        # CPU at the paper's size after 30-50 s of one-off graph building per
                        # process (kernels cached on disk); pays off from a few hundred patches
 backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compile. onnx:
-                       # ONNX Runtime, float32, CPU, no torch imported (the ONNX file exported
+                       # ONNX Runtime, float32 or int8, CPU, no torch imported (the ONNX file exported
                        # once per checkpoint, cached like aot's; shipped models have theirs).
                        # auto: onnx on a CPU with onnxruntime when fp32, or when bf16 is native
                        # and the run is small enough that the saved torch import (~1.25 s)
                        # beats bf16's faster patches (inference/backend_choice.py); else aot
-                       # for fp32 generators of 2 M parameters or more (the paper's size),
+                       # for generators of 2 M parameters or more (the paper's size),
                        # else eager (no gain at the shipped size). aot: the generator
                        # compiled ahead of time once per checkpoint and machine (~1 min at the
                        # paper's size, cached beside the checkpoint or in ~/.cache/sketchpatch),

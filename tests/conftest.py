@@ -13,6 +13,9 @@ torch.set_num_threads(2)
 # stylize runs eager in tests unless a test asks for another backend: an AOT package build
 # takes about half a minute per checkpoint (tests/test_aot_backend.py covers it)
 os.environ.setdefault("SKETCHPATCH_BACKEND", "eager")
+# ONNX runs float32 in tests on every CPU unless a test asks for int8 (tests/test_onnx_int8.py):
+# the same choices on a CPU with int8 dot products as on one without
+os.environ.setdefault("SKETCHPATCH_CPU_INT8", "0")
 
 
 def draw_strokes(size: int = 160, width: int = 5, seed: int = 0) -> np.ndarray:

@@ -188,7 +188,7 @@ def cpu_bf16(monkeypatch):
     """``cpu_bf16(fast)``: mock whether this CPU runs bf16 natively."""
 
     def set_fast(fast: bool) -> None:
-        monkeypatch.setattr(P, "cpu_bf16_support", lambda: P.BF16Support(fast, "mocked"))
+        monkeypatch.setattr(P, "cpu_bf16_support", lambda: P.Support(fast, "mocked"))
 
     return set_fast
 
@@ -215,9 +215,8 @@ def test_auto_from_a_checkpoint(
         stylizer = Stylizer.from_checkpoint(ckpt, precision=precision, patches=patches)
     assert stylizer.backend == expected
     lines = [r.message for r in caplog.records if r.message.startswith("backend=auto")]
-    assert len(lines) == 1 and lines[0].startswith(
-        f"backend=auto -> {expected.replace('eager', 'torch')}:"
-    )
+    shown = "torch:" if expected == "eager" else "onnx (float32):"
+    assert len(lines) == 1 and lines[0].startswith(f"backend=auto -> {shown}")
 
 
 def test_auto_without_onnxruntime_is_silent_torch(ckpt, cpu_bf16, monkeypatch, caplog, recwarn):

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from sketchpatch import perf
-from sketchpatch.precision import BF16Support
+from sketchpatch.precision import Support
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 
@@ -61,7 +61,7 @@ def test_measure_peak_restores_threads():
 
 
 def test_bf16_peak_is_none_where_not_native(monkeypatch):
-    slow = BF16Support(False, "CPU (AVX2) lacks AMX / AVX-512 BF16")
+    slow = Support(False, "CPU (AVX2) lacks AMX / AVX-512 BF16")
     monkeypatch.setattr(perf, "bf16_support", lambda device: slow)
     r = perf.measure_peak("conv", torch.bfloat16, seconds=0.01, size=4, batch=1)
     assert r["gflops"] is None and "lacks AMX" in r["reason"] and r["calls"] == 0
@@ -71,7 +71,7 @@ def test_bf16_peak_is_none_where_not_native(monkeypatch):
 
 
 def test_bf16_peak_is_measured_where_native(monkeypatch):
-    monkeypatch.setattr(perf, "bf16_support", lambda device: BF16Support(True, "mocked"))
+    monkeypatch.setattr(perf, "bf16_support", lambda device: Support(True, "mocked"))
     r = perf.measure_peak("conv", torch.bfloat16, seconds=0.01, repeats=1, size=4, batch=1)
     assert r["gflops"] > 0 and r["shape"]["channels_last"] is True
 

@@ -60,7 +60,7 @@ from sketchpatch.inference.backend_choice import BACKENDS, choose_backend, onnxr
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.ink import to_paper
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
-from sketchpatch.precision import inference_precision
+from sketchpatch.precision import inference_precision, onnx_precision
 from sketchpatch.quilting.grid import PATCH_SIZE
 
 if TYPE_CHECKING:  # torch is imported where a torch backend runs, not for ONNX
@@ -141,9 +141,11 @@ class Stylizer:
         checkpoint: the file it was read from (AOT packages are cached beside it).
         device: ``"auto"`` (a GPU if there is one), ``"cpu"``, ``"gpu"`` / ``"cuda"``, or a
             ``torch.device`` (``backend="onnx"``: the CPU, kept as the string ``"cpu"``).
-        precision: ``"auto"`` (bf16 where native), ``"bf16"`` or ``"32"``; None: whatever
-            autocast the caller has active (how the command line runs it).
-        backend: translator backend, ``"auto"`` (default: ``"aot"`` for float32 generators
+        precision: ``"auto"`` (bf16 where native; on ONNX: int8 where the CPU has int8 dot
+            products), ``"bf16"``, ``"32"`` or ``"int8"`` (ONNX only, an int8 model,
+            :mod:`sketchpatch.onnx_int8`); None: whatever autocast the caller has active (how
+            the command line runs it).
+        backend: translator backend, ``"auto"`` (default: ``"aot"`` for generators
             of at least :data:`AOT_MIN_PARAMETERS` parameters, else ``"eager"``; from a
             checkpoint it may pick ``"onnx"``, see :meth:`from_checkpoint`), ``"onnx"`` (ONNX
             Runtime on the CPU, float32, :mod:`sketchpatch.onnx_backend`; a generator given
@@ -175,8 +177,10 @@ class Stylizer:
         backend = requested_backend(backend)
         if generator is None and onnx_model is None:
             raise ValueError("Stylizer needs a generator or an ONNX model")
-        if backend == "auto" and onnx_model is not None:
+        if backend == "auto" and (onnx_model is not None or precision == "int8"):
             backend = "onnx"
+        if precision == "int8" and backend != "onnx":
+            raise ValueError(f"precision int8 runs on backend onnx, not {backend}")
         if backend == "auto":  # aot pays off for large generators only (AOT_MIN_PARAMETERS)
             size = sum(p.numel() for p in generator.parameters())
             backend = "aot" if size >= AOT_MIN_PARAMETERS else "eager"
@@ -199,7 +203,12 @@ class Stylizer:
                 from sketchpatch.onnx_backend import onnx_bytes, open_onnx
 
                 require_onnxruntime()
-                onnx_model = open_onnx(onnx_bytes(generator, self.meta, self.seed_patch))
+                data = onnx_bytes(generator, self.meta, self.seed_patch)
+                onnx_model = open_onnx(data)
+                if onnx_precision(str(precision)) == "int8":
+                    from sketchpatch.onnx_int8 import quantize_bytes
+
+                    onnx_model = open_onnx(quantize_bytes(onnx_model, data))
             self.device: Any = "cpu"
         else:
             self.device = _device(device)
@@ -258,14 +267,16 @@ class Stylizer:
         backend = requested_backend(backend)
         torch_imported = torch_is_imported()
         model, loaded = None, None
+        wanted = str(precision if precision is not None else (run_precision or "auto"))
+        if wanted == "int8" and backend not in ("auto", "onnx"):
+            raise ValueError(f"precision int8 runs on backend onnx, not {backend}")
         if backend == "onnx":
             from sketchpatch.config_check import require_onnxruntime
 
             require_onnxruntime()
-            model = _load_onnx(path)
+            model = _load_onnx(path, precision=onnx_precision(wanted))
             backend = "onnx" if model is not None else "eager"
         elif backend == "auto":
-            wanted = str(precision if precision is not None else (run_precision or "auto"))
             model, loaded = _auto_onnx(path, device, wanted, patches, torch_imported)
         kwargs = {"checkpoint": path, "device": device, "precision": precision}
         if model is not None:
@@ -511,11 +522,19 @@ def requested_backend(backend: str | None) -> str:
     return backend
 
 
-def _load_onnx(path: str | os.PathLike[str], loaded: Loaded | None = None) -> OnnxModel | None:
-    """The checkpoint's ONNX model (exported first if missing); None, with a warning, where
-    the export fails (the caller runs torch)."""
+def _load_onnx(
+    path: str | os.PathLike[str], loaded: Loaded | None = None, precision: str = "32"
+) -> OnnxModel | None:
+    """The checkpoint's ONNX model in ``precision`` (``"32"`` or ``"int8"``; exported or
+    quantized first if missing); float32 where int8 fails, None where the export fails (the
+    caller runs torch), each with a warning."""
     from sketchpatch.onnx_backend import OnnxExportError, load_or_export
 
+    if precision == "int8":
+        try:
+            return load_or_export(path, loaded=loaded, precision="int8")
+        except OnnxExportError as err:
+            logger.warning("precision int8: %s; running ONNX float32", err)
     try:
         return load_or_export(path, loaded=loaded)
     except OnnxExportError as err:
@@ -535,13 +554,15 @@ def _auto_onnx(
     from sketchpatch.onnx_backend import load_cached
 
     available, kind = onnxruntime_available(), device_type(device)
-    candidate = available and kind == "cpu" and precision != "bf16"
+    candidate = available and kind == "cpu" and precision not in ("bf16", "int8")
     resolved = inference_precision(precision, kind, log=False) if candidate else precision
+    on_onnx = onnx_precision(precision)
     model, loaded, flops = None, None, None
     if candidate:
-        model = load_cached(path)
-        if model is not None:
-            flops = model.flops_per_patch
+        model = load_cached(path, precision=on_onnx)
+        known = model or (load_cached(path) if on_onnx != "32" else None)
+        if known is not None:
+            flops = known.flops_per_patch
         elif resolved == "bf16" and patches is not None:  # its FLOPs decide: read it
             import torch
 
@@ -559,12 +580,15 @@ def _auto_onnx(
         torch_imported=torch_imported,
         patches=patches,
         flops_per_patch=flops,
+        onnx_precision=on_onnx,
     )
     if available:  # without onnxruntime auto stays silent: torch, as ever
-        logger.info("backend=auto -> %s: %s", choice.backend, choice.reason)
+        chosen = f"onnx ({'int8' if on_onnx == 'int8' else 'float32'})"
+        shown = chosen if choice.backend == "onnx" else choice.backend
+        logger.info("backend=auto -> %s: %s", shown, choice.reason)
     if choice.backend != "onnx":
         return None, loaded
-    return (model or _load_onnx(path, loaded)), loaded
+    return (model or _load_onnx(path, loaded, on_onnx)), loaded
 
 
 def _in_channels(generator: nn.Module) -> int:

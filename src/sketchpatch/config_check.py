@@ -14,6 +14,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.precision import INFERENCE_PRECISIONS, STYLIZE_PRECISIONS
+
 # Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.precision)
 TRAINER_PRECISIONS = (
     "auto",
@@ -30,7 +32,6 @@ TRAINER_PRECISIONS = (
     "transformer-engine",
     "transformer-engine-float16",
 )
-INFERENCE_PRECISIONS = ("auto", "bf16", "32")
 
 
 class ConfigError(ValueError):
@@ -191,7 +192,7 @@ STYLIZE_RULES: dict[str, Rule] = {
     "max_pixels": _int(1),
     "progress": BOOL,
     "svg": BOOL,
-    "precision": _choice(*INFERENCE_PRECISIONS),
+    "precision": _choice(*STYLIZE_PRECISIONS),
     "order.seed": _int(0),
 }
 EVALUATE_RULES: dict[str, Rule] = {
@@ -266,15 +267,29 @@ def require_onnxruntime() -> None:
 
 
 def _check_onnx_backend(cfg: DictConfig) -> None:
-    """``backend=onnx`` (stylize): onnxruntime installed, the CPU, float32."""
-    if _select(cfg, "task") != "stylize" or _select(cfg, "backend") != "onnx":
+    """``backend=onnx`` and ``precision=int8`` (stylize): onnxruntime installed, the CPU,
+    float32 or int8, int8 for ST only."""
+    if _select(cfg, "task") != "stylize":
+        return
+    backend, precision = _select(cfg, "backend"), str(_select(cfg, "precision"))
+    if precision == "int8":
+        if _select(cfg, "method") != "st":
+            raise ConfigError("precision=int8 is for method=st (ST models on ONNX Runtime)")
+        if backend not in ("auto", "onnx") or _select(cfg, "compile") is True:
+            raise ConfigError(
+                f"precision=int8 runs on ONNX Runtime: backend={backend} needs backend=onnx "
+                "or auto (and compile=false)"
+            )
+    elif backend != "onnx":
         return
     require_onnxruntime()
-    device, precision = _select(cfg, "device"), _select(cfg, "precision")
+    device = _select(cfg, "device")
     if device in ("gpu", "cuda"):
-        raise ConfigError(f"backend=onnx runs on the CPU: device={device} needs backend=eager")
-    if str(precision) == "bf16":
-        raise ConfigError("backend=onnx runs float32: precision=bf16 needs backend=eager")
+        what, fix = ("precision=int8", "precision=auto") if precision == "int8" else (
+            "backend=onnx", "backend=eager")  # fmt: skip
+        raise ConfigError(f"{what} runs on the CPU: device={device} needs {fix}")
+    if precision == "bf16":
+        raise ConfigError("backend=onnx runs float32 or int8: precision=bf16 needs backend=eager")
 
 
 def _check_relations(cfg: DictConfig) -> None:

@@ -13,6 +13,8 @@ from pathlib import Path
 CPUINFO = Path("/proc/cpuinfo")
 # x86 flags of native bf16 arithmetic (AVX-512 without them only emulates bf16)
 NATIVE_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
+# x86 flags of int8 dot products (what makes ONNX Runtime's quantized convolutions fast)
+INT8_DOT_FLAGS = ("amx_int8", "avx512_vnni", "avx_vnni")
 
 
 def cpuinfo_value(*keys: str) -> str | None:
@@ -58,3 +60,8 @@ def isa_class(flags: set[str] | None = None) -> str:
 def native_bf16_flags(flags: set[str]) -> list[str]:
     """Which of :data:`NATIVE_BF16_FLAGS` are in ``flags``."""
     return [f for f in NATIVE_BF16_FLAGS if f in flags]
+
+
+def int8_dot_flags(flags: set[str]) -> list[str]:
+    """Which of :data:`INT8_DOT_FLAGS` are in ``flags``."""
+    return [f for f in INT8_DOT_FLAGS if f in flags]

@@ -15,6 +15,10 @@ checkpoint gets a new file and a stale one is never used) and built once, with t
 writable, else into the user cache (:mod:`sketchpatch.cache_dirs`). ``<stem>.onnx`` right
 beside ``<stem>.ckpt`` is used too when it records the same hash: how the shipped models
 come with theirs (:func:`export_checkpoint_onnx`).
+
+An int8 variant (``precision="int8"``, :mod:`sketchpatch.onnx_int8`) is quantized from the
+float32 file once and cached the same way, as ``<stem>.int8.onnx`` beside the checkpoint or
+``<stem>-<hash>-r<recipe>-int8.onnx`` in the cache folders.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ import numpy as np
 
 from sketchpatch import cache_dirs
 from sketchpatch.models.checkpoint import CheckpointError
+from sketchpatch.onnx_int8 import PRECISION_KEY  # "int8" for a quantized file; absent: float32
 
 if TYPE_CHECKING:
     from torch import nn
@@ -54,6 +59,7 @@ DIGEST_KEY = "sketchpatch.checkpoint_blake2b"  # hash of the checkpoint file's b
 RECIPE_KEY = "sketchpatch.recipe"
 PARAMETERS_KEY = "sketchpatch.parameters"
 FLOPS_KEY = "sketchpatch.flops_per_patch"  # forward FLOPs of one patch (2 per multiply-add)
+ONNX_PRECISIONS = ("32", "int8")
 
 
 class OnnxExportError(RuntimeError):
@@ -70,10 +76,17 @@ def checkpoint_digest(path: str | os.PathLike[str]) -> str:
     return h.hexdigest()
 
 
-def onnx_file_name(checkpoint: str | os.PathLike[str], digest: str) -> str:
-    """``<checkpoint stem>-<digest>-r<recipe>.onnx``: the cache file of a checkpoint."""
+def onnx_file_name(checkpoint: str | os.PathLike[str], digest: str, precision: str = "32") -> str:
+    """``<checkpoint stem>-<digest>-r<recipe>[-int8].onnx``: the cache file of a checkpoint."""
     stem = "".join(c if c.isalnum() or c in "-_." else "_" for c in Path(checkpoint).stem)
-    return f"{stem or 'generator'}-{digest}-r{RECIPE_VERSION}{SUFFIX}"
+    tail = "" if precision == "32" else f"-{precision}"
+    return f"{stem or 'generator'}-{digest}-r{RECIPE_VERSION}{tail}{SUFFIX}"
+
+
+def beside_name(checkpoint: Path, precision: str = "32") -> Path:
+    """``<stem>.onnx`` / ``<stem>.int8.onnx`` beside ``checkpoint`` (the shipped files)."""
+    tail = "" if precision == "32" else f".{precision}"
+    return checkpoint.with_name(checkpoint.stem + tail + SUFFIX)
 
 
 def cache_dir_for(checkpoint: str | os.PathLike[str] | None) -> Path:
@@ -94,6 +107,7 @@ class OnnxModel:
         parameters: the generator's parameter count.
         flops_per_patch: forward FLOPs of one patch (2 per multiply-add).
         path: the file, or None for an in-memory export.
+        precision: ``"32"`` or ``"int8"`` (a quantized file, :mod:`sketchpatch.onnx_int8`).
     """
 
     session: Any
@@ -103,6 +117,7 @@ class OnnxModel:
     parameters: int
     flops_per_patch: int
     path: Path | None = None
+    precision: str = "32"
 
     def translator(self) -> Translator:
         """``translate(hybrids (N, C, p, p) float32 ink in [0, 1]) -> same shape and range``."""
@@ -162,21 +177,25 @@ def open_onnx(source: str | os.PathLike[str] | bytes, threads: int | None = None
         parameters=int(props.get(PARAMETERS_KEY, 0)),
         flops_per_patch=int(props.get(FLOPS_KEY, 0)),
         path=None if isinstance(source, bytes) else Path(source),
+        precision=props.get(PRECISION_KEY, "32"),
     )
 
 
-def candidates(checkpoint: Path, digest: str) -> list[Path]:
-    """Where the ONNX file of ``checkpoint`` may be: ``<stem>.onnx`` beside it (shipped
-    models), its cache folder, the user cache."""
-    name = onnx_file_name(checkpoint, digest)
-    paths = [checkpoint.with_suffix(SUFFIX), cache_dir_for(checkpoint) / name]
+def candidates(checkpoint: Path, digest: str, precision: str = "32") -> list[Path]:
+    """Where the ONNX file of ``checkpoint`` may be: ``<stem>.onnx`` (``<stem>.int8.onnx``)
+    beside it (shipped models), its cache folder, the user cache."""
+    name = onnx_file_name(checkpoint, digest, precision)
+    paths = [beside_name(checkpoint, precision), cache_dir_for(checkpoint) / name]
     paths.append(cache_dirs.user_cache_dir("onnx") / name)
     return list(dict.fromkeys(paths))
 
 
-def load_cached(checkpoint: str | os.PathLike[str], digest: str | None = None) -> OnnxModel | None:
-    """The ONNX file exported from exactly this checkpoint file, opened; None where there is
-    none (a file of another hash or recipe, or an unreadable one, is skipped). No torch.
+def load_cached(
+    checkpoint: str | os.PathLike[str], digest: str | None = None, precision: str = "32"
+) -> OnnxModel | None:
+    """The ONNX file exported from exactly this checkpoint file (``precision``: float32
+    ``"32"`` or ``"int8"``), opened; None where there is none (a file of another hash, recipe
+    or precision, or an unreadable one, is skipped). No torch.
 
     Raises:
         CheckpointError: the checkpoint does not exist.
@@ -185,7 +204,7 @@ def load_cached(checkpoint: str | os.PathLike[str], digest: str | None = None) -
     if not checkpoint.is_file():
         raise CheckpointError(f"{checkpoint}: checkpoint not found")
     digest = digest or checkpoint_digest(checkpoint)
-    for path in candidates(checkpoint, digest):
+    for path in candidates(checkpoint, digest, precision):
         if not path.is_file():
             continue
         try:
@@ -193,7 +212,8 @@ def load_cached(checkpoint: str | os.PathLike[str], digest: str | None = None) -
         except ValueError as err:
             logger.warning("ONNX file %s skipped: %s", path, err)
             continue
-        if model.checkpoint_digest == digest and _recipe(model) == RECIPE_VERSION:
+        fits = model.checkpoint_digest == digest and model.precision == precision
+        if fits and _recipe(model) == RECIPE_VERSION:
             logger.info("ONNX file loaded: %s", path)
             return model
     return None
@@ -205,30 +225,37 @@ def _recipe(model: OnnxModel) -> int:
 
 
 def load_or_export(
-    checkpoint: str | os.PathLike[str], loaded: tuple[Any, dict[str, Any], Any] | None = None
+    checkpoint: str | os.PathLike[str],
+    loaded: tuple[Any, dict[str, Any], Any] | None = None,
+    precision: str = "32",
 ) -> OnnxModel:
     """The ONNX model of an ST checkpoint: its cached file (no torch), exported first if none
-    matches (torch and ``onnx`` needed, once per checkpoint).
+    matches (torch and ``onnx`` needed, once per checkpoint); ``precision="int8"``: the
+    int8 file, quantized once from the float32 one (no torch where that one exists).
 
     Args:
         checkpoint: the ST checkpoint.
         loaded: its ``load_st_generator`` result where the caller has it already.
+        precision: ``"32"`` or ``"int8"``.
 
     Raises:
         CheckpointError: missing, unreadable or not an ST checkpoint.
-        OnnxExportError: the export failed.
+        OnnxExportError: the export (or the int8 quantization) failed.
     """
     checkpoint = Path(checkpoint)
     digest = checkpoint_digest(checkpoint) if checkpoint.is_file() else ""
-    model = load_cached(checkpoint, digest or None)
+    model = load_cached(checkpoint, digest or None, precision)
     if model is not None:
         return model
-    from sketchpatch.models.checkpoint import load_st_generator
+    if precision == "int8":
+        data = int8_bytes(load_or_export(checkpoint, loaded))
+    else:
+        from sketchpatch.models.checkpoint import load_st_generator
 
-    generator, meta, seed = loaded or load_st_generator(checkpoint)
-    logger.info("exporting %s to ONNX (once per checkpoint)", checkpoint)
-    data = onnx_bytes(generator, meta, seed, checkpoint_digest=digest)
-    name = onnx_file_name(checkpoint, digest)
+        generator, meta, seed = loaded or load_st_generator(checkpoint)
+        logger.info("exporting %s to ONNX (once per checkpoint)", checkpoint)
+        data = onnx_bytes(generator, meta, seed, checkpoint_digest=digest)
+    name = onnx_file_name(checkpoint, digest, precision)
     for folder in dict.fromkeys([cache_dir_for(checkpoint), cache_dirs.user_cache_dir("onnx")]):
         try:
             path = _write_atomic(folder / name, data)
@@ -237,6 +264,22 @@ def load_or_export(
             continue
         return open_onnx(path)
     raise OnnxExportError(f"{checkpoint}: no writable folder for its ONNX file")
+
+
+def int8_bytes(model: OnnxModel) -> bytes:
+    """The serialized int8 model of an opened float32 one (:mod:`sketchpatch.onnx_int8`).
+
+    Raises:
+        OnnxExportError: quantization failed, or ``model`` has no file to quantize.
+    """
+    from sketchpatch.onnx_int8 import QuantizeError, quantize_bytes
+
+    if model.path is None:
+        raise OnnxExportError("an in-memory ONNX model: quantize its bytes with quantize_bytes")
+    try:
+        return quantize_bytes(model, model.path.read_bytes())
+    except QuantizeError as err:
+        raise OnnxExportError(str(err)) from None
 
 
 # -- writing (torch) --------------------------------------------------------------------------
@@ -379,20 +422,29 @@ def export_onnx(
 
 
 def export_checkpoint_onnx(
-    checkpoint: str | os.PathLike[str], dst: str | os.PathLike[str] | None = None
+    checkpoint: str | os.PathLike[str],
+    dst: str | os.PathLike[str] | None = None,
+    precision: str = "32",
 ) -> Path:
-    """Export an ST checkpoint's generator to ``dst`` (default ``<stem>.onnx`` beside it,
-    where :func:`load_cached` looks first): how the shipped models get their ONNX files.
+    """Export an ST checkpoint's generator to ``dst`` (default :func:`beside_name`, where
+    :func:`load_cached` looks first): how the shipped models get their ONNX files.
+    ``precision="int8"`` quantizes the float32 file beside the checkpoint (exported first
+    where there is none).
 
     Raises:
         CheckpointError: not a readable ST checkpoint.
         OnnxExportError: the export failed.
     """
+    checkpoint = Path(checkpoint)
+    target = beside_name(checkpoint, precision) if dst is None else Path(dst)
+    if precision == "int8":
+        source = beside_name(checkpoint)
+        if not source.is_file():
+            export_checkpoint_onnx(checkpoint)
+        return _write_atomic(target, int8_bytes(open_onnx(source)))
     from sketchpatch.models.checkpoint import load_st_generator
 
-    checkpoint = Path(checkpoint)
     generator, meta, seed = load_st_generator(checkpoint)
-    target = checkpoint.with_suffix(SUFFIX) if dst is None else Path(dst)
     return export_onnx(
         generator, meta, seed, target, checkpoint_digest=checkpoint_digest(checkpoint)
     )

@@ -31,11 +31,14 @@ INFERENCE_PRECISIONS = ("auto", "bf16", "32")
 # are passed through untouched
 TRAINER_BF16, TRAINER_FP32 = "bf16-mixed", "32-true"
 CPU_BF16_ENV = "SKETCHPATCH_CPU_BF16"
+CPU_INT8_ENV = "SKETCHPATCH_CPU_INT8"
+# stylize's precisions: int8 runs an ST model quantized for ONNX Runtime (sketchpatch.onnx_int8)
+STYLIZE_PRECISIONS = (*INFERENCE_PRECISIONS, "int8")
 
 
 @dataclass(frozen=True)
-class BF16Support:
-    """Whether bf16 is fast on a device, and why (one line for the log)."""
+class Support:
+    """Whether a precision (bf16, int8) is fast on a device, and why (one line for the log)."""
 
     fast: bool
     reason: str
@@ -57,7 +60,7 @@ def _mkldnn_bf16_supported() -> bool:
 
 
 @functools.cache
-def cpu_bf16_support() -> BF16Support:
+def cpu_bf16_support() -> Support:
     """bf16 support of this CPU. On x86 Linux the native bf16 instructions decide (AMX or
     AVX-512 BF16 in ``/proc/cpuinfo``; AVX-512 without them only emulates bf16), no torch
     needed; elsewhere torch's oneDNN check. ``SKETCHPATCH_CPU_BF16=0`` (or ``1``) overrides
@@ -65,23 +68,51 @@ def cpu_bf16_support() -> BF16Support:
     with ``ONEDNN_MAX_CPU_ISA=AVX2``."""
     forced = os.environ.get(CPU_BF16_ENV, "").strip()
     if forced in ("0", "1"):
-        return BF16Support(forced == "1", f"{CPU_BF16_ENV}={forced}")
+        return Support(forced == "1", f"{CPU_BF16_ENV}={forced}")
     flags = _cpu_flags()
     if flags is not None and "avx2" in flags:  # x86: the bf16 instructions decide
         native = cpuinfo.native_bf16_flags(flags)
         if not native:
             isa = cpuinfo.isa_class(flags)
-            return BF16Support(False, f"CPU ({isa}) has no native bf16 (lacks AMX / AVX-512 BF16)")
-        return BF16Support(True, f"CPU has native bf16 ({', '.join(native)})")
+            return Support(False, f"CPU ({isa}) has no native bf16 (lacks AMX / AVX-512 BF16)")
+        return Support(True, f"CPU has native bf16 ({', '.join(native)})")
     import torch
 
     capability = torch.backends.cpu.get_cpu_capability()
     if not _mkldnn_bf16_supported():
-        return BF16Support(False, f"CPU ({capability}) has no native bf16 in torch's oneDNN")
-    return BF16Support(True, f"CPU ({capability}) has native bf16 in torch's oneDNN")
+        return Support(False, f"CPU ({capability}) has no native bf16 in torch's oneDNN")
+    return Support(True, f"CPU ({capability}) has native bf16 in torch's oneDNN")
 
 
-def bf16_support(device: str | torch.device) -> BF16Support:
+def cpu_int8_support() -> Support:
+    """Whether this CPU runs ONNX Runtime's int8 convolutions fast: int8 dot-product
+    instructions (AVX-512 VNNI, AVX-VNNI, AMX int8) in ``/proc/cpuinfo``.
+    ``SKETCHPATCH_CPU_INT8=0`` (or ``1``) overrides the answer (``0``: float32 ONNX)."""
+    forced = os.environ.get(CPU_INT8_ENV, "").strip()
+    if forced in ("0", "1"):
+        return Support(forced == "1", f"{CPU_INT8_ENV}={forced}")
+    flags = _cpu_flags()
+    if flags is None:
+        return Support(False, "CPU flags unreadable")
+    found = cpuinfo.int8_dot_flags(flags)
+    if found:
+        return Support(True, f"CPU has int8 dot products ({', '.join(found)})")
+    isa = cpuinfo.isa_class(flags)
+    return Support(False, f"CPU ({isa}) has no int8 dot products (VNNI / AMX int8)")
+
+
+def onnx_precision(requested: str) -> str:
+    """``"int8"`` or ``"32"``: what an ONNX Runtime stylization runs for ``requested``
+    (``auto``: int8 where :func:`cpu_int8_support` says it is fast; ``int8``; ``32``)."""
+    requested = str(requested)
+    if requested == "int8":
+        return "int8"
+    if requested == "auto":
+        return "int8" if cpu_int8_support().fast else "32"
+    return "32"
+
+
+def bf16_support(device: str | torch.device) -> Support:
     """bf16 support of ``device`` (``cpu``, ``cuda[:i]``; anything else counts as CPU)."""
     kind = getattr(device, "type", None) or str(device).split(":", 1)[0]
     if kind in ("cuda", "gpu"):
@@ -89,8 +120,8 @@ def bf16_support(device: str | torch.device) -> BF16Support:
 
         device = torch.device("cuda" if str(device) == "gpu" else device)
         if torch.cuda.is_available() and torch.cuda.is_bf16_supported():
-            return BF16Support(True, f"GPU {torch.cuda.get_device_name(device)} supports bf16")
-        return BF16Support(False, "GPU without bf16 support")
+            return Support(True, f"GPU {torch.cuda.get_device_name(device)} supports bf16")
+        return Support(False, "GPU without bf16 support")
     return cpu_bf16_support()
 
 

@@ -1,7 +1,8 @@
 """Ship one pretrained model per built-in style: export chosen training checkpoints as
 generator-only files into ``src/sketchpatch/assets/checkpoints/<style>.ckpt``, each with its
-ONNX file ``<style>.onnx`` (``backend=onnx``: stylization without torch), and write the model
-card (``README.md`` there: how each was trained, its CPU time, its scores).
+ONNX file ``<style>.onnx`` (``backend=onnx``: stylization without torch) and its int8 file
+``<style>.int8.onnx`` (what ``precision=auto`` runs on a CPU with int8 dot products), and write
+the model card (``README.md`` there: how each was trained, its CPU time, its scores).
 
     python -m experiments.quality.pretrained.run --ckpt double=PATH hatched=PATH ... \
         [--budgets double=path/to/budgets.json ...]
@@ -32,28 +33,36 @@ from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
-from sketchpatch.onnx_backend import export_checkpoint_onnx
+from sketchpatch.onnx_backend import beside_name, export_checkpoint_onnx, open_onnx
 
 
-def stylized_house(path: Path) -> tuple[np.ndarray, Any]:
+def stylized_house(path: Path, onnx: Path | None = None) -> tuple[np.ndarray, Any]:
     """The bundled house sketch and its stylization by the checkpoint ``path`` (fp32, BFS,
-    default stitching), as the shipped-model test makes it."""
+    default stitching), as the shipped-model test makes it; with ``onnx``, by that ONNX file
+    (e.g. the int8 one) instead."""
     generator, meta, _ = load_st_generator(path)
     sketch = sample_sketches()["house"]
+    if onnx is None:
+        translate = torch_translator(generator, "cpu")
+    else:
+        translate = open_onnx(onnx).translator()
     res = stylize_array(
-        sketch, torch_translator(generator, "cpu"), QuiltSettings(),
-        exemplar_width=meta["exemplar_stroke_width"],
-    )  # fmt: skip
+        sketch, translate, QuiltSettings(), exemplar_width=meta["exemplar_stroke_width"]
+    )
     return sketch, res
 
 
 def scores(path: Path, style: str) -> dict[str, float]:
-    """The shipped-model test's metrics of ``path`` on the house sketch (fp32)."""
+    """The shipped-model test's metrics of ``path`` on the house sketch (fp32), and the GT
+    SSIM of its int8 ONNX file beside it."""
     sketch, res = stylized_house(path)
     g = res.grid
     content = content_preservation(res.styled, sketch)
+    truth = apply_style(sketch, style, 6.0, 0)
+    int8 = stylized_house(path, beside_name(path, "int8"))[1].styled
     return {
-        "gt_ssim": ground_truth_similarity(res.styled, apply_style(sketch, style, 6.0, 0))["ssim"],
+        "gt_ssim": ground_truth_similarity(res.styled, truth)["ssim"],
+        "gt_ssim_int8": ground_truth_similarity(int8, truth)["ssim"],
         "seam_visibility": seam_visibility(res.styled, g.stride, g.overlap, g.origin),
         "spurious": content["spurious"],
         "coverage": content["coverage"],
@@ -122,6 +131,7 @@ def main(argv: list[str] | None = None) -> None:
         info["overrides"] = training_overrides(src)
         onnx = Path(export_checkpoint_onnx(info["path"]))  # <style>.onnx beside it
         info["onnx"] = onnx.stat().st_size <= MAX_SHIPPED_BYTES
+        export_checkpoint_onnx(info["path"], precision="int8")  # <style>.int8.onnx
         if not info["onnx"]:  # its float32 graph is over budget: built on first use instead
             onnx.unlink()
         s = scores(Path(info["path"]), style)
@@ -135,7 +145,9 @@ def main(argv: list[str] | None = None) -> None:
         "(`sketchpatch.models.checkpoint.export_inference_checkpoint`), loaded by",
         "`python -m sketchpatch.stylize style=<name>` and `make demo`; beside each, its ONNX",
         "file (`sketchpatch.onnx_backend.export_checkpoint_onnx`, the checkpoint's hash in its",
-        "metadata), which `backend=onnx` / `auto` run without torch.",
+        "metadata), which `backend=onnx` / `auto` run without torch, and its int8 file",
+        "(`<style>.int8.onnx`, `sketchpatch.onnx_int8`: what `precision=auto` runs on a CPU",
+        "with int8 dot products).",
         "",
         f"Exported at commit `{git_commit()['commit']}` on {machine['cpu_model']} "
         f"({machine.get('isa', '')}), with `python -m experiments.quality.pretrained.run`.",
@@ -148,9 +160,9 @@ def main(argv: list[str] | None = None) -> None:
         "trainer.max_steps=<2 x batches> ...",
         "```",
         "",
-        "| style | generator | batches (of 32) | training CPU min | file | GT SSIM | seams | "
-        "spurious | coverage |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| style | generator | batches (of 32) | training CPU min | file | GT SSIM | "
+        "GT SSIM int8 | seams | spurious | coverage |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     commands = [
         f"- `{style}`: `python -m sketchpatch.train {' '.join(info['overrides'])}`"
@@ -164,7 +176,7 @@ def main(argv: list[str] | None = None) -> None:
             f"| {style} | ngf {gen['ngf']} x {gen['n_blocks']} blocks | {batches} | {cpu} | "
             f"{info['bytes'] / 1e6:.2f} MB{' (float16)' if info['half'] else ''}"
             f"{'' if info['onnx'] else ', ONNX built on first use'} | "
-            f"{s['gt_ssim']:.3f} | {s['seam_visibility']:.3f} | "
+            f"{s['gt_ssim']:.3f} | {s['gt_ssim_int8']:.3f} | {s['seam_visibility']:.3f} | "
             f"{s['spurious']:.4f} | {s['coverage']:.3f} |"
         )
     if commands:

@@ -1,18 +1,18 @@
 """Whole ``python -m sketchpatch.stylize`` calls against translation alone, per backend.
 
     OMP_NUM_THREADS=1 .venv/bin/python -m experiments.speed.start_up.run \\
-        [--threads 1 2] [--models double medium] [--size 1024]
+        [--threads 1 2] [--models double beads medium] [--size 1024]
 
-For the shipped ``double`` model (ngf 16 x 3 blocks) and a medium one (a randomly initialised
-ngf 32 x 6 generator written with ``Stylizer.save``), on a ~1024 px sketch
-(``experiments.speed.bench_stylize.run.sketch_of_size``), per thread count and backend
-(``eager``, ``onnx``, ``auto``):
+For shipped models (``double``: ngf 32 x 6 blocks, ``beads``: ngf 16 x 3) and a randomly
+initialised ngf 32 x 6 generator written with ``Stylizer.save`` (``medium``), on a ~1024 px
+sketch (``experiments.speed.bench_stylize.run.sketch_of_size``), per thread count and backend
+(``eager``, ``onnx`` at ``precision=32``, ``onnx`` at ``precision=int8``, ``auto``):
 
 * two consecutive CLI calls on the same checkpoint, timed from outside (process start to
   exit; the ONNX files exist already: the shipped one, and the medium one exported before);
 * the translation alone: ``Stylizer.stylize_ink`` of the same ink in a fresh process, twice,
   after the translator is built (``auto``: the backend its CLI call chose);
-* per-patch cost of ONNX float32, torch bf16 and torch float32 (batches of 64 hybrids), in
+* per-patch cost of ONNX float32 and int8, torch bf16 and float32 (batches of 64 hybrids), in
   seconds per GFLOP, and the wall time of ``import torch``: the constants of
   ``sketchpatch.inference.backend_choice``;
 * ``python -X importtime`` totals of one CLI call per backend (one thread).
@@ -36,7 +36,13 @@ from typing import Any
 from experiments.common import ROOT, git_commit, machine_facts
 
 HERE = Path(__file__).resolve().parent
-BACKENDS = ("eager", "onnx", "auto")
+# (label, backend=, precision=) of each measured configuration
+BACKENDS = (
+    ("eager", "eager", "auto"),
+    ("onnx", "onnx", "32"),
+    ("onnx-int8", "onnx", "int8"),
+    ("auto", "auto", "auto"),
+)
 MEDIUM = {"ngf": 32, "n_blocks": 6}
 
 
@@ -48,20 +54,23 @@ def env_for(threads: int) -> dict[str, str]:
 
 
 def model_args(model: str, ckpt: Path | None) -> list[str]:
-    return ["style=double"] if ckpt is None else [f"ckpt={ckpt}"]
+    return [f"style={model}"] if ckpt is None else [f"ckpt={ckpt}"]
 
 
-def cli_call(args: list[str], sketch: Path, backend: str, threads: int) -> dict[str, Any]:
+def cli_call(
+    args: list[str], sketch: Path, backend: str, threads: int, precision: str = "auto"
+) -> dict[str, Any]:
     """One ``python -m sketchpatch.stylize`` process: its seconds and, for ``auto``, what it
     chose (from its ``stylize.log``)."""
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "sketchpatch.stylize", *args, f"input={sketch}"]
-        cmd += [f"output={out}", f"backend={backend}", "progress=false"]
+        cmd += [f"output={out}", f"backend={backend}", f"precision={precision}"]
+        cmd += ["progress=false"]
         start = time.perf_counter()
         subprocess.run(cmd, env=env_for(threads), check=True, capture_output=True)
         seconds = time.perf_counter() - start
         log = (Path(out) / "stylize.log").read_text()
-    chosen = re.search(r"backend=auto -> (\w+)", log)
+    chosen = re.search(r"backend=auto -> (\w+(?: \(\w+\))?)", log)
     patches = re.search(r"\((\d+) patches\)", log)
     return {
         "seconds": seconds,
@@ -70,7 +79,9 @@ def cli_call(args: list[str], sketch: Path, backend: str, threads: int) -> dict[
     }
 
 
-def translation_child(ckpt: str, sketch: str, backend: str) -> dict[str, Any]:
+def translation_child(
+    ckpt: str, sketch: str, backend: str, precision: str = "auto"
+) -> dict[str, Any]:
     """In a fresh process: build the translator, then time ``stylize_ink`` twice."""
     import torch
 
@@ -78,7 +89,7 @@ def translation_child(ckpt: str, sketch: str, backend: str) -> dict[str, Any]:
     from sketchpatch.data import io
     from sketchpatch.inference.sketch import QuiltSettings
 
-    stylizer = Stylizer.from_checkpoint(ckpt, backend=backend)
+    stylizer = Stylizer.from_checkpoint(ckpt, backend=backend, precision=precision)
     ink = io.read_sketch(sketch, stylizer.channels)
     settings = QuiltSettings()
     if stylizer.onnx_model is not None:
@@ -91,11 +102,14 @@ def translation_child(ckpt: str, sketch: str, backend: str) -> dict[str, Any]:
         with torch.inference_mode():
             result = stylizer.stylize_ink(ink, settings)
         times.append(time.perf_counter() - start)
-    return {"seconds": times, "patches": result.info.translated, "backend": stylizer.backend}
+    used = stylizer.backend
+    if stylizer.onnx_model is not None:
+        used += f" ({stylizer.onnx_model.precision})"
+    return {"seconds": times, "patches": result.info.translated, "backend": used}
 
 
 def rates_child(ckpt: str) -> dict[str, Any]:
-    """Seconds per GFLOP of ONNX fp32, torch bf16 and torch fp32 on batches of 64 hybrids."""
+    """Seconds per GFLOP of ONNX fp32 and int8, torch bf16 and fp32 on batches of 64 hybrids."""
     import numpy as np
     import torch
 
@@ -108,6 +122,7 @@ def rates_child(ckpt: str) -> dict[str, Any]:
     x = np.random.default_rng(0).random((64, 1, 64, 64), dtype=np.float32)
     translators = {
         "onnx_fp32": model.translator(),
+        "onnx_int8": load_or_export(ckpt, precision="int8").translator(),
         "torch_bf16": torch_translator(
             generator, autocast_dtype=torch.bfloat16, channels_last=True
         ),
@@ -176,7 +191,7 @@ def make_medium(path: Path) -> Path:
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--models", nargs="+", default=["double", "medium"])
+    parser.add_argument("--models", nargs="+", default=["double", "beads", "medium"])
     parser.add_argument("--size", type=int, default=1024)
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -195,8 +210,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     work = Path(tempfile.mkdtemp(prefix="start_up-"))
     sketch = work / f"sketch_{args.size}.png"
     io.write_ink(sketch, sketch_of_size(args.size))
-    ckpts = {"double": None, "medium": make_medium(work / "medium.ckpt")}
-    load_or_export(ckpts["medium"])  # its ONNX file, as a first call would leave it
+    ckpts: dict[str, Path | None] = {name: None for name in args.models if name != "medium"}
+    if "medium" in args.models:
+        ckpts["medium"] = make_medium(work / "medium.ckpt")
+        for precision in ("32", "int8"):  # its ONNX files, as a first call would leave them
+            load_or_export(ckpts["medium"], precision=precision)
     record: dict[str, Any] = {
         "commit": git_commit(),
         "machine": machine_facts(),
@@ -207,21 +225,25 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     }
     for name in args.models:
         ckpt = ckpts[name]
-        path = str(shipped_checkpoint("double") if ckpt is None else ckpt)
+        path = str(shipped_checkpoint(name) if ckpt is None else ckpt)
         row: dict[str, Any] = {"rates_1_thread": child(["--child", "rates", path], 1)}
         row["importtime"] = {
             b: importtime_total(model_args(name, ckpt), sketch, b) for b in ("eager", "onnx")
         }
         for threads in args.threads:
-            for backend in BACKENDS:
+            for label, backend, precision in BACKENDS:
                 calls = [
-                    cli_call(model_args(name, ckpt), sketch, backend, threads) for _ in range(2)
+                    cli_call(model_args(name, ckpt), sketch, backend, threads, precision)
+                    for _ in range(2)
                 ]
-                used = calls[-1]["chose"] or backend
-                used = "eager" if used == "torch" else used
-                alone = child(["--child", "translate", path, str(sketch), used], threads)
-                row[f"{backend}@{threads}"] = {"cli": calls, "translation": alone}
-                print(name, threads, backend, json.dumps(row[f"{backend}@{threads}"]), flush=True)
+                chose = calls[-1]["chose"] or backend
+                used = "eager" if chose == "torch" else chose.split(" ")[0]
+                precision = {"onnx (int8)": "int8", "onnx (float32)": "32"}.get(chose, precision)
+                alone = child(
+                    ["--child", "translate", path, str(sketch), used, precision], threads
+                )
+                row[f"{label}@{threads}"] = {"cli": calls, "translation": alone}
+                print(name, threads, label, json.dumps(row[f"{label}@{threads}"]), flush=True)
         record["models"][name] = row
     record["load_end"] = os.getloadavg()[0]
     (HERE / "start_up.json").write_text(json.dumps(record, indent=2))

@@ -14,6 +14,11 @@ a stylization about 6.5 ms longer per GFLOP of patches translated. So:
   the paper's size;
 * ``precision=bf16`` asked for, a GPU, no ``onnxruntime``: torch, as before.
 
+ONNX runs int8 (:mod:`sketchpatch.onnx_int8`) where the CPU has int8 dot products (or
+``precision=int8`` asks for it): per patch that is about as fast as torch bf16 on an AMX CPU
+(``ONNX_INT8_EXTRA_S_PER_GFLOP``), so ``auto`` then takes ONNX for runs of up to ~1800
+patches at ngf 32 x 6.
+
 The patch count is estimated from the inputs' pixels (``pixels / stride^2``, stride 48): an
 upper bound, as patches without ink are skipped.
 """
@@ -37,6 +42,8 @@ STRIDE = 48  # the default grid: 64 px patches overlapping by 16
 # than on torch bf16, per GFLOP of translated patches (6.8 ms and 5.9 ms).
 TORCH_IMPORT_S = 1.25
 ONNX_EXTRA_S_PER_GFLOP = 0.0065
+# the same for ONNX int8 against torch bf16 (experiments/speed/int8_onnx)
+ONNX_INT8_EXTRA_S_PER_GFLOP = 0.0007
 
 
 def onnxruntime_available() -> bool:
@@ -89,32 +96,38 @@ def choose_backend(
     torch_imported: bool,
     patches: int | None,
     flops_per_patch: int | None,
+    onnx_precision: str = "32",
 ) -> BackendChoice:
     """What ``backend=auto`` runs (see the module docstring).
 
     Args:
         onnx_available: ``onnxruntime`` can be imported.
         device_type: ``"cpu"`` or ``"cuda"``.
-        precision_requested: ``auto``, ``bf16`` or ``32`` as given.
-        precision: what it resolves to here, ``bf16`` or ``32``.
+        precision_requested: ``auto``, ``bf16``, ``32`` or ``int8`` as given.
+        precision: what torch would run here, ``bf16`` or ``32`` (``int8`` when asked for).
         torch_imported: torch is imported already (nothing to save).
         patches: the run's estimated patch count (None: unknown).
         flops_per_patch: the generator's forward FLOPs per patch (None: unknown).
+        onnx_precision: what ONNX would run, ``"32"`` or ``"int8"``.
     """
     if not onnx_available:
         return BackendChoice("torch", "onnxruntime is not installed")
+    if precision_requested == "int8":
+        return BackendChoice("onnx", "precision=int8 asked for (ONNX Runtime, on the CPU)")
     if device_type != "cpu":
         return BackendChoice("torch", "a GPU run (ONNX Runtime runs here on the CPU only)")
     if precision_requested == "bf16":
-        return BackendChoice("torch", "precision=bf16 asked for (ONNX runs float32)")
+        return BackendChoice("torch", "precision=bf16 asked for (ONNX runs float32 or int8)")
+    kind = "int8" if onnx_precision == "int8" else "float32"
     if precision != "bf16":
-        return BackendChoice("onnx", "float32, where ONNX Runtime is faster per patch than torch")
+        return BackendChoice("onnx", f"{kind}, where ONNX Runtime is faster per patch than torch")
     if patches is None or not flops_per_patch:
         return BackendChoice("torch", "bf16 is native here and the patch count is unknown")
     saved = 0.0 if torch_imported else TORCH_IMPORT_S
-    extra = patches * flops_per_patch / 1e9 * ONNX_EXTRA_S_PER_GFLOP
+    per_gflop = ONNX_INT8_EXTRA_S_PER_GFLOP if kind == "int8" else ONNX_EXTRA_S_PER_GFLOP
+    extra = patches * flops_per_patch / 1e9 * per_gflop
     costs = (
-        f"~{patches} patches x {flops_per_patch / 1e9:.2f} GFLOP: ONNX float32 costs "
+        f"~{patches} patches x {flops_per_patch / 1e9:.2f} GFLOP: ONNX {kind} costs "
         f"~{extra:.2f} s more than torch bf16, against {saved:.1f} s of torch import saved"
     )
     return BackendChoice("onnx" if extra < saved else "torch", costs)
