@@ -5,7 +5,8 @@ defaults:
 style:
   size: 384
 model:
-  schedule: {n_constant: 3000, n_decay: 1000, unit: step}
+  # unit step = one batch (max_steps counts G and D): constant 1500 batches, decay over 500
+  schedule: {n_constant: 1500, n_decay: 500, unit: step}
   log_images_every_n_steps: 50
 data:
   batch_size: 32
@@ -21,6 +22,6 @@ preview:
 # unpaired styles (style=unpaired / typeface): a CPU-sized patch CycleGAN as well
 pairing:
   model:
-    schedule: {n_constant: 1200, n_decay: 400, unit: step}
+    schedule: {n_constant: 600, n_decay: 200, unit: step}   # of its 800 batches
     log_images_every_n_steps: 100
   trainer: {max_epochs: 1000, max_steps: 1600}

@@ -18,7 +18,7 @@ optim:
 schedule:        # 100 epochs constant + 100 epochs linear decay to 0
   n_constant: 100
   n_decay: 100
-  unit: epoch    # or: step
+  unit: epoch    # or: step (one batch: a G and a D update, i.e. 2 of trainer.max_steps)
 patch_size: ${data.mining.patch_size}
 channels: ${data.channels}
 log_images_every_n_steps: 200

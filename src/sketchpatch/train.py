@@ -22,6 +22,7 @@ from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
 from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
+from sketchpatch.models.schedule import schedule_warning
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
 from sketchpatch.training import (
@@ -75,6 +76,9 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.data.mining.patch_size))
     model.seed_patch.copy_(torch.from_numpy(seed_patch))
     trainer = build_trainer(cfg, output_dir=str(output_dir))
+    why = schedule_warning(to_container(cfg.model.schedule), cfg.trainer.get("max_steps"))
+    if why:
+        logger.warning(why)
     trainer.fit(model, datamodule=datamodule, ckpt_path=ckpt_path)
 
     checkpoint = output_dir / "checkpoints" / "last.ckpt"

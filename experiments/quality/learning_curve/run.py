@@ -97,7 +97,8 @@ def train(
         done = json.loads((ckpts / "budgets.json").read_text())
         if {d["batches"] for d in done} >= set(budgets):
             return ckpts
-    total = 2 * max(budgets)  # optimiser steps: G and D each count
+    total = 2 * max(budgets)  # Trainer steps: G and D each count
+    batches = max(budgets)  # what the schedule counts
     run(
         [
             sys.executable,
@@ -109,9 +110,10 @@ def train(
             f"net.generator.n_blocks={blocks}",
             f"net.discriminator.ndf={ndf}",
             f"trainer.max_steps={total}",
-            # constant rate, linear decay over the last quarter (only the last budget decays)
-            f"model.schedule.n_constant={total * 3 // 4}",
-            f"model.schedule.n_decay={total // 4}",
+            # constant rate, linear decay over the last quarter of the batches (runs before
+            # 2026-12-17 gave these in Trainer steps, twice too long: they never decayed)
+            f"model.schedule.n_constant={batches * 3 // 4}",
+            f"model.schedule.n_decay={batches - batches * 3 // 4}",
             "+callbacks.curve._target_=sketchpatch.callbacks.CheckpointAtSteps",
             f"+callbacks.curve.dirpath={ckpts}",
             f"+callbacks.curve.batches=[{','.join(map(str, budgets))}]",

@@ -77,7 +77,9 @@ def train_command(
         "preview.enabled=false",
         "trainer.enable_progress_bar=false",
         f"trainer.max_steps={steps}",
-        f"model.schedule={{n_constant: {2 * steps // 3}, n_decay: {steps - 2 * steps // 3}, "
+        # the schedule counts batches, max_steps both updates of each (records made before
+        # 2026-12-17 gave it in Trainer steps: their rate never decayed)
+        f"model.schedule={{n_constant: {steps // 3}, n_decay: {steps // 2 - steps // 3}, "
         "unit: step}",
         f"paths.cache_dir={cache}",
         f"paths.output_dir={runs / name}",

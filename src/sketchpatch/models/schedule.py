@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from torch.optim import Optimizer
 from torch.optim.lr_scheduler import LambdaLR
@@ -12,8 +14,10 @@ from torch.optim.lr_scheduler import LambdaLR
 class LinearDecay:
     """``factor(t) = 1`` for ``t < n_constant``, then linear to 0 at ``t = n_constant + n_decay``.
 
-    ``t`` counts epochs or optimiser steps (``unit``); paper: 100 + 100 epochs for ST,
-    50 + 50 for the patch CycleGAN. A picklable callable, so scheduler state checkpoints.
+    ``t`` counts epochs or training batches (``unit: epoch | step``: a "step" of the
+    schedule is one batch, i.e. one generator and one discriminator update, while
+    ``trainer.max_steps`` counts both); paper: 100 + 100 epochs for ST, 50 + 50 for the patch
+    CycleGAN.
     """
 
     n_constant: int
@@ -28,5 +32,41 @@ class LinearDecay:
 
 
 def linear_decay_scheduler(optimizer: Optimizer, n_constant: int, n_decay: int) -> LambdaLR:
-    """A ``LambdaLR`` following :class:`LinearDecay`; step it once per epoch or per step."""
-    return LambdaLR(optimizer, LinearDecay(n_constant, n_decay))
+    """A ``LambdaLR`` following :class:`LinearDecay`; step it once per epoch or per batch.
+
+    The factor is held by a plain function, which ``LambdaLR`` leaves out of its state: a
+    resumed run restores how far the schedule has come (``last_epoch``) but follows the
+    schedule of its own config (e.g. a decay added to extend a finished run), not the one
+    saved in the checkpoint."""
+    decay = LinearDecay(n_constant, n_decay)
+
+    def factor(t: int) -> float:
+        return decay(t)
+
+    return LambdaLR(optimizer, factor)
+
+
+def schedule_warning(
+    schedule: Mapping[str, Any], max_steps: int | None, updates_per_batch: int = 2
+) -> str | None:
+    """Why a per-batch schedule will not run its decay in a run of ``max_steps`` Trainer steps,
+    or None where it does (or counts epochs, or the run has no step limit).
+
+    ``trainer.max_steps`` counts every optimiser update (the generator's and the
+    discriminator's: ``updates_per_batch``), the schedule counts batches, so a schedule
+    written in Trainer steps decays at twice the intended length, or never.
+    """
+    if str(schedule.get("unit", "epoch")) != "step" or max_steps is None or max_steps < 0:
+        return None
+    batches = int(max_steps) // updates_per_batch
+    n_constant, n_decay = int(schedule["n_constant"]), int(schedule["n_decay"])
+    if n_constant + n_decay <= batches:
+        return None
+    where = "never starts" if n_constant >= batches else "does not finish"
+    return (
+        f"the learning-rate decay {where}: the schedule counts batches (constant for "
+        f"{n_constant}, decay over {n_decay}), but trainer.max_steps={max_steps} stops after "
+        f"{batches} batches ({updates_per_batch} optimiser steps each); e.g. "
+        f"model.schedule.n_constant={batches * 3 // 4} model.schedule.n_decay="
+        f"{batches - batches * 3 // 4}"
+    )

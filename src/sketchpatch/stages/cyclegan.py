@@ -22,6 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
+from sketchpatch.models.schedule import schedule_warning
 from sketchpatch.stages.cache import clear_done, mark_done, read_done, stage_key
 from sketchpatch.training import build_trainer
 
@@ -165,6 +166,10 @@ def train_cyclegan(
         logger.info("resuming the interrupted CycleGAN stage from %s (step %d)", last, step)
         ckpt_path = last
 
+    why = schedule_warning(stage.model.get("schedule", {}), stage.trainer.get("max_steps"))
+    if why:
+        why = why.replace("model.schedule", "pairing.model.schedule")
+        logger.warning("CycleGAN stage: %s", why)
     model = hydra.utils.instantiate(
         stage.model, exemplar_stroke_width=stroke_width, style=style, seed=stage.seed
     )
