@@ -81,3 +81,10 @@ def fmt(value: Any, digits: int = 3, missing: str = "-", inf: str = "inf") -> st
     if isinstance(value, float) and math.isinf(value):
         return inf
     return f"{value:.{digits}f}"
+
+
+def markdown_table(headers: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table of ``headers`` and already formatted ``rows`` of cells."""
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)

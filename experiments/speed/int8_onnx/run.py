@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from experiments.common import git_commit, machine_facts
+from experiments.common import git_commit, machine_facts, markdown_table
 
 from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.data.io import write_ink
@@ -108,20 +108,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
 def table(record: dict[str, Any]) -> str:
     """The README's table, one line per style and variant."""
-    lines = [
-        "| style | GFLOP/patch | variant | ms / 64 patches | stylize 6 sketches (s) | GT SSIM "
-        "| style dist | SSIM to fp32 (min) |",
-        "|---|---|---|---|---|---|---|---|",
+    headers = ["style", "GFLOP/patch", "variant", "ms / 64 patches", "stylize 6 sketches (s)"]
+    headers += ["GT SSIM", "style dist", "SSIM to fp32 (min)"]
+    rows = [
+        [style, f"{row['gflop_per_patch']:.2f}", name, f"{r['ms_per_64']:.0f}"]
+        + [f"{r['stylize_s']:.2f}", f"{r['gt_ssim']:.4f}", f"{r['style_distance']:.4f}"]
+        + [f"{r['ssim_to_fp32']:.4f} ({r['min_ssim_to_fp32']:.4f})"]
+        for style, row in record["styles"].items()
+        for name, r in ((n, row[n]) for n in VARIANTS)
     ]
-    for style, row in record["styles"].items():
-        for name in VARIANTS:
-            r = row[name]
-            lines.append(
-                f"| {style} | {row['gflop_per_patch']:.2f} | {name} | {r['ms_per_64']:.0f} | "
-                f"{r['stylize_s']:.2f} | {r['gt_ssim']:.4f} | {r['style_distance']:.4f} | "
-                f"{r['ssim_to_fp32']:.4f} ({r['min_ssim_to_fp32']:.4f}) |"
-            )
-    return "\n".join(lines)
+    return markdown_table(headers, rows)
 
 
 if __name__ == "__main__":
