@@ -23,12 +23,12 @@ from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import read_checkpoint
 
 # style -> (min GT SSIM, max seam visibility, max spurious ink, min coverage) on the house
-# (shipped with 0.700 / 0.758 / 0.897 / 0.764 GT SSIM; an untrained model scores about 0.06)
+# (shipped with 0.700 / 0.758 / 0.910 / 0.785 GT SSIM; an untrained model scores about 0.06)
 THRESHOLDS = {
     "hatched": (0.65, 1.8, 0.02, 0.97),
     "beads": (0.70, 1.8, 0.02, 0.97),
-    "double": (0.85, 1.8, 0.02, 0.97),
-    "barbed": (0.70, 1.8, 0.02, 0.97),
+    "double": (0.87, 1.8, 0.02, 0.97),
+    "barbed": (0.74, 1.8, 0.02, 0.97),
 }
 MAX_BYTES = 5 * 1024 * 1024
 
