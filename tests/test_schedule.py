@@ -51,3 +51,9 @@ def test_schedule_warning(schedule, max_steps, expected):
         assert why is None
     else:
         assert expected in why and "2000 batches" in why and "n_constant=1500" in why
+
+
+def test_a_generator_only_run_counts_one_update_per_batch():
+    schedule = {"n_constant": 750, "n_decay": 250, "unit": "step"}
+    assert schedule_warning(schedule, 1000, updates_per_batch=1) is None
+    assert "500 batches" in schedule_warning(schedule, 1000)

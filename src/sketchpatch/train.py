@@ -76,7 +76,10 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.data.mining.patch_size))
     model.seed_patch.copy_(torch.from_numpy(seed_patch))
     trainer = build_trainer(cfg, output_dir=str(output_dir))
-    why = schedule_warning(to_container(cfg.model.schedule), cfg.trainer.get("max_steps"))
+    updates = 2 if model.use_disc else 1  # optimiser steps per batch (recon losses: G only)
+    why = schedule_warning(
+        to_container(cfg.model.schedule), cfg.trainer.get("max_steps"), updates_per_batch=updates
+    )
     if why:
         logger.warning(why)
     trainer.fit(model, datamodule=datamodule, ckpt_path=ckpt_path)

@@ -53,8 +53,9 @@ def schedule_warning(
     or None where it does (or counts epochs, or the run has no step limit).
 
     ``trainer.max_steps`` counts every optimiser update (the generator's and the
-    discriminator's: ``updates_per_batch``), the schedule counts batches, so a schedule
-    written in Trainer steps decays at twice the intended length, or never.
+    discriminator's: ``updates_per_batch``, 1 for a generator-only loss), the schedule counts
+    batches, so a schedule written in Trainer steps decays at twice the intended length, or
+    never.
     """
     if str(schedule.get("unit", "epoch")) != "step" or max_steps is None or max_steps < 0:
         return None
