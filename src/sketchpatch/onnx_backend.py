@@ -428,8 +428,8 @@ def export_checkpoint_onnx(
 ) -> Path:
     """Export an ST checkpoint's generator to ``dst`` (default :func:`beside_name`, where
     :func:`load_cached` looks first): how the shipped models get their ONNX files.
-    ``precision="int8"`` quantizes the float32 file beside the checkpoint (exported first
-    where there is none).
+    ``precision="int8"`` quantizes the checkpoint's float32 file (:func:`load_cached`;
+    exported beside it first where there is none).
 
     Raises:
         CheckpointError: not a readable ST checkpoint.
@@ -437,11 +437,9 @@ def export_checkpoint_onnx(
     """
     checkpoint = Path(checkpoint)
     target = beside_name(checkpoint, precision) if dst is None else Path(dst)
-    if precision == "int8":
-        source = beside_name(checkpoint)
-        if not source.is_file():
-            export_checkpoint_onnx(checkpoint)
-        return _write_atomic(target, int8_bytes(open_onnx(source)))
+    if precision == "int8":  # from the float32 file of this checkpoint (exported if none)
+        source = load_cached(checkpoint) or open_onnx(export_checkpoint_onnx(checkpoint))
+        return _write_atomic(target, int8_bytes(source))
     from sketchpatch.models.checkpoint import load_st_generator
 
     generator, meta, seed = load_st_generator(checkpoint)

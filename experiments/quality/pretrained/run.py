@@ -40,12 +40,13 @@ def stylized_house(path: Path, onnx: Path | None = None) -> tuple[np.ndarray, An
     """The bundled house sketch and its stylization by the checkpoint ``path`` (fp32, BFS,
     default stitching), as the shipped-model test makes it; with ``onnx``, by that ONNX file
     (e.g. the int8 one) instead."""
-    generator, meta, _ = load_st_generator(path)
-    sketch = sample_sketches()["house"]
     if onnx is None:
+        generator, meta, _ = load_st_generator(path)
         translate = torch_translator(generator, "cpu")
     else:
-        translate = open_onnx(onnx).translator()
+        model = open_onnx(onnx)
+        meta, translate = model.meta, model.translator()
+    sketch = sample_sketches()["house"]
     res = stylize_array(
         sketch, translate, QuiltSettings(), exemplar_width=meta["exemplar_stroke_width"]
     )

@@ -35,13 +35,13 @@ HERE = Path(__file__).resolve().parent
 VARIANTS = ("onnx_fp32", "onnx_int8", "torch_bf16")
 
 
-def translators(path: Path) -> tuple[dict[str, Any], float]:
-    """The three translators of a checkpoint and its GFLOP per patch."""
+def translators(path: Path) -> tuple[dict[str, Any], float, float]:
+    """The three translators of a checkpoint, its GFLOP per patch and training stroke width."""
     fp32, int8 = load_or_export(path), load_or_export(path, precision="int8")
     generator = load_st_generator(path)[0]
     bf16 = torch_translator(generator, autocast_dtype=torch.bfloat16, channels_last=True)
     found = {"onnx_fp32": fp32.translator(), "onnx_int8": int8.translator(), "torch_bf16": bf16}
-    return found, fp32.flops_per_patch / 1e9
+    return found, fp32.flops_per_patch / 1e9, float(fp32.meta["exemplar_stroke_width"])
 
 
 def ms_per_64(translate: Any) -> float:
@@ -59,8 +59,7 @@ def ms_per_64(translate: Any) -> float:
 def measure(style: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """One style's row and its three house stylizations."""
     path = shipped_checkpoint(style)
-    found, gflop = translators(path)
-    width = float(load_or_export(path).meta["exemplar_stroke_width"])
+    found, gflop, width = translators(path)
     sketches = sample_sketches(384, 6.0)
     exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
     row: dict[str, Any] = {"gflop_per_patch": gflop}

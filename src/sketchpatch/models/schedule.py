@@ -47,7 +47,10 @@ def linear_decay_scheduler(optimizer: Optimizer, n_constant: int, n_decay: int) 
 
 
 def schedule_warning(
-    schedule: Mapping[str, Any], max_steps: int | None, updates_per_batch: int = 2
+    schedule: Mapping[str, Any],
+    max_steps: int | None,
+    updates_per_batch: int = 2,
+    key: str = "model.schedule",
 ) -> str | None:
     """Why a per-batch schedule will not run its decay in a run of ``max_steps`` Trainer steps,
     or None where it does (or counts epochs, or the run has no step limit).
@@ -55,7 +58,7 @@ def schedule_warning(
     ``trainer.max_steps`` counts every optimiser update (the generator's and the
     discriminator's: ``updates_per_batch``, 1 for a generator-only loss), the schedule counts
     batches, so a schedule written in Trainer steps decays at twice the intended length, or
-    never.
+    never. ``key``: where the schedule sits in the config (named in the suggested values).
     """
     if str(schedule.get("unit", "epoch")) != "step" or max_steps is None or max_steps < 0:
         return None
@@ -68,6 +71,5 @@ def schedule_warning(
         f"the learning-rate decay {where}: the schedule counts batches (constant for "
         f"{n_constant}, decay over {n_decay}), but trainer.max_steps={max_steps} stops after "
         f"{batches} batches ({updates_per_batch} optimiser steps each); e.g. "
-        f"model.schedule.n_constant={batches * 3 // 4} model.schedule.n_decay="
-        f"{batches - batches * 3 // 4}"
+        f"{key}.n_constant={batches * 3 // 4} {key}.n_decay={batches - batches * 3 // 4}"
     )

@@ -166,9 +166,9 @@ def train_cyclegan(
         logger.info("resuming the interrupted CycleGAN stage from %s (step %d)", last, step)
         ckpt_path = last
 
-    why = schedule_warning(stage.model.get("schedule", {}), stage.trainer.get("max_steps"))
+    schedule, max_steps = stage.model.get("schedule", {}), stage.trainer.get("max_steps")
+    why = schedule_warning(schedule, max_steps, key="pairing.model.schedule")
     if why:
-        why = why.replace("model.schedule", "pairing.model.schedule")
         logger.warning("CycleGAN stage: %s", why)
     model = hydra.utils.instantiate(
         stage.model, exemplar_stroke_width=stroke_width, style=style, seed=stage.seed
