@@ -24,7 +24,7 @@ from sketchpatch.quilting import (
     save_gif,
     wavefront_levels,
 )
-from sketchpatch.quilting.graph import components, node, strip_area
+from sketchpatch.quilting.graph import component_labels, components, node, strip_area
 from sketchpatch.quilting.grid import SIDES
 
 # ---------------------------------------------------------------- synthetic sketches
@@ -260,7 +260,7 @@ def test_bfs_one_root_per_component(order):
     comps = components(graph, patch_ink(canvas, grid) > 0, grid)
     assert len(comps) >= 3
     assert any(len(c) == 1 for c in comps)
-    _, labels = connected_components(graph, directed=False)
+    _, labels = connected_components(graph.tocsr(), directed=False)
     traversal = make_traversal(order, canvas, grid, seed=5)
     assert len(traversal.roots) == len(comps)
     assert sorted(labels[node(rc, grid)] for rc in traversal.roots) == sorted(
@@ -270,6 +270,21 @@ def test_bfs_one_root_per_component(order):
     runs = [labels[node(rc, grid)] for rc in traversal.order]
     starts = [i for i in range(len(runs)) if i == 0 or runs[i] != runs[i - 1]]
     assert [traversal.order[i] for i in starts] == traversal.roots
+
+
+def test_component_labels_match_scipy_and_csr_round_trip():
+    rng = np.random.default_rng(8)
+    grid = PatchGrid(patch=32, overlap=8, rows=9, cols=11)
+    canvas = (rng.random((1, *grid.canvas_shape)) > 0.9995).astype(np.float32)
+    graph = overlap_graph(canvas, grid)
+    csr = graph.tocsr()
+    n_scipy, scipy_labels = connected_components(csr, directed=False)
+    labels = component_labels(graph)
+    assert 3 < n_scipy < graph.n  # several components, some nodes joined
+    assert np.array_equal(labels, scipy_labels)
+    assert np.array_equal(csr.toarray(), graph.toarray())
+    u, v = np.argwhere(graph.toarray() > 0)[0]
+    assert graph[u, v] == csr[u, v] > 0 and graph[u, u] == 0.0
 
 
 def test_seeds_drive_roots(sketch):

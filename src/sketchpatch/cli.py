@@ -26,6 +26,7 @@ Three hooks give that:
 
 from __future__ import annotations
 
+import atexit
 import functools
 import logging
 import os
@@ -59,6 +60,17 @@ def fail(message: object, code: int = EXIT_NOTHING) -> None:
     """Print ``error: <message>`` as one line on stderr and exit with ``code``."""
     print(f"error: {' '.join(str(message).split())}", file=sys.stderr, flush=True)
     sys.exit(code)
+
+
+def end_process() -> None:
+    """End a finished command's process at once: ``atexit`` handlers run (logging's flush
+    among them) and standard streams flushed, the interpreter's teardown skipped (about
+    0.07 s of a stylize call: ONNX Runtime's session and a thousand modules freed one by one).
+    Only for a ``__main__`` whose work is written."""
+    atexit._run_exitfuncs()  # what a normal exit runs first; os._exit alone would skip it
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 # -- what a run is about to create ------------------------------------------------------------

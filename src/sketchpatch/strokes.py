@@ -9,8 +9,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage as ndi
-from skimage.morphology import skeletonize
 
 # Inference-time binarisation level of the reference pipeline (175 on the ink image).
 ADJUST_THRESHOLD = 175 / 255
@@ -23,8 +21,9 @@ ADJUST_THRESHOLD = 175 / 255
 _MEASURE_UPSAMPLING = 2
 _WIDTH_CORRECTION = 0.0
 
-_CROSS = ndi.generate_binary_structure(2, 1)
-_SQUARE = ndi.generate_binary_structure(2, 2)
+# 3 x 3 footprints, alternated by the morphology (4- then 8-connected growth)
+_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], bool)
+_SQUARE = np.ones((3, 3), bool)
 
 
 def _as_2d(ink: np.ndarray) -> np.ndarray:
@@ -54,6 +53,9 @@ def estimate_stroke_width(ink: np.ndarray, threshold: float = 0.5) -> float:
     Raises:
         ValueError: when no pixel is above ``threshold``.
     """
+    from scipy import ndimage as ndi  # imported on use: keeps it off a plain call's start-up
+    from skimage.morphology import skeletonize
+
     plane = np.asarray(_as_2d(ink), dtype=np.float32)
     if not (plane > threshold).any():
         raise ValueError("image holds no ink")
@@ -99,6 +101,8 @@ def adjust_stroke_weight(
     Returns:
         ``float32`` array of the same shape as ``ink``, values in [0, 1], ink = 1.
     """
+    from scipy import ndimage as ndi
+
     out = np.array(ink, dtype=np.float32, copy=True)
     if out.ndim not in (2, 3):
         raise ValueError(f"expected a (C, H, W) or (H, W) array, got shape {out.shape}")

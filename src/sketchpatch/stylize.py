@@ -17,7 +17,14 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig
 
-from sketchpatch.cli import EXIT_PARTIAL, check_stylize_paths, command, exit_on_user_error, fail
+from sketchpatch.cli import (
+    EXIT_PARTIAL,
+    check_stylize_paths,
+    command,
+    end_process,
+    exit_on_user_error,
+    fail,
+)
 from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.inference.backend_choice import estimate_patches
@@ -81,3 +88,4 @@ def main(cfg: DictConfig) -> None:
 
 if __name__ == "__main__":
     main()
+    end_process()  # exit codes 1 and 2 leave through fail() before this

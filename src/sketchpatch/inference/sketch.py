@@ -13,7 +13,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
+from sketchpatch.preload import preload
+from sketchpatch.quilting.cleanup import (
+    CLEAN_PAPER,
+    SCIPY_MODULES,
+    clean_paper,
+    drop_detached,
+)
 from sketchpatch.quilting.grid import (
     CANVAS_PAD,
     OUTPUT_MARGIN,
@@ -266,6 +272,9 @@ def stylize_array(
             styled=sketch.copy(), stroke_iterations=n_iter, widths=widths, empty=True
         )
     traversal = make_traversal(settings.order, canvas, grid, settings.seed)
+    reach = detached_reach(settings.clean_detached, exemplar_width)
+    if reach > 0 or settings.margins:  # drop_detached, drop_islands
+        preload(SCIPY_MODULES)  # imported while the patches are translated
     frames: list[np.ndarray] = []
 
     def step(snapshot: np.ndarray, done: int) -> None:
@@ -290,7 +299,6 @@ def stylize_array(
         on_step=step if settings.record_frames or on_step is not None else None,
     )
     styled_canvas = clean_paper(styled_canvas, canvas, settings.clean_paper)
-    reach = detached_reach(settings.clean_detached, exemplar_width)
     styled_canvas = drop_detached(styled_canvas, canvas, reach)
     styled = place_back(styled_canvas, grid, crop=settings.crop, margin=settings.crop_margin)
     return StylizeResult(

@@ -21,7 +21,6 @@ import re
 
 import numpy as np
 from PIL import Image
-from scipy import ndimage
 
 from sketchpatch.data.io import InputError
 
@@ -116,6 +115,8 @@ def svg_agreement(ink: np.ndarray, rendered: np.ndarray) -> dict[str, float]:
         ``iou_1px``: the share of both masks' ink lying within 1 px (8-neighbourhood) of
         the other's ink, 1 when neither has ink.
     """
+    from scipy import ndimage  # imported on use: off the start-up of a call without SVG
+
     a = np.asarray(ink, dtype=np.float32)
     a = a.mean(axis=0) if a.ndim == 3 else a
     b = np.asarray(rendered, dtype=np.float32).reshape(a.shape)

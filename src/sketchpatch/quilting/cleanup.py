@@ -1,18 +1,23 @@
 """Clean-up of a quilted canvas: faint grey on the paper, and islands left by margin patches.
 
-Images are ``(C, H, W)`` float32 ink in [0, 1] (ink = 1, paper = 0).
+Images are ``(C, H, W)`` float32 ink in [0, 1] (ink = 1, paper = 0). ``scipy.ndimage`` is
+imported on first use (a fifth of a second that a call pays only once its patches are being
+translated: see :data:`SCIPY_MODULES`, which :func:`sketchpatch.inference.sketch.stylize_array`
+preloads in the background).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage as ndi
 
 from sketchpatch.ink import INK_THRESHOLD
 
 # Output ink fainter than this, where the plain input is paper, becomes paper (the faint grey
 # a generator leaves in empty parts of a patch; 0 turns the clean-up off).
 CLEAN_PAPER = 0.15
+
+# What the clean-up imports on first use.
+SCIPY_MODULES = ("scipy.ndimage",)
 
 
 def clean_paper(styled: np.ndarray, plain: np.ndarray, level: float) -> np.ndarray:
@@ -40,6 +45,8 @@ def _to_paper(styled: np.ndarray, mask: np.ndarray) -> np.ndarray:
 
 def components_touching(ink: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """``(H, W)`` bool: the 8-connected components of ``ink`` that have a pixel in ``mask``."""
+    from scipy import ndimage as ndi
+
     labels, n = ndi.label(ink, structure=np.ones((3, 3), bool))
     if n == 0:
         return np.zeros_like(ink)
@@ -93,6 +100,8 @@ def drop_detached(
     Returns:
         A cleaned copy (or ``styled`` itself when nothing is cleared).
     """
+    from scipy import ndimage as ndi
+
     ink_in = plain.max(axis=0) > threshold
     if reach <= 0 or not ink_in.any():
         return styled

@@ -2,17 +2,88 @@
 
 Nodes are patches, indexed ``r * grid.cols + c``. An edge joins two horizontal or vertical grid
 neighbours whose shared ``patch x overlap`` strip contains ink; its weight is the number of ink
-pixels in that strip (reference behaviour, "Inference (full sketch)").
+pixels in that strip (reference behaviour, "Inference (full sketch)"). The graph is held in
+numpy arrays (:class:`OverlapGraph`, CSR layout): building and walking it needs no scipy,
+whose sparse package costs a plain stylize call a tenth of a second to import.
 """
 
 from __future__ import annotations
 
+from collections import deque
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from sketchpatch.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.grid import Patch, PatchGrid
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+
+@dataclass(frozen=True, eq=False)
+class OverlapGraph:
+    """A sparse undirected weighted graph on ``n`` nodes, in CSR layout.
+
+    Attributes:
+        indptr: ``(n + 1,)`` int64; node ``u``'s entries are ``indptr[u]:indptr[u + 1]``.
+        indices: ``(nnz,)`` int64 neighbour nodes, increasing within each node's entries.
+        data: ``(nnz,)`` float64 edge weights (> 0); every edge is stored both ways.
+    """
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    data: np.ndarray
+
+    @classmethod
+    def from_edges(
+        cls, n: int, src: np.ndarray, dst: np.ndarray, weight: np.ndarray
+    ) -> OverlapGraph:
+        """The graph of the undirected edges ``src[k] -- dst[k]`` (each given once) with
+        weights ``weight[k]``."""
+        rows = np.concatenate([src, dst]).astype(np.int64)
+        cols = np.concatenate([dst, src]).astype(np.int64)
+        data = np.concatenate([weight, weight]).astype(np.float64)
+        order = np.lexsort((cols, rows))
+        indptr = np.zeros(n + 1, np.int64)
+        np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+        return cls(indptr, cols[order], data[order])
+
+    @property
+    def n(self) -> int:
+        """Number of nodes."""
+        return len(self.indptr) - 1
+
+    @property
+    def nnz(self) -> int:
+        """Stored entries: twice the number of edges."""
+        return len(self.indices)
+
+    def neighbours(self, u: int) -> np.ndarray:
+        """Neighbours of node ``u``, increasing."""
+        return self.indices[self.indptr[u] : self.indptr[u + 1]]
+
+    def __getitem__(self, uv: tuple[int, int]) -> float:
+        """Weight of edge ``(u, v)``; 0.0 when there is none."""
+        u, v = uv
+        lo, hi = self.indptr[u], self.indptr[u + 1]
+        k = lo + int(np.searchsorted(self.indices[lo:hi], v))
+        return float(self.data[k]) if k < hi and self.indices[k] == v else 0.0
+
+    def toarray(self) -> np.ndarray:
+        """``(n, n)`` float64 dense weights."""
+        dense = np.zeros((self.n, self.n))
+        rows = np.repeat(np.arange(self.n), np.diff(self.indptr))
+        dense[rows, self.indices] = self.data
+        return dense
+
+    def tocsr(self) -> sp.csr_matrix:
+        """The same graph as a ``scipy.sparse.csr_matrix`` (imports scipy)."""
+        import scipy.sparse as sp
+
+        shape = (self.n, self.n)
+        return sp.csr_matrix((self.data, self.indices, self.indptr), shape=shape, copy=True)
 
 
 def ink_table(canvas: np.ndarray, threshold: float = INK_THRESHOLD) -> np.ndarray:
@@ -94,7 +165,7 @@ def overlap_graph(
     grid: PatchGrid,
     threshold: float = INK_THRESHOLD,
     table: np.ndarray | None = None,
-) -> sp.csr_matrix:
+) -> OverlapGraph:
     """The overlap graph of the sketch's patches.
 
     Args:
@@ -104,7 +175,7 @@ def overlap_graph(
         table: the canvas's :func:`ink_table` at ``threshold``, when already computed.
 
     Returns:
-        Symmetric ``(rows * cols, rows * cols)`` CSR matrix (node ``r * cols + c``); entry
+        Symmetric graph on ``rows * cols`` nodes (node ``r * cols + c``); entry
         ``(i, j)`` is the number of ink pixels in the strip shared by 4-neighbours ``i`` and
         ``j`` (``>= 1``), absent when that strip holds no ink. Only non-empty patches have
         edges; an empty patch (and an isolated non-empty one) has none.
@@ -119,15 +190,32 @@ def overlap_graph(
     below = _boxes(table, ys[:-1] + s, xs, o, p)
     src = np.concatenate([ids[:, :-1][right > 0], ids[:-1][below > 0]])
     dst = np.concatenate([ids[:, 1:][right > 0], ids[1:][below > 0]])
-    weight = np.concatenate([right[right > 0], below[below > 0]]).astype(np.float64)
-    n = grid.rows * grid.cols
-    rows_idx = np.concatenate([src, dst])
-    cols_idx = np.concatenate([dst, src])
-    data = np.concatenate([weight, weight])
-    return sp.csr_matrix((data, (rows_idx, cols_idx)), shape=(n, n))
+    weight = np.concatenate([right[right > 0], below[below > 0]])
+    return OverlapGraph.from_edges(grid.rows * grid.cols, src, dst, weight)
 
 
-def components(graph: sp.csr_matrix, nonempty: np.ndarray, grid: PatchGrid) -> list[list[Patch]]:
+def component_labels(graph: OverlapGraph) -> np.ndarray:
+    """``(n,)`` int64 connected-component label of every node: 0, 1, ... in order of each
+    component's lowest node (as ``scipy.sparse.csgraph.connected_components`` numbers them)."""
+    labels = [-1] * graph.n
+    indptr, indices = graph.indptr.tolist(), graph.indices.tolist()
+    label = 0
+    for start in range(graph.n):
+        if labels[start] >= 0:
+            continue
+        labels[start] = label
+        queue = deque([start])
+        while queue:
+            u = queue.popleft()
+            for v in indices[indptr[u] : indptr[u + 1]]:
+                if labels[v] < 0:
+                    labels[v] = label
+                    queue.append(v)
+        label += 1
+    return np.array(labels, np.int64)
+
+
+def components(graph: OverlapGraph, nonempty: np.ndarray, grid: PatchGrid) -> list[list[Patch]]:
     """Connected components of the overlap graph restricted to non-empty patches.
 
     Args:
@@ -139,7 +227,7 @@ def components(graph: sp.csr_matrix, nonempty: np.ndarray, grid: PatchGrid) -> l
         One list of patches per component (isolated non-empty patches are their own), each in
         raster order; components ordered by their first patch in raster order.
     """
-    _, labels = connected_components(graph, directed=False)
+    labels = component_labels(graph)
     groups: dict[int, list[Patch]] = {}
     for rc in grid.positions():
         if nonempty[rc]:

@@ -15,11 +15,10 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import minimum_spanning_tree
 
 from sketchpatch.ink import INK_THRESHOLD
 from sketchpatch.quilting.graph import (
+    OverlapGraph,
     components,
     ink_table,
     node,
@@ -56,18 +55,18 @@ class Traversal:
     name: str = ""
 
 
-def _roots(order: list[Patch], graph: sp.csr_matrix, grid: PatchGrid) -> list[Patch]:
+def _roots(order: list[Patch], graph: OverlapGraph, grid: PatchGrid) -> list[Patch]:
     """Patches of ``order`` that have no graph neighbour earlier in ``order``."""
     position = {node(rc, grid): i for i, rc in enumerate(order)}
     roots = []
     for i, rc in enumerate(order):
-        nbrs = graph.indices[graph.indptr[node(rc, grid)] : graph.indptr[node(rc, grid) + 1]]
+        nbrs = graph.neighbours(node(rc, grid))
         if not any(position.get(int(j), i) < i for j in nbrs):
             roots.append(rc)
     return roots
 
 
-def _bfs(adjacency: sp.csr_matrix, root: int, grid: PatchGrid) -> tuple[list[Patch], dict]:
+def _bfs(adjacency: OverlapGraph, root: int, grid: PatchGrid) -> tuple[list[Patch], dict]:
     """BFS from ``root``; neighbours are visited in increasing node index (raster) order."""
     seen = {root}
     queue = deque([root])
@@ -76,9 +75,7 @@ def _bfs(adjacency: sp.csr_matrix, root: int, grid: PatchGrid) -> tuple[list[Pat
     while queue:
         u = queue.popleft()
         order.append(patch_of(u, grid))
-        for v in sorted(
-            int(j) for j in adjacency.indices[adjacency.indptr[u] : adjacency.indptr[u + 1]]
-        ):
+        for v in adjacency.neighbours(u).tolist():  # increasing
             if v not in seen:
                 seen.add(v)
                 parents[patch_of(v, grid)] = patch_of(u, grid)
@@ -88,7 +85,7 @@ def _bfs(adjacency: sp.csr_matrix, root: int, grid: PatchGrid) -> tuple[list[Pat
 
 def _ink_and_graph(
     canvas: np.ndarray, grid: PatchGrid, threshold: float
-) -> tuple[np.ndarray, sp.csr_matrix]:
+) -> tuple[np.ndarray, OverlapGraph]:
     """Patch ink fractions and the overlap graph, from one summed-area table."""
     table = ink_table(canvas, threshold)
     return (
@@ -113,7 +110,7 @@ def raster_order(
 
 
 def _tree_order(
-    adjacency: sp.csr_matrix,
+    adjacency: OverlapGraph,
     comps: list[list[Patch]],
     candidates: list[list[Patch]],
     grid: PatchGrid,
@@ -154,7 +151,7 @@ def bfs_order(
     return _tree_order(graph, comps, comps, grid, rng, "bfs")
 
 
-def max_overlap_forest(graph: sp.csr_matrix, grid: PatchGrid) -> sp.csr_matrix:
+def max_overlap_forest(graph: OverlapGraph, grid: PatchGrid) -> OverlapGraph:
     """Spanning forest of the overlap graph that maximises the total ink in the shared strips.
 
     Minimum spanning tree on ``strip_area - ink + 1`` (the reference minimises
@@ -162,12 +159,14 @@ def max_overlap_forest(graph: sp.csr_matrix, grid: PatchGrid) -> sp.csr_matrix:
     without changing which tree is minimal).
 
     Returns:
-        Symmetric CSR adjacency of the forest, same nodes as ``graph``.
+        The forest (edge weights 1), same nodes as ``graph``.
     """
-    cost = graph.copy().tocsr()
+    from scipy.sparse.csgraph import minimum_spanning_tree
+
+    cost = graph.tocsr()
     cost.data = strip_area(grid) + 1.0 - cost.data
-    tree = minimum_spanning_tree(cost)
-    return ((tree + tree.T) > 0).astype(np.float64).tocsr()
+    tree = minimum_spanning_tree(cost).tocoo()
+    return OverlapGraph.from_edges(graph.n, tree.row, tree.col, np.ones(tree.nnz))
 
 
 def bfs_mst_order(

@@ -17,7 +17,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
 from sketchpatch.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.cleanup import drop_islands
@@ -118,6 +117,8 @@ def seed_area(
     Returns:
         ``(p, p)`` bool mask: far from the stroke and outside the styled strips.
     """
+    from scipy.ndimage import distance_transform_edt  # imported on use (seeding is optional)
+
     ink = ink_mask(plain, threshold)
     far = distance_transform_edt(~ink) > clearance if ink.any() else np.ones_like(ink)
     return far & ~styled_strips

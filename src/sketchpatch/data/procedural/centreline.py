@@ -7,8 +7,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage as ndi
-from skimage.morphology import skeletonize
 
 _OFFSETS = ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1))
 
@@ -48,6 +46,8 @@ def _trace(skel: np.ndarray) -> tuple[list, np.ndarray, np.ndarray]:
         ``(paths, junction_labels, junction_centroids)``; each path is
         ``(pixels, closed, start_junction, end_junction)`` with junction ids 0-based or -1.
     """
+    from scipy import ndimage as ndi  # imported on use: kept off the package import
+
     kernel = np.ones((3, 3), np.int32)
     nb = ndi.convolve(skel.astype(np.int32), kernel, mode="constant") - 1
     junction = skel & (nb >= 3)
@@ -135,6 +135,8 @@ def _smooth(
 
 def centreline(plain: np.ndarray, stroke_width: float) -> Centreline:
     """Centre-line graph of a ``(H, W)`` ink drawing: skeleton, spurs pruned, smoothed."""
+    from skimage.morphology import skeletonize  # imported on use
+
     skel = skeletonize(plain > 0.5)
     spur = 0.75 * stroke_width + 1.0
     paths, _, cents = _trace(skel)
