@@ -66,7 +66,10 @@ def end_process() -> None:
     """End a finished command's process at once: ``atexit`` handlers run (logging's flush
     among them) and standard streams flushed, the interpreter's teardown skipped (about
     0.07 s of a stylize call: ONNX Runtime's session and a thousand modules freed one by one).
-    Only for a ``__main__`` whose work is written."""
+    Only for a ``__main__`` whose work is written. Under a profiler or tracer (``python -m
+    cProfile``, coverage) it returns instead: they write their results at the normal exit."""
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        return
     atexit._run_exitfuncs()  # what a normal exit runs first; os._exit alone would skip it
     sys.stdout.flush()
     sys.stderr.flush()
