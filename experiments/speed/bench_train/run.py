@@ -43,14 +43,16 @@ PAPER_MODEL = {
 }
 # (precision, channels_last[, compile[, stock]]) timed by default: fp32 with the networks built
 # from stock PyTorch layers (the authors' layer choices: nn.InstanceNorm2d, NCHW output
-# convolution) next to ours, both layouts for both precisions, and bf16 compiled.
+# convolution) next to ours, both layouts for both precisions, and both precisions compiled.
 CONFIGS: tuple[tuple, ...] = (
     ("32-true", False, False, True),
     ("32-true", False),
     ("32-true", True),
+    ("32-true", False, True),
     ("bf16-mixed", True),
     ("bf16-mixed", False),
     ("bf16-mixed", True, True),
+    ("bf16-mixed", False, True),
 )
 
 

@@ -1,16 +1,16 @@
 """Benchmarks against the machine's limit: peaks, FLOPs of the benchmarked work, machines table.
 
-    .venv/bin/python experiments/peak.py [--runs 3] [--seconds 3] [--threads 2]
+    .venv/bin/python -m experiments.speed.peak.run [--runs 3] [--seconds 3] [--threads 2]
         [--recorded experiments/speed/bench/bench.json] [--out-dir experiments/speed/peak]
 
 Measures this machine's achievable GFLOP/s (:func:`sketchpatch.perf.measure_peaks`: fp32 and,
 where native, bf16, a square GEMM and the generator's residual-block 3x3 convolution), ``--runs``
 times, and keeps the best run as the peak (every run is in the JSON: the spread). With
-``--recorded`` it also gives a benchmark report written earlier by ``experiments/bench.py`` its
+``--recorded`` it also gives a benchmark report written earlier by ``experiments.speed.bench.run`` its
 FLOP rates and fractions of the peak (FLOPs counted now for the report's networks) and writes
 ``peak.json``; every run updates this machine's row of ``machines.md`` (and ``machines.json``).
 
-``experiments/bench.py`` uses the same functions: :func:`measure`, :func:`annotate`,
+``experiments.speed.bench.run`` uses the same functions: :func:`measure`, :func:`annotate`,
 :func:`update_machines`. FLOPs are matmul + convolution FLOPs at 2 per multiply-add
 (``torch.utils.flop_counter``); a row's GFLOP/s is the FLOPs of the work it did over its
 measured wall time (for stylization that wall time includes quilting, so the figure is a
@@ -356,7 +356,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         torch.set_num_threads(args.threads)
     machine = bench.machine_facts()
     peaks = measure({"runs": args.runs, "seconds": args.seconds})
-    command = "python experiments/peak.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = "python -m experiments.speed.peak.run " + " ".join(argv if argv is not None else sys.argv[1:])
     out: dict[str, Any] = {"machine": machine, "peaks": peaks}
     if args.recorded:
         recorded = json.loads(Path(args.recorded).read_text())
