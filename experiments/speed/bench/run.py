@@ -2,13 +2,13 @@
 
     .venv/bin/python -m experiments.speed.bench.run [--quick] [--out-dir DIR]
 
-Runs :func:`bench_train.benchmark` (the ST GAN training step, fp32 / bf16 autocast x
-contiguous / channels-last, paper-sized networks, batch 64) and :func:`bench_stylize.benchmark`
-(one whole sketch at ~512 and ~1024 px, one patch per forward vs wavefront batches, fp32 vs
-bf16, one child process per configuration) after measuring this machine's peak GFLOP/s
-(``experiments.speed.peak.run``), and writes ``bench.json`` and ``bench.md`` with the machine's facts
-next to the numbers, each row's GFLOP/s and fraction of the peak, and the reference's (the
-authors' code on this CPU: 7.29 s/step, 8.8 patches/s; 5.4 s for 90 patches at 512 px,
+Runs :func:`bench_train.benchmark` (the ST GAN training step, fp32 / bf16 autocast x contiguous
+/ channels-last, paper-sized networks, batch 64) and :func:`bench_stylize.benchmark` (one whole
+sketch at ~512 and ~1024 px, one patch per forward vs wavefront batches, fp32 vs bf16, one
+child process per configuration) after measuring this machine's peak GFLOP/s
+(``experiments.speed.peak.run``), and writes ``bench.json`` and ``bench.md`` with the machine's
+facts next to the numbers, each row's GFLOP/s and fraction of the peak, and the reference's
+(the authors' code on this CPU: 7.29 s/step, 8.8 patches/s; 5.4 s for 90 patches at 512 px,
 13.6 s for 272 at 1024 px).
 
 The full run takes tens of minutes and wants a quiet machine (other jobs skew every number).

@@ -4,11 +4,12 @@
         [--recorded experiments/speed/bench/bench.json] [--out-dir experiments/speed/peak]
 
 Measures this machine's achievable GFLOP/s (:func:`sketchpatch.perf.measure_peaks`: fp32 and,
-where native, bf16, a square GEMM and the generator's residual-block 3x3 convolution), ``--runs``
-times, and keeps the best run as the peak (every run is in the JSON: the spread). With
-``--recorded`` it also gives a benchmark report written earlier by ``experiments.speed.bench.run`` its
-FLOP rates and fractions of the peak (FLOPs counted now for the report's networks) and writes
-``peak.json``; every run updates this machine's row of ``machines.md`` (and ``machines.json``).
+where native, bf16, a square GEMM and the generator's residual-block 3x3 convolution),
+``--runs`` times, and keeps the best run as the peak (every run is in the JSON: the spread).
+With ``--recorded`` it also gives a benchmark report written earlier by
+``experiments.speed.bench.run`` its FLOP rates and fractions of the peak (FLOPs counted now for
+the report's networks) and writes ``peak.json``; every run updates this machine's row of
+``machines.md`` (and ``machines.json``).
 
 ``experiments.speed.bench.run`` uses the same functions: :func:`measure`, :func:`annotate`,
 :func:`update_machines`. FLOPs are matmul + convolution FLOPs at 2 per multiply-add
@@ -356,7 +357,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         torch.set_num_threads(args.threads)
     machine = bench.machine_facts()
     peaks = measure({"runs": args.runs, "seconds": args.seconds})
-    command = "python -m experiments.speed.peak.run " + " ".join(argv if argv is not None else sys.argv[1:])
+    args_given = argv if argv is not None else sys.argv[1:]
+    command = "python -m experiments.speed.peak.run " + " ".join(args_given)
     out: dict[str, Any] = {"machine": machine, "peaks": peaks}
     if args.recorded:
         recorded = json.loads(Path(args.recorded).read_text())
