@@ -15,4 +15,4 @@ loss: {lambda_a: 10.0, lambda_b: 10.0, lambda_identity: 0.5, gan_mode: lsgan}
 optim: {lr: 2.0e-4, beta1: 0.5, beta2: 0.999}
 pool_size: 50
 channels: ${data.channels}
-channels_last: true
+channels_last: false  # NCHW trains 5-11% faster than channels-last on CPU (speed/bench_train)

@@ -22,5 +22,5 @@ schedule:        # 100 epochs constant + 100 epochs linear decay to 0
 patch_size: ${data.mining.patch_size}
 channels: ${data.channels}
 log_images_every_n_steps: 200
-channels_last: true
+channels_last: false  # NCHW trains 5-11% faster than channels-last on CPU (speed/bench_train)
 compile: false   # true: torch.compile the networks (about 1.5x faster bf16 steps after 1-2 min)

@@ -20,8 +20,8 @@ class PatchGANModule(L.LightningModule):
 
     * schedulers step once per epoch (``schedule.unit = "epoch"``) or once per batch
       (``"step"``, call :meth:`step_schedulers_if_per_step` at the end of a training step);
-    * ``channels_last`` moves every weight to channels-last layout at fit start (fast bf16
-      convolutions on CPUs with AMX);
+    * ``channels_last`` moves every weight to channels-last layout at fit start (faster
+      convolutions, slower instance norms: on the CPUs measured NCHW trains faster);
     * ``compile`` compiles each network in place (``nn.Module.compile``: the state dict keys
       stay the same) at fit start. The first steps then take a minute or two longer while
       the kernels are built; later steps run faster, most of all under bf16 autocast.

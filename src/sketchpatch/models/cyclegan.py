@@ -51,7 +51,8 @@ class PatchCycleGAN(PatchGANModule):
         exemplar_stroke_width: stroke width of the plain domain (px).
         style: style name, for the record.
         log_images_every_n_steps: TensorBoard grid period in batches (0: never).
-        channels_last: channels-last memory format (fast bf16 convolutions on CPU).
+        channels_last: channels-last memory format (off by default: NCHW trains faster on
+            CPU, see ``experiments/speed/bench_train``).
         compile: ``torch.compile`` the networks at fit start (see :class:`PatchGANModule`).
         seed: seed of the image pools.
 
@@ -72,7 +73,7 @@ class PatchCycleGAN(PatchGANModule):
         exemplar_stroke_width: float = 0.0,
         style: str = "",
         log_images_every_n_steps: int = 200,
-        channels_last: bool = True,
+        channels_last: bool = False,
         compile: bool = False,
         seed: int = 0,
     ) -> None:

@@ -40,7 +40,8 @@ class SeamlessTranslationGAN(PatchGANModule):
         style: style name, for the record.
         style_info: primitives describing the style (kind, pattern) for ground truth.
         log_images_every_n_steps: TensorBoard grid period in batches (0: never).
-        channels_last: run convolutions in channels-last memory format (fast bf16 on CPU).
+        channels_last: run convolutions in channels-last memory format (off by default:
+            NCHW trains faster on CPU, see ``experiments/speed/bench_train``).
         compile: ``torch.compile`` the networks at fit start (see :class:`PatchGANModule`).
     """
 
@@ -57,7 +58,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         style: str = "",
         style_info: dict[str, Any] | None = None,
         log_images_every_n_steps: int = 200,
-        channels_last: bool = True,
+        channels_last: bool = False,
         compile: bool = False,
     ) -> None:
         super().__init__()
