@@ -16,6 +16,7 @@ import sketchpatch.api
 from helpers import CONF
 from sketchpatch.api import Stylizer, read_image
 from sketchpatch.data.io import InputError
+from sketchpatch.inference.backend_loading import BACKEND_ENV
 from sketchpatch.inference.methods import st
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import QuiltSettings
@@ -180,7 +181,7 @@ def test_import_sketchpatch_stays_light():
 
 
 def test_auto_backend_compiles_only_large_generators(monkeypatch):
-    monkeypatch.delenv(sketchpatch.api.BACKEND_ENV, raising=False)
+    monkeypatch.delenv(BACKEND_ENV, raising=False)
     small = ResnetGenerator(1, 1, ngf=4, n_blocks=1)
     assert Stylizer(small, {}).backend == "eager"  # the shipped size: no build to pay off
     monkeypatch.setattr(sketchpatch.api, "AOT_MIN_PARAMETERS", 10)

@@ -26,7 +26,9 @@ from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.config_check import ConfigError
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
+from sketchpatch.inference import backend_loading
 from sketchpatch.inference.backend_choice import choose_backend, estimate_patches
+from sketchpatch.inference.backend_loading import BACKEND_ENV
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator, read_checkpoint
@@ -54,7 +56,7 @@ def tiny_checkpoint(path: Path, seed: int = 0) -> Path:
 def ckpt(tmp_path, cache_dir, monkeypatch) -> Path:
     """A tiny checkpoint in its own folder; the backend left to ``auto`` (conftest sets
     ``eager`` for the other tests)."""
-    monkeypatch.delenv(sketchpatch.api.BACKEND_ENV, raising=False)
+    monkeypatch.delenv(BACKEND_ENV, raising=False)
     return tiny_checkpoint(tmp_path / "ckpts" / "tiny.ckpt")
 
 
@@ -210,8 +212,9 @@ def test_auto_from_a_checkpoint(
     cpu_bf16(fast)
     monkeypatch.setattr(sketchpatch.api, "torch_is_imported", lambda: torch_imported)
     monkeypatch.setattr(sketchpatch.api, "device_type", lambda device: "cpu")
-    monkeypatch.setattr(sketchpatch.api, "onnxruntime_available", lambda: True)
-    with caplog.at_level(logging.INFO, logger="sketchpatch.api"):
+    monkeypatch.setattr(backend_loading, "device_type", lambda device: "cpu")
+    monkeypatch.setattr(backend_loading, "onnxruntime_available", lambda: True)
+    with caplog.at_level(logging.INFO, logger="sketchpatch"):
         stylizer = Stylizer.from_checkpoint(ckpt, precision=precision, patches=patches)
     assert stylizer.backend == expected
     lines = [r.message for r in caplog.records if r.message.startswith("backend=auto")]

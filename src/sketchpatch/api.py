@@ -45,7 +45,6 @@ from __future__ import annotations
 
 import logging
 import os
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
@@ -56,7 +55,12 @@ from PIL import Image
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data import io
 from sketchpatch.device import device_type
-from sketchpatch.inference.backend_choice import BACKENDS, choose_backend, onnxruntime_available
+from sketchpatch.inference.backend_loading import (
+    auto_onnx,
+    load_onnx,
+    requested_backend,
+    torch_is_imported,
+)
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.ink import to_paper
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
@@ -71,9 +75,6 @@ if TYPE_CHECKING:  # torch is imported where a torch backend runs, not for ONNX
 
 logger = logging.getLogger(__name__)
 
-# the translator backend when none is given: the command line's default too (conf/stylize.yaml)
-BACKEND_ENV = "SKETCHPATCH_BACKEND"
-DEFAULT_BACKEND = "auto"
 # backend="auto": AOT only for generators at least this large. Measured (experiments/speed/
 # aot_backend): at the paper's size (11.4 M parameters) the AOT package is 2-3x faster than
 # eager in bf16, worth its one-off build of about a minute; at the shipped / demo size
@@ -81,7 +82,6 @@ DEFAULT_BACKEND = "auto"
 AOT_MIN_PARAMETERS = 2_000_000
 
 ImageInput = str | os.PathLike[str] | Image.Image | np.ndarray
-Loaded = tuple[Any, dict[str, Any], np.ndarray]  # (generator, meta, seed patch)
 
 
 @dataclass
@@ -274,10 +274,10 @@ class Stylizer:
             from sketchpatch.config_check import require_onnxruntime
 
             require_onnxruntime()
-            model = _load_onnx(path, precision=onnx_precision(wanted))
+            model = load_onnx(path, precision=onnx_precision(wanted))
             backend = "onnx" if model is not None else "eager"
         elif backend == "auto":
-            model, loaded = _auto_onnx(path, device, wanted, patches, torch_imported)
+            model, loaded = auto_onnx(path, device, wanted, patches, torch_imported)
         kwargs = {"checkpoint": path, "device": device, "precision": precision}
         if model is not None:
             return cls(None, model.meta, model.seed_patch, backend="onnx", onnx_model=model,
@@ -503,92 +503,6 @@ def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
     else:
         paper = paper[None]
     return io.ink_from_paper(paper, channels)
-
-
-def torch_is_imported() -> bool:
-    """Whether this process has imported torch already (then ONNX saves no import time)."""
-    return "torch" in sys.modules
-
-
-def requested_backend(backend: str | None) -> str:
-    """``backend``, else ``$SKETCHPATCH_BACKEND``, else ``"auto"``.
-
-    Raises:
-        ValueError: not one of :data:`~sketchpatch.inference.backend_choice.BACKENDS`.
-    """
-    backend = backend or os.environ.get(BACKEND_ENV) or DEFAULT_BACKEND
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    return backend
-
-
-def _load_onnx(
-    path: str | os.PathLike[str], loaded: Loaded | None = None, precision: str = "32"
-) -> OnnxModel | None:
-    """The checkpoint's ONNX model in ``precision`` (``"32"`` or ``"int8"``; exported or
-    quantized first if missing); float32 where int8 fails, None where the export fails (the
-    caller runs torch), each with a warning."""
-    from sketchpatch.onnx_backend import OnnxExportError, load_or_export
-
-    if precision == "int8":
-        try:
-            return load_or_export(path, loaded=loaded, precision="int8")
-        except OnnxExportError as err:
-            logger.warning("precision int8: %s; running ONNX float32", err)
-    try:
-        return load_or_export(path, loaded=loaded)
-    except OnnxExportError as err:
-        logger.warning("backend=onnx: %s; running torch (eager)", err)
-        return None
-
-
-def _auto_onnx(
-    path: str | os.PathLike[str],
-    device: str | torch.device,
-    precision: str,
-    patches: int | None,
-    torch_imported: bool,
-) -> tuple[OnnxModel | None, Loaded | None]:
-    """``backend="auto"`` from a checkpoint: (the ONNX model where ONNX is chosen, else None;
-    the torch generator where it had to be read to count its FLOPs, else None)."""
-    from sketchpatch.onnx_backend import load_cached
-
-    available, kind = onnxruntime_available(), device_type(device)
-    candidate = available and kind == "cpu" and precision not in ("bf16", "int8")
-    resolved = inference_precision(precision, kind, log=False) if candidate else precision
-    on_onnx = onnx_precision(precision)
-    model, loaded, flops = None, None, None
-    if candidate:
-        model = load_cached(path, precision=on_onnx)
-        known = model or (load_cached(path) if on_onnx != "32" else None)
-        if known is not None:
-            flops = known.flops_per_patch
-        elif resolved == "bf16" and patches is not None:  # its FLOPs decide: read it
-            import torch
-
-            from sketchpatch.models.checkpoint import load_st_generator
-            from sketchpatch.perf import model_flops
-
-            loaded = load_st_generator(path)
-            c, p = int(loaded[1]["channels"]), int(loaded[1]["patch_size"])
-            flops = model_flops(loaded[0], torch.zeros(1, c, p, p))
-    choice = choose_backend(
-        onnx_available=available,
-        device_type=kind,
-        precision_requested=precision,
-        precision=resolved,
-        torch_imported=torch_imported,
-        patches=patches,
-        flops_per_patch=flops,
-        onnx_precision=on_onnx,
-    )
-    if available:  # without onnxruntime auto stays silent: torch, as ever
-        chosen = f"onnx ({'int8' if on_onnx == 'int8' else 'float32'})"
-        shown = chosen if choice.backend == "onnx" else choice.backend
-        logger.info("backend=auto -> %s: %s", shown, choice.reason)
-    if choice.backend != "onnx":
-        return None, loaded
-    return (model or _load_onnx(path, loaded, on_onnx)), loaded
 
 
 def _in_channels(generator: nn.Module) -> int:
