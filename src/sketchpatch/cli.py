@@ -27,6 +27,7 @@ Three hooks give that:
 from __future__ import annotations
 
 import atexit
+import contextlib
 import functools
 import logging
 import os
@@ -71,8 +72,9 @@ def end_process() -> None:
     if sys.getprofile() is not None or sys.gettrace() is not None:
         return
     atexit._run_exitfuncs()  # what a normal exit runs first; os._exit alone would skip it
-    sys.stdout.flush()
-    sys.stderr.flush()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe: nothing more to say
+            stream.flush()
     os._exit(0)
 
 
