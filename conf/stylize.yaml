@@ -85,5 +85,9 @@ hydra:
 
       ${hydra.help.footer}
   output_subdir: .hydra
+  job_logging:
+    handlers:
+      console:
+        stream: ext://sys.stderr  # the log on stderr: stdout lists the written files only
   job:
     chdir: false

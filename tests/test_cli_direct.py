@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -83,3 +85,25 @@ def test_flags_go_through_hydra(tmp_path, monkeypatch, capsys, direct_calls):
     assert run(tmp_path / "cfg", ["input=s.png", "--cfg", "job"], monkeypatch) == 0
     assert "backend:" in capsys.readouterr().out and direct_calls == []
     assert not (tmp_path / "cfg" / "stylized").exists()
+
+
+def test_stdout_lists_the_written_files_and_a_closed_reader_is_no_error(tmp_path):
+    for name in ("a", "b"):
+        ink = np.full((80, 100), 255, np.uint8)
+        ink[30:40, 10:90] = 0
+        (tmp_path / "in").mkdir(exist_ok=True)
+        Image.fromarray(ink).save(tmp_path / "in" / f"{name}.png")
+    src = str(Path(stylize_cli.__file__).resolve().parents[1])
+    env = {"PYTHONPATH": src, "OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"}
+    cmd = [sys.executable, "-m", "sketchpatch.stylize", "style=double", "input=in"]
+    cmd += ["output=out", "backend=onnx", "progress=false"]
+    done = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["out/a.png", "out/b.png"]  # no log lines there
+    assert any(LOG_LINE.match(line) for line in done.stderr.splitlines())  # the log is here
+    # a reader that is gone before the listing (``| head -0``): exit 0, no traceback
+    read, write = os.pipe()
+    os.close(read)
+    closed = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=write, stderr=subprocess.PIPE)
+    os.close(write)
+    assert closed.returncode == 0 and b"Traceback" not in closed.stderr, closed.stderr

@@ -10,7 +10,9 @@ sketch, optional GIF / order / truth pictures, ``<stem>.svg``, ``manifest.json``
 from __future__ import annotations
 
 import logging
+import os
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -59,9 +61,20 @@ def stylize(cfg: DictConfig) -> dict[str, Any]:
     )
     done = len(manifest["items"])
     logger.info("stylized %d of %d sketch(es) into %s", done, len(inputs), cfg.output)
-    for item in manifest["items"]:
-        print(Path(cfg.output) / item["output"])
+    print_paths(Path(cfg.output) / item["output"] for item in manifest["items"])
     return manifest
+
+
+def print_paths(paths: Iterable[Path]) -> None:
+    """One written file per line on stdout (the log is on stderr). A reader that stops early
+    (``| head -1``) ends the listing quietly: the files are written already."""
+    try:
+        for path in paths:
+            print(path)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # later writes (Python's own final flush too) go nowhere instead of raising again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 @command("stylize", direct=True)
