@@ -18,13 +18,8 @@ from PIL import Image
 
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluate import evaluate, main
-from sketchpatch.evaluation.report import (
-    align_offset,
-    contact_sheet,
-    load_run,
-    read_image,
-    score_run,
-)
+from sketchpatch.evaluation.contact_sheet import contact_sheet
+from sketchpatch.evaluation.report import align_offset, load_run, read_image, score_run
 from sketchpatch.ink import ink_bbox
 from sketchpatch.strokes import resample
 

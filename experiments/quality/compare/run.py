@@ -40,13 +40,9 @@ from omegaconf import OmegaConf
 
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, paired_exemplar, sample_sketches
-from sketchpatch.evaluation.report import (
-    contact_sheet,
-    grid_on,
-    load_run,
-    score_run,
-    write_json,
-)
+from sketchpatch.evaluation.contact_sheet import contact_sheet
+from sketchpatch.evaluation.report import grid_on, load_run, score_run
+from sketchpatch.evaluation.tables import write_json
 from sketchpatch.inference.sketch import detached_reach
 from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
 

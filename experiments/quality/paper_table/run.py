@@ -57,8 +57,9 @@ from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data import io
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.data.style_source import load_exemplars
+from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
-from sketchpatch.evaluation.report import contact_sheet, mean_metrics
+from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator

@@ -1,5 +1,6 @@
 """Weight-free quality metrics of stylized sketches and reports on stylization runs."""
 
+from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import (
     content_preservation,
     ground_truth_similarity,
@@ -9,15 +10,8 @@ from sketchpatch.evaluation.metrics import (
     stroke_width,
     style_distance,
 )
-from sketchpatch.evaluation.report import (
-    contact_sheet,
-    evaluate_run,
-    load_run,
-    read_image,
-    score_run,
-    write_json,
-    write_markdown_table,
-)
+from sketchpatch.evaluation.report import evaluate_run, load_run, read_image, score_run
+from sketchpatch.evaluation.tables import write_json, write_markdown_table
 
 __all__ = [
     "contact_sheet",

@@ -1,4 +1,7 @@
-"""Scoring a stylization run folder: metrics per item, a Markdown table, a contact sheet.
+"""Scoring a stylization run folder: its items read and aligned, metrics per item and mean.
+
+The scores are written by :mod:`sketchpatch.evaluation.tables` (JSON, Markdown) and shown by
+:func:`run_contact_sheet` (:mod:`sketchpatch.evaluation.contact_sheet`).
 
 A run folder (written by ``python -m sketchpatch.stylize``) holds ``<stem>.png`` outputs
 (black on white) and a ``manifest.json``::
@@ -21,12 +24,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
 from scipy import ndimage, signal
 
 from sketchpatch.data.io import SKETCH_SUFFIXES, InputError, read_ink, read_sketch
+from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all, to_grey
-from sketchpatch.ink import ink_mask, to_paper
+from sketchpatch.ink import ink_mask
 from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE, PatchGrid
 from sketchpatch.strokes import resample
 
@@ -34,22 +37,6 @@ MANIFEST = "manifest.json"
 # Blur (px) of the images matched when an output and its input differ in size: it makes
 # the match tolerant to the decoration around the strokes.
 ALIGN_SIGMA = 2.0
-
-# How to read each metric, shown under the Markdown table.
-METRIC_NOTES: dict[str, str] = {
-    "seam_visibility": "step strength on patch seams / elsewhere; 1 = no visible seams",
-    "seam_peak": "worst grid phase's step over the median phase, wherever the cut runs; "
-    "about 1-1.3 seamless",
-    "seam_excess": "steps added over the ground truth's at the worst grid phase; <= 0 none",
-    "content_coverage": "fraction of the sketch's skeleton with output ink nearby; higher",
-    "content_spurious": "fraction of output ink far from every sketch stroke; lower",
-    "content_score": "coverage * (1 - spurious); higher",
-    "orientation_consistency": "ornament orientation relative to the stroke, in [0, 1]; higher",
-    "orientation_global": "one ornament angle on the whole page, in [0, 1] (fixed-angle styles)",
-    "style_distance": "sliced Wasserstein distance of ink patches to the exemplar's; lower",
-    "gt_blur_l1": "L1 between Gaussian-blurred output and ground truth; lower",
-    "gt_ssim": "SSIM to the ground truth; higher",
-}
 
 
 def grid_on(
@@ -359,7 +346,7 @@ def score_run(
     Returns:
         ``{"run", "style", "method", "exemplar", "items": [{"stem", "paths", "offsets",
         "grid", "metrics"}], "mean"}``; metric values may be ``inf`` / ``nan`` (see the
-        metrics), which :func:`write_json` stores as null.
+        metrics), which :func:`sketchpatch.evaluation.tables.write_json` stores as null.
     """
     items = []
     for item in run.items:
@@ -410,125 +397,6 @@ def evaluate_run(
 ) -> dict[str, Any]:
     """Load a run folder (:func:`load_run`) and score it (:func:`score_run`)."""
     return score_run(load_run(run_dir, exemplar, inputs, truth), style_kwargs, sigma, seam_cut)
-
-
-# --------------------------------------------------------------------------- writing
-
-
-def _finite_or_none(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite_or_none(v) for v in value]
-    return value
-
-
-def write_json(results: dict[str, Any], path: str | Path) -> None:
-    """Write results as strict JSON; non-finite metric values (inf, nan) become null."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(_finite_or_none(results), indent=2, allow_nan=False)
-    path.write_text(text + "\n", encoding="utf-8")
-
-
-def _fmt(value: float | None) -> str:
-    if value is None:
-        return ""
-    if math.isnan(value):
-        return "nan"
-    if math.isinf(value):
-        return "inf" if value > 0 else "-inf"
-    return f"{value:.4g}"
-
-
-def markdown_table(results: dict[str, Any]) -> str:
-    """Results as a Markdown table: one row per item, a mean row, and a legend."""
-    rows = [(item["stem"], item["metrics"]) for item in results["items"]]
-    rows.append(("**mean**", results["mean"]))
-    keys = list(dict.fromkeys(k for _, metrics in rows for k in metrics))
-    title = f"# Evaluation of {results.get('run')}"
-    about = ", ".join(
-        f"{k}: {results[k]}" for k in ("style", "method", "exemplar") if results.get(k)
-    )
-    lines = [title, ""] + ([about, ""] if about else [])
-    lines.append("| item | " + " | ".join(keys) + " |")
-    lines.append("|---|" + "---:|" * len(keys))
-    for name, metrics in rows:
-        lines.append(f"| {name} | " + " | ".join(_fmt(metrics.get(k)) for k in keys) + " |")
-    lines.append("")
-    lines += [f"- `{k}`: {METRIC_NOTES[k]}" for k in keys if k in METRIC_NOTES]
-    return "\n".join(lines) + "\n"
-
-
-def write_markdown_table(results: dict[str, Any], path: str | Path) -> str:
-    """Write :func:`markdown_table` to ``path`` and return the text."""
-    text = markdown_table(results)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    return text
-
-
-def _thumbnail(ink: np.ndarray, cell: int) -> Image.Image:
-    """Ink ``(C, H, W)`` -> black-on-white RGB picture fitting a ``cell x cell`` box."""
-    paper = to_paper(np.clip(ink, 0.0, 1.0).astype(np.float32))
-    picture = Image.fromarray(paper).convert("RGB")
-    scale = min(cell / picture.width, cell / picture.height)
-    size = (max(1, round(picture.width * scale)), max(1, round(picture.height * scale)))
-    resample = Image.Resampling.LANCZOS if scale < 1 else Image.Resampling.NEAREST
-    return picture.resize(size, resample)
-
-
-def contact_sheet(
-    rows: Sequence[Sequence[np.ndarray | None]],
-    labels: Sequence[str],
-    path: str | Path,
-    columns: Sequence[str] | None = None,
-    cell: int = 256,
-    font_size: int = 14,
-) -> np.ndarray:
-    """Lay images out in labelled rows, black on white, and save the sheet as PNG.
-
-    Args:
-        rows: per row, ink images ``(C, H, W)`` in [0, 1] (ink = 1), or None for an empty
-            cell; each is scaled to fit a ``cell x cell`` box.
-        labels: one label per row, written above it.
-        path: the PNG file to write.
-        columns: optional column headers.
-        cell: box size in px.
-        font_size: size of Pillow's default font.
-
-    Returns:
-        The sheet as an ``(H, W, 3)`` uint8 RGB array (paper white).
-    """
-    if len(labels) != len(rows):
-        raise ValueError(f"{len(rows)} rows but {len(labels)} labels")
-    font = ImageFont.load_default(size=font_size)
-    gap, text_h = 8, font_size + 6
-    ncol = max([len(r) for r in rows] + [len(columns or [])] + [1])
-    header_h = text_h if columns else 0
-    width = gap + ncol * (cell + gap)
-    height = gap + header_h + len(rows) * (text_h + cell + gap)
-    sheet = Image.new("RGB", (width, height), "white")
-    draw = ImageDraw.Draw(sheet)
-    for c, name in enumerate(columns or []):
-        draw.text((gap + c * (cell + gap), gap), name, fill="black", font=font)
-    for r, (row, label) in enumerate(zip(rows, labels, strict=True)):
-        top = gap + header_h + r * (text_h + cell + gap)
-        draw.text((gap, top), label, fill="black", font=font)
-        for c, image in enumerate(row):
-            x0, y0 = gap + c * (cell + gap), top + text_h
-            draw.rectangle((x0 - 1, y0 - 1, x0 + cell, y0 + cell), outline=(190, 190, 190))
-            if image is None:
-                continue
-            thumb = _thumbnail(image, cell)
-            sheet.paste(thumb, (x0 + (cell - thumb.width) // 2, y0 + (cell - thumb.height) // 2))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(path, format="PNG")
-    return np.asarray(sheet)
 
 
 def run_contact_sheet(
