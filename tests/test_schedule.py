@@ -3,10 +3,20 @@ schedule that a run's length would never reach is reported."""
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 import torch
+from lightning.pytorch.callbacks import Timer
 
-from sketchpatch.models.schedule import LinearDecay, linear_decay_scheduler, schedule_warning
+from sketchpatch.callbacks import ScheduleToTimeBudget
+from sketchpatch.models.schedule import (
+    LinearDecay,
+    fit_to_time,
+    linear_decay_scheduler,
+    schedule_warning,
+    set_schedule,
+)
 
 
 def _optimizer() -> torch.optim.Optimizer:
@@ -57,3 +67,56 @@ def test_a_generator_only_run_counts_one_update_per_batch():
     schedule = {"n_constant": 750, "n_decay": 250, "unit": "step"}
     assert schedule_warning(schedule, 1000, updates_per_batch=1) is None
     assert "500 batches" in schedule_warning(schedule, 1000)
+
+
+def test_fit_to_time_scales_both_phases_to_the_batches_that_fit():
+    # 600 s left at 0.5 s a batch, 95 %: 1140 more batches after 60 -> 1200 of 2000 fit
+    assert fit_to_time(1500, 500, 60, 600.0, 0.5) == (900, 300)
+    assert fit_to_time(1500, 500, 60, 2000.0, 0.5) is None  # all 2000 fit
+    assert fit_to_time(1500, 500, 0, 0.0, 0.5) == (0, 1)  # no time: decay at once
+    assert fit_to_time(1500, 500, 10, 100.0, 0.0) is None  # no pace measured
+
+
+def test_set_schedule_changes_the_decay_from_the_next_step():
+    opt = _optimizer()
+    scheduler = linear_decay_scheduler(opt, 100, 100)
+    for _ in range(4):
+        opt.step()
+        scheduler.step()
+    set_schedule(scheduler, 4, 4)
+    opt.step()
+    scheduler.step()
+    assert scheduler.last_epoch == 5
+    assert opt.param_groups[0]["lr"] == pytest.approx(0.75)  # 1 - (5 - 4) / 4
+    assert scheduler.state_dict()["lr_lambdas"] == [None]  # not saved: resumes use the config
+
+
+def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
+    opt = _optimizer()
+    scheduler = linear_decay_scheduler(opt, 1500, 500)
+    timer = Timer(duration={"seconds": 100})
+    monkeypatch.setattr(timer, "time_remaining", lambda stage="train": 100.0)
+    trainer = SimpleNamespace(
+        callbacks=[timer], lr_scheduler_configs=[SimpleNamespace(scheduler=scheduler)]
+    )
+    module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
+                                                   "unit": "step"}})  # fmt: skip
+    clock = iter(float(t) for t in range(0, 200, 2))  # read at batches 2 and 4: 1 s a batch
+    monkeypatch.setattr("sketchpatch.callbacks.time.perf_counter", lambda: next(clock))
+    callback = ScheduleToTimeBudget(probe=4, warmup=2)
+    for _ in range(4):
+        opt.step()
+        scheduler.step()
+        callback.on_train_batch_end(trainer, module)
+    # 100 s left at 1 s a batch, 95 %: 95 more after the 4 done -> 99 of 2000 batches fit
+    assert callback.fitted == (74, 25)
+    for _ in range(74 - 4):
+        scheduler.step()
+    scheduler.step()
+    assert opt.param_groups[0]["lr"] == pytest.approx(1 - 1 / 25)
+    # an epoch schedule, or no time limit: untouched
+    module.hparams["schedule"]["unit"] = "epoch"
+    untouched = ScheduleToTimeBudget(probe=4, warmup=2)
+    for _ in range(4):
+        untouched.on_train_batch_end(trainer, module)
+    assert untouched.fitted is None

@@ -17,6 +17,10 @@ trainer:
   log_every_n_steps: 10
 callbacks:
   periodic_checkpoint: {every_n_epochs: 1000}
+  # make demo caps training at 5 minutes (trainer.max_time): on a CPU too slow for the 2000
+  # batches the schedule shrinks to what fits, so its decay still runs
+  schedule_to_time_budget:
+    _target_: sketchpatch.callbacks.ScheduleToTimeBudget
 preview:
   enabled: false
 # unpaired styles (style=unpaired / typeface): a CPU-sized patch CycleGAN as well

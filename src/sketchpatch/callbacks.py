@@ -1,4 +1,4 @@
-"""Training callbacks: never lose a run."""
+"""Training callbacks: never lose a run; fit a learning-rate schedule to a time budget."""
 
 from __future__ import annotations
 
@@ -8,7 +8,10 @@ import time
 from pathlib import Path
 
 import lightning as L
-from lightning.pytorch.callbacks import Callback
+from lightning.pytorch.callbacks import Callback, Timer
+from torch.optim.lr_scheduler import LambdaLR
+
+from sketchpatch.models.schedule import fit_to_time, set_schedule
 
 logger = logging.getLogger(__name__)
 
@@ -90,3 +93,54 @@ class CheckpointAtSteps(Callback):
             )
             (self.dirpath / "budgets.json").write_text(json.dumps(self._records, indent=2))
             logger.info("%d batches: saved %s", seen, path)
+
+
+class ScheduleToTimeBudget(Callback):
+    """Shrink a per-batch learning-rate schedule to what fits in ``trainer.max_time``.
+
+    After ``probe`` batches (the first ``warmup`` of them not timed) the pace of training
+    tells how many batches the time left allows; when those are fewer than the schedule's
+    ``n_constant + n_decay``, both are scaled by the same share (:func:`fit_to_time`) so the
+    decay still runs and ends before the budget, and one INFO line says so. Nothing changes
+    without ``max_time``, for a schedule in epochs, or when the schedule fits. A resumed run
+    probes again and fits its own config's schedule to the time it has left.
+    """
+
+    def __init__(self, probe: int = 40, warmup: int = 10, margin: float = 0.95) -> None:
+        if not 0 < warmup < probe:
+            raise ValueError(f"need 0 < warmup < probe, got warmup={warmup} probe={probe}")
+        self.probe, self.warmup, self.margin = probe, warmup, margin
+        self._seen = 0
+        self._since: float | None = None
+        self.fitted: tuple[int, int] | None = None  # the schedule set, when one was
+
+    def on_train_batch_end(
+        self, trainer: L.Trainer, pl_module: L.LightningModule, *args: object
+    ) -> None:
+        self._seen += 1
+        if self._seen == self.warmup:
+            self._since = time.perf_counter()
+        if self._seen != self.probe or self._since is None:
+            return
+        pace = (time.perf_counter() - self._since) / (self.probe - self.warmup)
+        schedule = pl_module.hparams.get("schedule") or {}
+        timer = next((c for c in trainer.callbacks if isinstance(c, Timer)), None)
+        left = timer.time_remaining("train") if timer is not None else None
+        schedulers = [c.scheduler for c in trainer.lr_scheduler_configs]
+        if left is None or str(schedule.get("unit", "epoch")) != "step" or not schedulers:
+            return
+        if not all(isinstance(s, LambdaLR) for s in schedulers):
+            return
+        n_constant, n_decay = int(schedule["n_constant"]), int(schedule["n_decay"])
+        done = schedulers[0].last_epoch
+        fitted = fit_to_time(n_constant, n_decay, done, left, pace, self.margin)
+        if fitted is None:
+            return
+        for scheduler in schedulers:
+            set_schedule(scheduler, *fitted)
+        self.fitted = fitted
+        logger.info(
+            "time budget: %.0f s left at %.3f s a batch, about %d of the schedule's %d batches "
+            "fit; learning rate constant for %d batches, then decaying over %d",
+            left, pace, sum(fitted), n_constant + n_decay, *fitted,
+        )  # fmt: skip

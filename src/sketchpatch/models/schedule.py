@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,12 +38,56 @@ def linear_decay_scheduler(optimizer: Optimizer, n_constant: int, n_decay: int) 
     resumed run restores how far the schedule has come (``last_epoch``) but follows the
     schedule of its own config (e.g. a decay added to extend a finished run), not the one
     saved in the checkpoint."""
+    return LambdaLR(optimizer, decay_factor(n_constant, n_decay))
+
+
+def decay_factor(n_constant: int, n_decay: int) -> Callable[[int], float]:
+    """:class:`LinearDecay` as a plain function (what :func:`linear_decay_scheduler` and
+    :func:`set_schedule` hand to ``LambdaLR``: left out of its saved state)."""
     decay = LinearDecay(n_constant, n_decay)
 
     def factor(t: int) -> float:
         return decay(t)
 
-    return LambdaLR(optimizer, factor)
+    return factor
+
+
+def set_schedule(scheduler: LambdaLR, n_constant: int, n_decay: int) -> None:
+    """Make a ``LambdaLR`` of :func:`linear_decay_scheduler` follow another
+    :class:`LinearDecay` from its next step on (its position, ``last_epoch``, is kept)."""
+    scheduler.lr_lambdas = [decay_factor(n_constant, n_decay) for _ in scheduler.lr_lambdas]
+
+
+def fit_to_time(
+    n_constant: int,
+    n_decay: int,
+    batches_done: int,
+    seconds_left: float,
+    seconds_per_batch: float,
+    margin: float = 0.95,
+) -> tuple[int, int] | None:
+    """A schedule that ends within a time budget: ``(n_constant, n_decay)`` both scaled by
+    the share of the schedule's batches that fit, or None where all of them fit.
+
+    Args:
+        n_constant, n_decay: the schedule, in batches.
+        batches_done: batches run so far (the schedule's position).
+        seconds_left: wall time left in the budget.
+        seconds_per_batch: the measured pace.
+        margin: share of the left time counted on (the decay should end before the budget).
+
+    Returns:
+        ``(n_constant', n_decay')`` with ``n_constant' + n_decay'`` the batches that fit
+        (``n_decay' >= 1``), or None.
+    """
+    if seconds_per_batch <= 0:
+        return None
+    fit = batches_done + int(margin * max(0.0, seconds_left) / seconds_per_batch)
+    total = n_constant + n_decay
+    if fit >= total or total <= 0:
+        return None
+    constant = min(fit - 1, int(n_constant * fit / total))
+    return max(0, constant), max(1, fit - max(0, constant))
 
 
 def schedule_warning(
