@@ -13,13 +13,13 @@ import os
 import re
 import secrets
 import warnings
-import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from sketchpatch.data.svg_size import svg_pixel_size
 from sketchpatch.ink import ink_mask, to_paper
 
 logger = logging.getLogger(__name__)
@@ -32,18 +32,6 @@ DEFAULT_MAX_PIXELS = 40_000_000
 _LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)
 
 _SVG_EXTRA_HINT = "SVG input needs the optional 'svg' extra: pip install 'sketchpatch[svg]'"
-
-# CSS absolute length units in px (96 px per inch), used to size an SVG before rendering it.
-_CSS_UNITS = {
-    "": 1.0,
-    "px": 1.0,
-    "in": 96.0,
-    "cm": 96.0 / 2.54,
-    "mm": 96.0 / 25.4,
-    "pt": 96.0 / 72.0,
-    "pc": 16.0,
-    "q": 96.0 / 101.6,
-}
 
 
 class InputError(ValueError):
@@ -448,7 +436,7 @@ def read_sketch(
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"{name}: cannot read SVG file ({_one_line(err)})") from err
-    size = _svg_size(text)
+    size = svg_pixel_size(text)
     if size is not None:
         _check_pixels(name, size[0], size[1], max_pixels)
     try:
@@ -463,46 +451,3 @@ def read_sketch(
     finally:
         im.close()
     return _finish(paper, name, auto_invert=True, require_ink=False)
-
-
-def _svg_length(value: str | None) -> float | None:
-    if value is None:
-        return None
-    match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([a-zA-Z]*)\s*", value)
-    if match is None or match.group(2).lower() not in _CSS_UNITS:
-        return None
-    return float(match.group(1)) * _CSS_UNITS[match.group(2).lower()]
-
-
-def _svg_size(text: str) -> tuple[int, int] | None:
-    """Pixel size an SVG's root element asks for (width/height, else viewBox), or None.
-
-    Only the root start tag is parsed, so a huge document is not read into a tree.
-    """
-    try:
-        parser = ET.XMLPullParser(events=("start",))
-        for start in range(0, len(text), 65536):
-            parser.feed(text[start : start + 65536])
-            for _, element in parser.read_events():
-                return _root_size(element.attrib)
-    except ET.ParseError:
-        return None
-    return None
-
-
-def _root_size(attrib: dict[str, str]) -> tuple[int, int] | None:
-    width, height = _svg_length(attrib.get("width")), _svg_length(attrib.get("height"))
-    try:
-        box = [float(v) for v in re.split(r"[\s,]+", attrib.get("viewBox", "").strip()) if v]
-    except ValueError:
-        box = []
-    if len(box) == 4 and box[2] > 0 and box[3] > 0:
-        if width is None and height is None:
-            width, height = box[2], box[3]
-        elif width is None:
-            width = height * box[2] / box[3]
-        elif height is None:
-            height = width * box[3] / box[2]
-    if width is None or height is None:
-        return None
-    return max(1, round(width)), max(1, round(height))

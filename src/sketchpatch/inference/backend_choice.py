@@ -69,14 +69,14 @@ def estimate_patches(paths: Iterable[str | os.PathLike[str]], stride: int = STRI
     from the files' headers (SVG: its declared size); unreadable files count 0."""
     from PIL import Image
 
-    from sketchpatch.data import io
+    from sketchpatch.data.svg_size import svg_pixel_size
 
     pixels = 0
     for path in paths:
         path = Path(path)
         try:
             if path.suffix.lower() == ".svg":
-                size = io._svg_size(path.read_text(errors="replace"))
+                size = svg_pixel_size(path.read_text(errors="replace"))
             else:
                 with Image.open(path) as im:
                     size = im.size
