@@ -60,6 +60,7 @@ from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import mean_metrics
+from sketchpatch.evaluation.tables import finite_or_none
 from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
@@ -481,16 +482,6 @@ def write_contact_sheets(
     return written
 
 
-def _finite(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    return value
-
-
 # --------------------------------------------------------------------------- main
 
 
@@ -622,7 +613,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     }
     results["contact_sheets"] = write_contact_sheets(images, out, args.cell)
     results["seconds"] = time.perf_counter() - start
-    (out / "results.json").write_text(json.dumps(_finite(results), indent=2))
+    (out / "results.json").write_text(json.dumps(finite_or_none(results), indent=2))
     (out / "results.md").write_text(markdown_tables(results))
     print(
         f"wrote results.json, results.md and {len(results['contact_sheets'])} contact sheets "

@@ -24,13 +24,15 @@ METRIC_NOTES: dict[str, str] = {
 }
 
 
-def _finite_or_none(value: Any) -> Any:
+def finite_or_none(value: Any) -> Any:
+    """``value`` with every non-finite float (inf, nan), however deeply nested in dicts,
+    lists and tuples, replaced by None: what strict JSON can hold."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
+        return {k: finite_or_none(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_finite_or_none(v) for v in value]
+        return [finite_or_none(v) for v in value]
     return value
 
 
@@ -38,7 +40,7 @@ def write_json(results: dict[str, Any], path: str | Path) -> None:
     """Write results as strict JSON; non-finite metric values (inf, nan) become null."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(_finite_or_none(results), indent=2, allow_nan=False)
+    text = json.dumps(finite_or_none(results), indent=2, allow_nan=False)
     path.write_text(text + "\n", encoding="utf-8")
 
 
