@@ -97,7 +97,9 @@ def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
     timer = Timer(duration={"seconds": 100})
     monkeypatch.setattr(timer, "time_remaining", lambda stage="train": 100.0)
     trainer = SimpleNamespace(
-        callbacks=[timer], lr_scheduler_configs=[SimpleNamespace(scheduler=scheduler)]
+        callbacks=[timer],
+        lr_scheduler_configs=[SimpleNamespace(scheduler=scheduler)],
+        strategy=SimpleNamespace(broadcast=lambda obj, src=0: obj),
     )
     module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
                                                    "unit": "step"}})  # fmt: skip

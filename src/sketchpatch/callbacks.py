@@ -134,6 +134,8 @@ class ScheduleToTimeBudget(Callback):
         n_constant, n_decay = int(schedule["n_constant"]), int(schedule["n_decay"])
         done = schedulers[0].last_epoch
         fitted = fit_to_time(n_constant, n_decay, done, left, pace, self.margin)
+        # every process of a multi-process run follows rank 0's pace: one learning rate
+        fitted = trainer.strategy.broadcast(fitted, src=0)
         if fitted is None:
             return
         for scheduler in schedulers:

@@ -9,6 +9,7 @@ sketch, optional GIF / order / truth pictures, ``<stem>.svg``, ``manifest.json``
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import sys
@@ -74,7 +75,8 @@ def print_paths(paths: Iterable[Path]) -> None:
         sys.stdout.flush()
     except BrokenPipeError:
         # later writes (Python's own final flush too) go nowhere instead of raising again
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        with contextlib.suppress(OSError, ValueError):  # a stdout without a file descriptor
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 @command("stylize", direct=True)
