@@ -7,15 +7,8 @@ import pytest
 from scipy import ndimage as ndi
 from skimage.morphology import disk, skeletonize
 
-from sketchpatch.data.centerline import (
-    PairScore,
-    auto_close_radius,
-    centre_line,
-    draw_line,
-    pair_glyphs,
-    plain_from_styled,
-    stroke_body,
-)
+from sketchpatch.data.centerline import PairScore, pair_glyphs, plain_from_styled
+from sketchpatch.data.stroke_body import auto_close_radius, centre_line, draw_line, stroke_body
 from sketchpatch.data.typeface import render_glyphs
 from sketchpatch.strokes import estimate_stroke_width
 

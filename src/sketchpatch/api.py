@@ -179,8 +179,7 @@ class Stylizer:
             raise ValueError("Stylizer needs a generator or an ONNX model")
         if backend == "auto" and (onnx_model is not None or precision == "int8"):
             backend = "onnx"
-        if precision == "int8" and backend != "onnx":
-            raise ValueError(f"precision int8 runs on backend onnx, not {backend}")
+        _check_int8_backend(str(precision), backend)
         if backend == "auto":  # aot pays off for large generators only (AOT_MIN_PARAMETERS)
             size = sum(p.numel() for p in generator.parameters())
             backend = "aot" if size >= AOT_MIN_PARAMETERS else "eager"
@@ -268,8 +267,7 @@ class Stylizer:
         torch_imported = torch_is_imported()
         model, loaded = None, None
         wanted = str(precision if precision is not None else (run_precision or "auto"))
-        if wanted == "int8" and backend not in ("auto", "onnx"):
-            raise ValueError(f"precision int8 runs on backend onnx, not {backend}")
+        _check_int8_backend(wanted, backend)
         if backend == "onnx":
             from sketchpatch.config_check import require_onnxruntime
 
@@ -503,6 +501,12 @@ def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
     else:
         paper = paper[None]
     return io.ink_from_paper(paper, channels)
+
+
+def _check_int8_backend(precision: str, backend: str) -> None:
+    """Raise ValueError for ``precision="int8"`` on a torch backend (``auto`` becomes onnx)."""
+    if precision == "int8" and backend not in ("auto", "onnx"):
+        raise ValueError(f"precision int8 runs on backend onnx, not {backend}")
 
 
 def _in_channels(generator: nn.Module) -> int:

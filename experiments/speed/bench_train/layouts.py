@@ -2,22 +2,21 @@
 
     OMP_NUM_THREADS=2 .venv/bin/python -m experiments.speed.bench_train.layouts medium small
 
-Two interleaved rounds of :func:`experiments.speed.bench_train.run.run` (the real Lightning
-step, ``loss=full``, batch 64, 8 timed steps after 2) per size, precision and layout, on
-synthetic pairs; prints one line per run and the s/step of every round as JSON.
+Per size, :func:`experiments.speed.bench_train.run.benchmark` (the real Lightning step,
+``loss=full``, batch 64, 8 timed steps after 2, interleaved rounds) over both precisions and
+both layouts, on synthetic pairs; prints one line per run and every round's s/step as JSON.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import tempfile
-from pathlib import Path
 
-from experiments.speed.bench_train.run import PAPER_MODEL, run, synthetic_pairs
+from experiments.speed.bench_train.run import PAPER_MODEL, benchmark
 
 # name -> (ngf, n_blocks, ndf): the sizes of the shipped models
 SIZES = {"small": (16, 3, 16), "medium": (32, 6, 32)}
+CONFIGS = tuple((p, cl) for p in ("bf16-mixed", "32-true") for cl in (True, False))
 
 
 def main() -> None:
@@ -26,22 +25,17 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2)
     args = parser.parse_args()
     out: dict[str, list[float]] = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        pairs = synthetic_pairs(Path(tmp) / "pairs.npy", 2048)
-        for _ in range(args.rounds):
-            for name in args.sizes:
-                ngf, n_blocks, ndf = SIZES[name]
-                model = {
-                    **PAPER_MODEL,
-                    "generator": {"ngf": ngf, "n_blocks": n_blocks, "norm": "instance"},
-                    "discriminator": {"ndf": ndf, "n_layers": 3, "norm": "instance"},
-                }
-                for precision in ("bf16-mixed", "32-true"):
-                    for channels_last in (True, False):
-                        r = run(precision, channels_last, 8, 2, 64, pairs, model)
-                        key = f"{name} {precision} channels_last={channels_last}"
-                        out.setdefault(key, []).append(r["s_per_step"])
-                        print(key, round(r["s_per_step"], 4), flush=True)
+    for name in args.sizes:
+        ngf, n_blocks, ndf = SIZES[name]
+        model = {
+            **PAPER_MODEL,
+            "generator": {"ngf": ngf, "n_blocks": n_blocks, "norm": "instance"},
+            "discriminator": {"ndf": ndf, "n_layers": 3, "norm": "instance"},
+        }
+        bench = benchmark(8, 2, 64, model, n_pairs=2048, configs=CONFIGS, rounds=args.rounds)
+        for r in bench["results"]:
+            key = f"{name} {r['precision']} channels_last={r['channels_last']}"
+            out[key] = r["round_s_per_step"]
     print(json.dumps(out, indent=1))
 
 

@@ -19,13 +19,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from sketchpatch.data.centerline import (
-    AILERON_WIDTH_AT_CAP_200,
-    auto_close_radius,
-    body_half_width,
-    centre_line_pair,
-    stroke_body,
-)
+from sketchpatch.data.centerline import AILERON_WIDTH_AT_CAP_200, centre_line_pair
+from sketchpatch.data.stroke_body import auto_close_radius, body_half_width, stroke_body
 from sketchpatch.data.typeface import render_glyphs
 
 CELL = 200  # each 400 px glyph canvas is shown at half size
