@@ -14,7 +14,7 @@ import logging
 import numpy as np
 import pytest
 
-from sketchpatch import onnx_backend
+from sketchpatch import onnx_backend, onnx_int8
 from sketchpatch import precision as P
 from sketchpatch.api import Stylizer
 from sketchpatch.assets import shipped_checkpoint
@@ -118,6 +118,56 @@ def test_shipped_int8_within_tolerance_of_float32(style):
     assert agree >= INT8_MIN_SSIM_TO_FP32, agree
     assert gt[1] >= gt[0] - INT8_MAX_GT_SSIM_LOSS, gt
     assert gt[1] >= THRESHOLDS[style][0], gt
+
+
+def test_saturating_pair_dot_clips_only_overflowing_pairs():
+    rng = np.random.default_rng(0)
+    a = rng.integers(0, 256, (50, 9)).astype(np.uint8)  # odd K: padded with a zero product
+    small = rng.integers(-64, 65, (7, 9)).astype(np.int8)
+    exact = a.astype(np.int64) @ small.astype(np.int64).T
+    np.testing.assert_array_equal(onnx_int8.saturating_pair_dot(a, small), exact)
+    big = np.full((1, 2), 127, np.int8)  # 255 x 127 x 2 = 64770 -> clipped to 32767
+    full = np.full((1, 2), 255, np.uint8)
+    assert onnx_int8.saturating_pair_dot(full, big)[0, 0] == onnx_int8.INT16_MAX
+    assert onnx_int8.saturating_pair_dot(full, -big)[0, 0] == -onnx_int8.INT16_MAX - 1
+    assert onnx_int8.worst_pair_sum(big) == 64770
+    assert onnx_int8.worst_pair_sum(np.array([[64, -64, 3]], np.int8)) == 32640
+
+
+@pytest.mark.parametrize("style", sorted(THRESHOLDS))
+def test_shipped_int8_files_cannot_saturate(style):
+    """Every convolution of a shipped int8 file stays inside int16 for any uint8 input and any
+    pairing of its weights: right on CPUs without VNNI as on those with it."""
+    data = onnx_backend.beside_name(shipped_checkpoint(style), "int8").read_bytes()
+    assert (
+        onnx_backend.open_onnx(data)
+        .session.get_modelmeta()
+        .custom_metadata_map[onnx_int8.FORMAT_KEY]
+        == onnx_int8.INT8_FORMAT
+    )
+    weights = onnx_int8.conv_weights(data)
+    assert len(weights) >= 5
+    worst = {name: onnx_int8.worst_pair_sum(w) for name, w in weights.items()}
+    assert max(worst.values()) <= onnx_int8.INT16_MAX, worst
+
+
+def test_full_range_weights_saturate_and_are_never_loaded(tmp_path, cache_dir):
+    """The check can fail: full-range weights reach past int16 on inked hybrids, and such a
+    file in the cache (as earlier versions wrote it) is re-quantized, not run."""
+    ckpt = tiny_checkpoint(tmp_path / "ckpts" / "tiny.ckpt")
+    fp32 = onnx_backend.load_or_export(ckpt)
+    hybrids = np.ones((4, 1, 64, 64), np.float32)  # full ink: every activation 255
+    full = onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes(), reduce_range=False)
+    reduced = onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes())
+    assert max(map(onnx_int8.worst_pair_sum, onnx_int8.conv_weights(full).values())) > 32767
+    assert onnx_int8.first_conv_saturation(full, hybrids) > 0.0
+    assert max(map(onnx_int8.worst_pair_sum, onnx_int8.conv_weights(reduced).values())) <= 32767
+    assert onnx_int8.first_conv_saturation(reduced, hybrids) == 0.0
+    name = onnx_backend.onnx_file_name(ckpt, onnx_backend.checkpoint_digest(ckpt), "int8")
+    (fp32.path.parent / name).write_bytes(full)
+    assert onnx_backend.load_cached(ckpt, precision="int8") is None
+    again = onnx_backend.load_or_export(ckpt, precision="int8")
+    assert again.session.get_modelmeta().custom_metadata_map[onnx_int8.FORMAT_KEY] == "u8s7"
 
 
 def _one_stroke(path) -> None:

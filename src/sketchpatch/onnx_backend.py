@@ -39,7 +39,9 @@ import numpy as np
 
 from sketchpatch import cache_dirs
 from sketchpatch.models.checkpoint import CheckpointError
-from sketchpatch.onnx_int8 import PRECISION_KEY  # "int8" for a quantized file; absent: float32
+
+# "int8" for a quantized file (absent: float32), and the weight format of an int8 file
+from sketchpatch.onnx_int8 import FORMAT_KEY, INT8_FORMAT, PRECISION_KEY
 
 if TYPE_CHECKING:
     from torch import nn
@@ -213,10 +215,19 @@ def load_cached(
             logger.warning("ONNX file %s skipped: %s", path, err)
             continue
         fits = model.checkpoint_digest == digest and model.precision == precision
+        if fits and precision == "int8" and _int8_format(model) != INT8_FORMAT:
+            logger.info("int8 file %s skipped: full-range weights (re-quantizing)", path)
+            continue
         if fits and _recipe(model) == RECIPE_VERSION:
             logger.info("ONNX file loaded: %s", path)
             return model
     return None
+
+
+def _int8_format(model: OnnxModel) -> str:
+    """The weight format of an int8 file (``""`` for files quantized before it was recorded:
+    full-range weights, which saturate on CPUs without VNNI)."""
+    return model.session.get_modelmeta().custom_metadata_map.get(FORMAT_KEY, "")
 
 
 def _recipe(model: OnnxModel) -> int:
