@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from sketchpatch.data.svg_refs import SVGReferenceError, render_svg
 from sketchpatch.data.svg_size import svg_pixel_size
 from sketchpatch.ink import ink_mask, to_paper
 
@@ -403,17 +404,22 @@ def read_sketch(
     path: str | Path,
     channels: int = 1,
     max_pixels: int = DEFAULT_MAX_PIXELS,
+    *,
+    svg_files: bool = True,
 ) -> np.ndarray:
     """Read an input sketch (raster or ``.svg``) as an ink image; an empty sketch is allowed.
 
     Raster files are read like :func:`read_ink` with ``require_ink=False``. SVG files are
     rendered on white at their own size (CSS px, 96 per inch) with the optional ``resvg-py``
-    package (extra ``svg``); relative references resolve against the SVG's folder.
+    package (extra ``svg``); relative references resolve against the SVG's folder and may
+    not leave it (:func:`sketchpatch.data.svg_refs.confine_svg`).
 
     Args:
         path: the sketch file (one of ``SKETCH_SUFFIXES``).
         channels: 1 for luminance, 3 to keep colour.
         max_pixels: largest allowed ``width * height`` (for SVG, of the rendering).
+        svg_files: let an SVG reference files in its folder; False: no file references at
+            all (an uploaded SVG).
 
     Returns:
         ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
@@ -429,7 +435,7 @@ def read_sketch(
     if not path.is_file():
         raise InputError(f"{name}: no such file")
     try:
-        import resvg_py
+        import resvg_py  # noqa: F401  (checked before reading the file)
     except ImportError as err:
         raise InputError(f"{name}: {_SVG_EXTRA_HINT}") from err
     try:
@@ -440,9 +446,9 @@ def read_sketch(
     if size is not None:
         _check_pixels(name, size[0], size[1], max_pixels)
     try:
-        png = resvg_py.svg_to_bytes(
-            svg_string=text, background="white", resources_dir=str(path.parent.resolve())
-        )
+        png = render_svg(text, path.parent if svg_files else None, max_pixels)
+    except SVGReferenceError as err:
+        raise InputError(f"{name}: {err}") from None
     except Exception as err:  # resvg reports parse errors as ValueError, others as RuntimeError
         raise InputError(f"{name}: cannot render SVG ({_one_line(err)})") from err
     im = _open_image(bytes(png), name, max_pixels)

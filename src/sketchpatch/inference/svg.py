@@ -23,6 +23,7 @@ import numpy as np
 from PIL import Image
 
 from sketchpatch.data.io import InputError
+from sketchpatch.data.svg_refs import render_svg
 
 # Upsampling before tracing: at 4x the round trip of the built-in styles' ground truths keeps
 # a mean abs difference <= 0.015 (2x: 0.026; 1x loses 1 px hatching lines altogether).
@@ -90,15 +91,17 @@ def ink_to_svg(ink: np.ndarray, supersample: int = SVG_SUPERSAMPLE) -> str:
 def svg_to_ink(svg: str) -> np.ndarray:
     """Render SVG text on white at its own size: ``(1, H, W)`` float32 in [0, 1], ink = 1.
 
+    The SVG may reference no files or URLs (:func:`sketchpatch.data.svg_refs.confine_svg`).
+
     Raises:
         SVGUnavailable: ``resvg-py`` is not installed.
+        SVGReferenceError: the SVG references a file or URL.
     """
     try:
-        import resvg_py
+        png = render_svg(svg, None)
     except ImportError as err:
         raise SVGUnavailable(_SVG_IN_HINT) from err
-    png = resvg_py.svg_to_bytes(svg_string=svg, background="white")
-    with Image.open(io.BytesIO(bytes(png))) as im:
+    with Image.open(io.BytesIO(png)) as im:
         grey = np.asarray(im.convert("L"), dtype=np.float32)
     return (1 - grey / 255)[None]
 
