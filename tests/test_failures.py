@@ -1,5 +1,5 @@
-"""Every failure says so (README, "Exit codes and errors"): for each bad input or fault, the
-exit code, the one ``error:`` line and exactly what is left on disk.
+"""Every failure says so (docs/errors.md, "Exit codes and errors"): for each bad input or
+fault, the exit code, the one ``error:`` line and exactly what is left on disk.
 
 The commands run in-process through their ``main()`` (the Hydra entry point with
 ``sys.argv`` set), which is what ``python -m sketchpatch.<command>`` runs; one subprocess

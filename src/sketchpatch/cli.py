@@ -1,8 +1,8 @@
 """Shared command-line behaviour: one exit-code contract and one error line for every command.
 
-Exit codes (README, "Exit codes"): 0 everything asked for was done; 1 some items failed
-(each named, the others finished); 2 nothing could start (bad config, checkpoint or paths),
-printed as one ``error: <message>`` line on stderr.
+Exit codes (docs/errors.md, "Exit codes and errors"): 0 everything asked for was done; 1 some
+items failed (each named, the others finished); 2 nothing could start (bad config, checkpoint
+or paths), printed as one ``error: <message>`` line on stderr.
 
 Three hooks give that:
 

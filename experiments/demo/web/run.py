@@ -1,4 +1,4 @@
-"""The web demo in a headless Chromium: the README's screenshot, ``screenshot.png`` beside
+"""The web demo in a headless Chromium: the screenshot in docs/web.md, ``screenshot.png`` beside
 this script, and ``run.json`` (what the page showed, the commit, the machine).
 
 Starts the demo on a free local port, uploads a built-in sample sketch, stylizes it with

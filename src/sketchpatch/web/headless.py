@@ -1,5 +1,5 @@
 """Drive the demo page in a real headless Chromium: load it, upload a sketch, stylize, and
-save a screenshot (the browser test and the README's picture).
+save a screenshot (the browser test and the picture in docs/web.md).
 
 Talks the DevTools protocol over Chromium's ``--remote-debugging-pipe`` (JSON messages ending
 in a NUL byte on file descriptors 3 and 4), so it needs no driver, no websocket library and
