@@ -1,6 +1,8 @@
 """``python -m sketchpatch.web [--port 7860] [--host 127.0.0.1] [--ckpt PATH ...]``.
 
 Serves the demo page on this machine until Ctrl-C; nothing is fetched from the network.
+It answers requests addressed to the bound host and port only; a client other than the page
+sends ``Origin: http://HOST:PORT`` with its POSTs.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ def main(argv: list[str] | None = None) -> None:
         checkpoints[path.stem if path.stem not in checkpoints else str(path)] = path
     demo = Demo(checkpoints=checkpoints, allow_paths=not args.no_paths, device=args.device)
     server = make_server(demo, args.host, args.port)
-    print(f"sketchpatch demo on http://{args.host}:{server.server_port}/ (Ctrl-C stops it)")
+    host = f"[{args.host}]" if ":" in args.host else args.host
+    print(f"sketchpatch demo on http://{host}:{server.server_port}/ (Ctrl-C stops it)")
     try:
         server.serve_forever()
     except KeyboardInterrupt:

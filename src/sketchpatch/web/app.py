@@ -11,21 +11,34 @@ Routes:
 * ``GET /api/sample?name=NAME``: a built-in sample sketch as a PNG;
 * ``POST /api/stylize``: JSON ``{"image": data URL, "model": id, "ckpt": path, "order",
   "stroke_adjust", "seed"}`` -> JSON ``{"png", "gif", "order_png": data URLs, "svg": text or
-  null, "info": {...}}`` or ``{"error": message}`` (status 400).
+  null, "info": {...}}`` or ``{"error": message}`` (status 400 for a malformed request, 403,
+  411, 413, 408, or 503 when ``Demo.max_jobs`` jobs are already in hand).
 
 Stylization is the library's: an ST checkpoint (loaded once, kept) through
 :func:`sketchpatch.inference.translator.torch_translator` and
-:func:`sketchpatch.inference.sketch.stylize_array`; one request at a time.
+:func:`sketchpatch.inference.sketch.stylize_array`; one at a time.
+
+Hardening: a request must name the bound address in its ``Host`` header (a page elsewhere
+cannot reach the server by DNS rebinding), and a POST must come from the server's own page
+(``Origin``, else ``Referer``); bodies are bounded in size and time, connections and jobs in
+number; models are picked by name from a fixed list; uploaded SVGs may reference no files
+(:func:`sketchpatch.data.svg_refs.confine_svg`). The standard library's ``http.server``
+rather than a maintained server such as Starlette on uvicorn: the project installs from its
+own package list, which has neither, and one page with two JSON routes on loopback needs no
+framework once the server is hardened as above; a public deployment would want one.
 """
 
 from __future__ import annotations
 
 import base64
 import binascii
+import contextlib
 import io as _io
+import ipaddress
 import json
 import logging
 import re
+import socket
 import tempfile
 import threading
 import time
@@ -40,14 +53,13 @@ import numpy as np
 import torch
 from PIL import Image
 
-from sketchpatch.assets import shipped_checkpoint, shipped_styles
+from sketchpatch.assets import CHECKPOINT_DIR, shipped_styles
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.svg import SVGUnavailable, ink_to_svg, require_vtracer
 from sketchpatch.inference.translator import torch_translator
-from sketchpatch.models.checkpoint import CheckpointError
 from sketchpatch.quilting.orders import ORDERS
 from sketchpatch.quilting.render import order_image, save_gif
 
@@ -57,6 +69,13 @@ PAGE = Path(__file__).resolve().parent / "page.html"
 DEFAULT_PORT = 7860
 MAX_UPLOAD_BYTES = 32 * 1024 * 1024  # a request body larger than this is refused
 MAX_PIXELS = 4_000_000  # largest sketch the demo stylizes (width x height)
+REQUEST_TIMEOUT = 10.0  # seconds a socket read or write may wait
+BODY_SECONDS = 60.0  # the whole request body must arrive within this
+MAX_CONNECTIONS = 32  # connections served at once; more are answered 503
+MAX_JOBS = 2  # stylize requests in hand at once (one running, one waiting); more: 503
+MAX_SEED = 2**32 - 1
+REFUSED_CHECKPOINT = "cannot load that checkpoint"  # one message, whatever the reason
+WILDCARD_HOSTS = ("", "0.0.0.0", "::")
 # data URL media types the page may send, and the file suffix the reader needs
 MEDIA_SUFFIX = {
     "image/png": ".png",
@@ -69,7 +88,11 @@ MEDIA_SUFFIX = {
 
 
 class DemoError(ValueError):
-    """A request the demo cannot serve (bad image, unknown model); the message is shown."""
+    """A request the demo cannot serve (bad image, unknown model): message and HTTP status."""
+
+    def __init__(self, message: str, status: int = HTTPStatus.BAD_REQUEST) -> None:
+        super().__init__(message)
+        self.status = status
 
 
 @dataclass
@@ -88,21 +111,32 @@ class Demo:
 
     Args:
         checkpoints: extra ST checkpoints offered by name (``ckpt:<stem>``) beside the
-            shipped styles (``style:<name>``).
+            shipped styles (``style:<name>``); these names are the only ones resolved.
         allow_paths: let the page name any checkpoint file on this machine (the path box).
         device: torch device to stylize on.
+        max_jobs: stylize requests in hand at once; one more is refused (503).
     """
 
     checkpoints: dict[str, Path] = field(default_factory=dict)
     allow_paths: bool = True
     device: str = "cpu"
+    max_jobs: int = MAX_JOBS
+    _named: dict[str, tuple[str, Path]] = field(init=False)
     _models: dict[str, LoadedModel] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
+    _jobs: threading.BoundedSemaphore = field(init=False)
+
+    def __post_init__(self) -> None:
+        self._named = {
+            f"style:{s}": (f"{s} (shipped)", CHECKPOINT_DIR / f"{s}.ckpt")
+            for s in shipped_styles()
+        }
+        self._named |= {f"ckpt:{n}": (f"{n} ({p})", Path(p)) for n, p in self.checkpoints.items()}
+        self._jobs = threading.BoundedSemaphore(self.max_jobs)
 
     def options(self) -> dict[str, Any]:
         """What the page offers: ``models`` [{id, label}], ``orders``, ``samples``, ``svg``."""
-        models = [{"id": f"style:{s}", "label": f"{s} (shipped)"} for s in shipped_styles()]
-        models += [{"id": f"ckpt:{n}", "label": f"{n} ({p})"} for n, p in self.checkpoints.items()]
+        models = [{"id": k, "label": label} for k, (label, _) in self._named.items()]
         try:
             require_vtracer()
             svg = True
@@ -116,57 +150,63 @@ class Demo:
             "allow_paths": self.allow_paths,
         }
 
-    def checkpoint_path(self, model: str | None, ckpt: str | None) -> Path:
-        """The checkpoint file of a request: the path box when filled, else the picked model.
+    def checkpoint_path(self, model: str, ckpt: str) -> Path:
+        """The checkpoint file of a request: the path box when filled, else the picked model
+        (looked up among the offered names, never joined into a path).
 
         Raises:
-            DemoError: nothing picked, an unknown model, or a missing file.
+            DemoError: nothing picked, an unknown model, or a path with ``--no-paths``.
         """
-        if ckpt and ckpt.strip():
+        if ckpt:
             if not self.allow_paths:
                 raise DemoError("this demo was started without checkpoint paths (--no-paths)")
-            path = Path(ckpt.strip()).expanduser()
-        elif model and model.startswith("style:"):
-            found = shipped_checkpoint(model[len("style:") :])
-            if found is None:
-                raise DemoError(f"no shipped model for {model[len('style:') :]!r}")
-            path = found
-        elif model and model.startswith("ckpt:") and model[len("ckpt:") :] in self.checkpoints:
-            path = self.checkpoints[model[len("ckpt:") :]]
-        else:
-            raise DemoError("pick a model or give the path of a checkpoint")
-        if not path.is_file():
-            raise DemoError(f"{path}: no such checkpoint file")
-        return path
+            return Path(ckpt)
+        if model in self._named:
+            return self._named[model][1]
+        raise DemoError("pick one of the offered models or give the path of a checkpoint")
 
     def load(self, path: Path) -> LoadedModel:
-        """The ST model of ``path``, loaded once (again when the file changes)."""
-        key, mtime = str(path.resolve()), path.stat().st_mtime
-        cached = self._models.get(key)
-        if cached is None or cached.mtime != mtime:
-            try:
+        """The ST model of ``path``, loaded once (again when the file changes).
+
+        Raises:
+            DemoError: :data:`REFUSED_CHECKPOINT` whatever the reason (missing, unreadable,
+                not an ST checkpoint), so that the page cannot tell which files exist.
+        """
+        try:
+            path = path.expanduser().resolve()
+            key, mtime = str(path), path.stat().st_mtime
+            cached = self._models.get(key)
+            if cached is None or cached.mtime != mtime:
                 generator, meta, seed = load_st_generator(path)
-            except CheckpointError as err:
-                raise DemoError(str(err)) from None
-            cached = LoadedModel(generator, meta, seed if seed.any() else None, mtime)
-            self._models[key] = cached
+                cached = LoadedModel(generator, meta, seed if seed.any() else None, mtime)
+                self._models[key] = cached
+        except Exception as err:  # the reason goes to the log only
+            logger.warning("checkpoint refused: %s", err)
+            raise DemoError(REFUSED_CHECKPOINT) from None
         return cached
 
     def stylize(self, request: dict[str, Any]) -> dict[str, Any]:
         """Serve one ``POST /api/stylize`` body (see the module docstring).
 
         Raises:
-            DemoError: a bad request (its message is for the page).
+            DemoError: a bad request (its message is for the page), or 503 when
+                ``max_jobs`` requests are already in hand.
         """
-        model = self.load(self.checkpoint_path(request.get("model"), request.get("ckpt")))
-        order = str(request.get("order") or "bfs")
+        if not self._jobs.acquire(blocking=False):
+            raise DemoError("the demo is busy; try again", HTTPStatus.SERVICE_UNAVAILABLE)
+        try:
+            return self._stylize(request)
+        finally:
+            self._jobs.release()
+
+    def _stylize(self, request: dict[str, Any]) -> dict[str, Any]:
+        order = text_field(request, "order") or "bfs"
         if order not in ORDERS:
             raise DemoError(f"order must be one of {', '.join(ORDERS)}")
         adjust = parse_adjust(request.get("stroke_adjust", 0))
-        try:
-            seed = int(request.get("seed") or 0)
-        except (TypeError, ValueError):
-            raise DemoError("seed must be an integer") from None
+        seed = parse_int(request.get("seed"), "seed", 0, MAX_SEED)
+        path = self.checkpoint_path(text_field(request, "model"), text_field(request, "ckpt"))
+        model = self.load(path)
         channels = int(model.meta["channels"])
         with tempfile.TemporaryDirectory(prefix="sketchpatch-web-") as tmp:
             sketch = read_data_url(request.get("image"), Path(tmp), channels)
@@ -217,17 +257,44 @@ class Demo:
         return reply
 
 
+def text_field(request: dict[str, Any], key: str) -> str:
+    """A string field of a request, stripped ("" when absent or null).
+
+    Raises:
+        DemoError: the field is not a string.
+    """
+    value = request.get(key)
+    if value is None:
+        return ""
+    if not isinstance(value, str):
+        raise DemoError(f"{key} must be a string")
+    return value.strip()
+
+
+def parse_int(value: Any, what: str, low: int, high: int) -> int:
+    """An integer field (a JSON number or a string of digits; "" or null: 0) in low..high.
+
+    Raises:
+        DemoError: not an integer, or out of range.
+    """
+    if value is None or value == "":
+        value = 0
+    if isinstance(value, bool) or not isinstance(value, int | str):
+        raise DemoError(f"{what} must be an integer")
+    try:
+        n = int(value)
+    except ValueError:  # also digit strings too long to convert
+        raise DemoError(f"{what} must be an integer") from None
+    if not low <= n <= high:
+        raise DemoError(f"{what} must lie in {low}..{high}")
+    return n
+
+
 def parse_adjust(value: Any) -> int | str:
     """``stroke_adjust`` from the page: ``"auto"`` or an integer (dilate > 0, erode < 0)."""
-    if str(value).strip() == "auto":
+    if isinstance(value, str) and value.strip() == "auto":
         return "auto"
-    try:
-        n = int(str(value).strip() or 0)
-    except ValueError:
-        raise DemoError("stroke adjust must be auto or an integer") from None
-    if abs(n) > 10:
-        raise DemoError("stroke adjust must lie in -10..10")
-    return n
+    return parse_int(value, "stroke adjust", -10, 10)
 
 
 def read_data_url(url: Any, folder: Path, channels: int = 1) -> np.ndarray:
@@ -251,7 +318,7 @@ def read_data_url(url: Any, folder: Path, channels: int = 1) -> np.ndarray:
     path = folder / f"sketch{MEDIA_SUFFIX[match.group(1)]}"
     path.write_bytes(raw)
     try:
-        return io.read_sketch(path, channels, MAX_PIXELS)
+        return io.read_sketch(path, channels, MAX_PIXELS, svg_files=False)
     except io.InputError as err:
         raise DemoError(str(err).replace(str(path), "the image")) from None
 
@@ -276,11 +343,84 @@ def sample_png(name: str) -> bytes:
     return buf.getvalue()
 
 
-def make_handler(demo: Demo) -> type[BaseHTTPRequestHandler]:
-    """The request handler class serving ``demo``."""
+def host_allowed(header: str, host: str, port: int) -> bool:
+    """Whether a ``Host`` header names a server bound to ``host:port``: that address and port
+    (a loopback address also as ``localhost``; port 80 also without the port), or, bound to
+    every address, ``localhost`` or any IP address with the port (a rebinding page sends its
+    own DNS name)."""
+    value = header.strip().lower()
+    loopback = {"127.0.0.1": ("127.0.0.1", "localhost"), "::1": ("[::1]", "localhost")}
+    names = loopback.get(host, (f"[{host}]" if ":" in host else host.lower(),))
+    if any(value in (f"{name}:{port}", name if port == 80 else None) for name in names):
+        return True
+    name, _, given = value.rpartition(":")
+    if host not in WILDCARD_HOSTS or given != str(port):
+        return False
+    try:
+        return name == "localhost" or bool(ipaddress.ip_address(name.strip("[]")))
+    except ValueError:
+        return False
+
+
+def same_origin(headers: Any, host: str) -> bool:
+    """Whether a request comes from a page of ``host``: its ``Origin``, else its ``Referer``."""
+    site = f"http://{host.strip().lower()}"
+    origin = headers.get("Origin")
+    if origin is not None:
+        return origin.strip().lower() == site
+    return headers.get("Referer", "").strip().lower().startswith(site + "/")
+
+
+class DemoServer(ThreadingHTTPServer):
+    """The demo's HTTP server: knows the ``Host`` headers that name it, and serves at most
+    ``max_connections`` connections at once (more are answered 503 and closed)."""
+
+    daemon_threads = True
+
+    def __init__(
+        self,
+        address: tuple[str, int],
+        handler: type[BaseHTTPRequestHandler],
+        max_connections: int = MAX_CONNECTIONS,
+    ) -> None:
+        self.address_family = socket.AF_INET6 if ":" in address[0] else socket.AF_INET
+        self._slots = threading.BoundedSemaphore(max_connections)
+        super().__init__(address, handler)
+
+    def names_me(self, header: str) -> bool:
+        """Whether a ``Host`` header names this server (:func:`host_allowed`)."""
+        return host_allowed(header, self.server_address[0], self.server_port)
+
+    def process_request(self, request: Any, client_address: Any) -> None:
+        """Serve in a thread when a connection slot is free, else answer 503 and close."""
+        if not self._slots.acquire(blocking=False):
+            with contextlib.suppress(OSError):
+                request.sendall(b"HTTP/1.0 503 Service Unavailable\r\nContent-Length: 0\r\n\r\n")
+            self.shutdown_request(request)
+            return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request: Any, client_address: Any) -> None:
+        """Serve one connection, then free its slot."""
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self._slots.release()
+
+
+def make_handler(
+    demo: Demo, socket_timeout: float = REQUEST_TIMEOUT
+) -> type[BaseHTTPRequestHandler]:
+    """The request handler class serving ``demo`` (``socket_timeout``: seconds per read)."""
 
     class Handler(BaseHTTPRequestHandler):
         server_version = "sketchpatch-web"
+        timeout = socket_timeout
+        server: DemoServer
 
         def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
             logger.info("%s %s", self.address_string(), format % args)
@@ -290,53 +430,111 @@ def make_handler(demo: Demo) -> type[BaseHTTPRequestHandler]:
             self.send_header("Content-Type", media)
             self.send_header("Content-Length", str(len(body)))
             self.send_header("Cache-Control", "no-store")
+            self.send_header("X-Content-Type-Options", "nosniff")
+            self.send_header("X-Frame-Options", "DENY")
+            if status == HTTPStatus.SERVICE_UNAVAILABLE:
+                self.send_header("Retry-After", "1")
             self.end_headers()
             self.wfile.write(body)
 
         def _json(self, status: int, obj: dict[str, Any]) -> None:
             self._send(status, json.dumps(obj).encode(), "application/json")
 
+        def _check_origin(self) -> None:
+            """Refuse (403) a request not naming this server, or a POST from another site."""
+            hosts = self.headers.get_all("Host") or []
+            if len(hosts) != 1 or not self.server.names_me(hosts[0]):
+                raise DemoError("unexpected Host header", HTTPStatus.FORBIDDEN)
+            if self.command == "POST" and not same_origin(self.headers, hosts[0]):
+                raise DemoError("cross-origin request refused", HTTPStatus.FORBIDDEN)
+
+        def _body(self) -> bytes:
+            """The request body, bounded in size (413) and time (408).
+
+            Raises:
+                DemoError: no, several or a malformed ``Content-Length`` (411, 400), too
+                    large (413), shorter than declared (400), or too slow (408).
+            """
+            if "Transfer-Encoding" in self.headers:
+                raise DemoError("Transfer-Encoding is not supported; send Content-Length")
+            lengths = self.headers.get_all("Content-Length") or []
+            if not lengths:
+                raise DemoError("Content-Length required", HTTPStatus.LENGTH_REQUIRED)
+            if len(set(lengths)) != 1 or not re.fullmatch(r"[0-9]{1,15}", lengths[0].strip()):
+                raise DemoError("malformed Content-Length")
+            left = int(lengths[0])
+            if left > MAX_UPLOAD_BYTES:
+                raise DemoError("request too large", HTTPStatus.REQUEST_ENTITY_TOO_LARGE)
+            chunks, deadline = [], time.monotonic() + BODY_SECONDS
+            try:
+                while left:
+                    if time.monotonic() > deadline:
+                        raise TimeoutError
+                    chunk = self.rfile.read1(min(left, 1 << 16))
+                    if not chunk:
+                        raise DemoError("the request body is shorter than its Content-Length")
+                    chunks.append(chunk)
+                    left -= len(chunk)
+            except TimeoutError:
+                raise DemoError("request body too slow", HTTPStatus.REQUEST_TIMEOUT) from None
+            return b"".join(chunks)
+
+        def _serve(self, answer: Any) -> None:
+            """Check the origin, send ``answer()``'s (status, body, media); errors as JSON."""
+            try:
+                self._check_origin()
+                self._send(*answer())
+            except DemoError as err:
+                self.close_connection = True
+                self._json(err.status, {"error": str(err)})
+            except (BrokenPipeError, ConnectionResetError):
+                self.close_connection = True  # the client went away
+            except Exception:  # report, keep serving
+                logger.exception("request failed")
+                self._json(HTTPStatus.INTERNAL_SERVER_ERROR, {"error": "failed (see the log)"})
+
         def do_GET(self) -> None:  # noqa: N802
-            url = urlparse(self.path)
-            if url.path in ("/", "/index.html"):
-                self._send(HTTPStatus.OK, PAGE.read_bytes(), "text/html; charset=utf-8")
-            elif url.path == "/api/options":
-                self._json(HTTPStatus.OK, demo.options())
-            elif url.path == "/api/sample":
-                name = parse_qs(url.query).get("name", [""])[0]
-                try:
-                    self._send(HTTPStatus.OK, sample_png(name), "image/png")
-                except DemoError as err:
-                    self._json(HTTPStatus.NOT_FOUND, {"error": str(err)})
-            else:
-                self._json(HTTPStatus.NOT_FOUND, {"error": f"no such page: {url.path}"})
+            self._serve(self._get)
 
         def do_POST(self) -> None:  # noqa: N802
+            self._serve(self._post)
+
+        def _get(self) -> tuple[int, bytes, str]:
+            url = urlparse(self.path)
+            if url.path in ("/", "/index.html"):
+                return HTTPStatus.OK, PAGE.read_bytes(), "text/html; charset=utf-8"
+            if url.path == "/api/options":
+                return HTTPStatus.OK, json.dumps(demo.options()).encode(), "application/json"
+            if url.path == "/api/sample":
+                name = parse_qs(url.query).get("name", [""])[0]
+                try:
+                    return HTTPStatus.OK, sample_png(name), "image/png"
+                except DemoError as err:
+                    raise DemoError(str(err), HTTPStatus.NOT_FOUND) from None
+            raise DemoError(f"no such page: {url.path}", HTTPStatus.NOT_FOUND)
+
+        def _post(self) -> tuple[int, bytes, str]:
             if urlparse(self.path).path != "/api/stylize":
-                self._json(HTTPStatus.NOT_FOUND, {"error": "no such endpoint"})
-                return
-            length = int(self.headers.get("Content-Length") or 0)
-            if length > MAX_UPLOAD_BYTES:
-                self._json(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, {"error": "image too large"})
-                return
+                raise DemoError("no such endpoint", HTTPStatus.NOT_FOUND)
+            body = self._body()
             try:
-                request = json.loads(self.rfile.read(length) or b"{}")
-                if not isinstance(request, dict):
-                    raise DemoError("the request must be a JSON object")
-                self._json(HTTPStatus.OK, demo.stylize(request))
-            except (DemoError, json.JSONDecodeError) as err:
-                self._json(HTTPStatus.BAD_REQUEST, {"error": str(err)})
-            except Exception as err:  # report, keep serving
-                logger.exception("stylization failed")
-                self._json(HTTPStatus.INTERNAL_SERVER_ERROR, {"error": f"failed: {err}"})
+                request = json.loads(body or b"{}")
+            except (ValueError, RecursionError):  # JSONDecodeError, UnicodeDecodeError
+                raise DemoError("the request is not valid JSON") from None
+            if not isinstance(request, dict):
+                raise DemoError("the request must be a JSON object")
+            return HTTPStatus.OK, json.dumps(demo.stylize(request)).encode(), "application/json"
 
     return Handler
 
 
 def make_server(
-    demo: Demo, host: str = "127.0.0.1", port: int = DEFAULT_PORT
-) -> ThreadingHTTPServer:
-    """An HTTP server for ``demo`` (port 0: a free port; ``server.server_port`` tells)."""
-    server = ThreadingHTTPServer((host, port), make_handler(demo))
-    server.daemon_threads = True
-    return server
+    demo: Demo,
+    host: str = "127.0.0.1",
+    port: int = DEFAULT_PORT,
+    timeout: float = REQUEST_TIMEOUT,
+    max_connections: int = MAX_CONNECTIONS,
+) -> DemoServer:
+    """An HTTP server for ``demo`` (port 0: a free port; ``server.server_port`` tells;
+    ``timeout``: seconds a socket read or write may wait)."""
+    return DemoServer((host, port), make_handler(demo, timeout), max_connections)
