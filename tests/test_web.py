@@ -8,7 +8,10 @@ import io as _io
 import json
 import os
 import re
+import select
 import socket
+import subprocess
+import sys
 import threading
 import time
 import urllib.error
@@ -355,3 +358,68 @@ def test_connections_are_bounded():
         while status == 503 and time.monotonic() < deadline:  # until its thread has ended
             status = _open(url + "api/options")[0]
         assert status == 200
+
+
+def _peak_rss_mib(pid: int) -> float | None:
+    """A process's peak resident memory (``VmHWM``) in MiB; None off Linux."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    return int(re.search(r"VmHWM:\s*(\d+) kB", status).group(1)) / 1024
+
+
+def test_load_four_clients(tiny_ckpt, tmp_path):
+    """4 clients POST a tiny sketch for ~3 s to the demo started as from the command line,
+    on loopback: no errors (a 503 when both job slots are taken is expected)."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONUNBUFFERED": "1"}
+    command = [sys.executable, "-m", "sketchpatch.web", "--port", "0", "--no-paths"]
+    proc = subprocess.Popen(
+        [*command, "--ckpt", str(tiny_ckpt)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        env=env,
+    )
+    try:
+        assert select.select([proc.stdout], [], [], 60)[0], "the demo did not start"
+        url = re.search(r"http://\S+/", proc.stdout.readline()).group(0)
+        sketch = np.zeros((1, 48, 48), np.float32)
+        sketch[0, 10:38, 22:26] = sketch[0, 22:26, 10:38] = 1
+        io.write_ink(tmp_path / "plus.png", sketch)
+        image = base64.b64encode((tmp_path / "plus.png").read_bytes()).decode()
+        body = {"image": f"data:image/png;base64,{image}", "model": "ckpt:tiny"}
+        assert _post(url, body)[0] == 200  # warm: the model is loaded once
+        results: list[tuple[int, float]] = []
+        deadline = time.monotonic() + 3
+
+        def client() -> None:
+            while time.monotonic() < deadline:
+                start = time.perf_counter()
+                try:
+                    status = _post(url, body)[0]
+                except OSError:
+                    status = 0
+                results.append((status, time.perf_counter() - start))
+                if status == 503:
+                    time.sleep(0.02)  # as Retry-After asks, briefly
+
+        clients = [threading.Thread(target=client) for _ in range(4)]
+        for thread in clients:
+            thread.start()
+        for thread in clients:
+            thread.join()
+        peak = _peak_rss_mib(proc.pid)
+    finally:
+        proc.terminate()
+        proc.wait(10)
+    ok = [seconds for status, seconds in results if status == 200]
+    busy = sum(status == 503 for status, _ in results)
+    errors = len(results) - len(ok) - busy
+    p50, p99 = np.percentile(ok, [50, 99]) * 1000
+    print(
+        f"\nload, 4 clients x 3 s: {len(ok)} ok, {busy} busy (503), {errors} errors; "
+        f"latency p50 {p50:.0f} ms, p99 {p99:.0f} ms; server peak RSS "
+        + (f"{peak:.0f} MiB" if peak is not None else "n/a")
+    )
+    assert errors == 0 and ok
