@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import torch
 
-from sketchpatch import aot_backend
+from sketchpatch import aot_backend, cache_dirs
+from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.nn.generators import ResnetGenerator
 
@@ -62,6 +63,16 @@ def test_cache_dir_beside_checkpoint_else_user_cache(tmp_path, monkeypatch) -> N
     assert aot_backend.cache_dir_for(None) == tmp_path / "user" / "aot"
     monkeypatch.setattr(os, "access", lambda *a, **k: False)  # a read-only folder
     assert aot_backend.cache_dir_for(ckpt) == tmp_path / "user" / "aot"
+
+
+@pytest.mark.parametrize("kind", ["aot", "onnx"])
+def test_a_shipped_model_caches_in_the_user_cache(tmp_path, monkeypatch, kind) -> None:
+    monkeypatch.setenv(cache_dirs.CACHE_ENV, str(tmp_path / "user"))
+    shipped = shipped_checkpoint("double")
+    assert cache_dirs.PACKAGE_DIR in shipped.resolve().parents
+    monkeypatch.setattr(os, "access", lambda *a, **k: True)  # writable, still not written into
+    assert cache_dirs.cache_dir_for(shipped, kind) == tmp_path / "user" / kind
+    assert aot_backend.cache_dir_for(shipped) == tmp_path / "user" / "aot"
 
 
 @pytest.mark.parametrize("failure", ["no_compiler", "export"])
