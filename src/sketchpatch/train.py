@@ -42,7 +42,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint": path of last.ckpt, "output_dir": run folder, "pairs": patch file,
         "stroke_width": plain-domain stroke width}``.
     """
-    ckpt_path = check_resume(cfg.get("ckpt_path"), "st")
+    ckpt_path = check_resume(cfg.get("ckpt_path"), "st", cfg.model)
     L.seed_everything(int(cfg.seed), workers=True)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)

@@ -4,6 +4,7 @@ a Trainer from its config node, with the run's logger, callbacks and resolved pr
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 import hydra
 import lightning as L
@@ -55,19 +56,23 @@ def preview_precision(trainer_precision_setting: str) -> str:
     return "bf16" if "bf16" in trained else "32"
 
 
-def check_resume(ckpt_path: str | None, kind: str) -> str | None:
+def check_resume(
+    ckpt_path: str | None, kind: str, model_cfg: DictConfig | None = None
+) -> str | None:
     """Read a resume checkpoint with the clean loader before any work starts.
 
     Args:
         ckpt_path: ``ckpt_path=`` of the run (None or empty: no resume).
         kind: the ``sketchpatch.kind`` the run writes (``st``, ``fscg``).
+        model_cfg: the run's LightningModule node (``_target_``): its weights must have the
+            checkpoint's names and shapes (None: not compared).
 
     Returns:
         ``ckpt_path`` as a string, or None.
 
     Raises:
         CheckpointError: missing, unreadable (corrupt, or pickled objects beyond weights),
-            not a sketchpatch checkpoint, or of another kind.
+            not a sketchpatch checkpoint, of another kind, or of another network size.
     """
     if ckpt_path in (None, ""):
         return None
@@ -82,7 +87,36 @@ def check_resume(ckpt_path: str | None, kind: str) -> str | None:
             f"ckpt_path={ckpt_path}: holds no training state (an inference-only copy?); "
             "resume from checkpoints/last.ckpt of a training run"
         )
+    if model_cfg is not None:
+        _check_same_network(str(ckpt_path), ckpt, model_cfg)
     return str(ckpt_path)
+
+
+def _check_same_network(ckpt_path: str, ckpt: dict[str, Any], model_cfg: DictConfig) -> None:
+    """Refuse a checkpoint whose weights differ in name or shape from those of the module
+    ``model_cfg`` builds (built on torch's meta device: no memory, no initialisation)."""
+    import torch
+
+    with torch.device("meta"):
+        module = hydra.utils.instantiate(model_cfg)
+    here = {k: list(v.shape) for k, v in module.state_dict().items()}
+    there = {k: list(v.shape) for k, v in ckpt["state_dict"].items()}
+    for key in [*here, *(k for k in there if k not in here)]:
+        if here.get(key) == there.get(key):
+            continue
+        if key not in there:
+            where = f"{key} is in this run's network only"
+        elif key not in here:
+            where = f"{key} is in the checkpoint only"
+        else:
+            where = f"{key} is {there[key]} there, {here[key]} here"
+        trained = ckpt["sketchpatch"].get("generator") or {}
+        shown = " ".join(f"{k}={v}" for k, v in trained.items() if not k.endswith("_channels"))
+        raise CheckpointError(
+            f"ckpt_path={ckpt_path}: holds a network of another size than this run's ({where}; "
+            f"its generator: {shown or 'unknown'}); resume with the net.* settings it was "
+            "trained with"
+        )
 
 
 def fit_augmentation_to_style(

@@ -35,8 +35,8 @@ def train_fscg(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint", "output_dir", "styled", "plain"}`` (paths; the last two are the
         ``(N, 1, C, S, S)`` uint8 image stacks).
     """
-    ckpt_path = check_resume(cfg.get("ckpt_path"), "fscg")
     f = cfg.fscg
+    ckpt_path = check_resume(cfg.get("ckpt_path"), "fscg", f.model)
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     images = whole_images(

@@ -62,6 +62,33 @@ def _load_reason(err: Exception) -> str:
     return first[:160]
 
 
+def check_finite(path: str | Path, state: dict[str, torch.Tensor]) -> None:
+    """Refuse weights holding NaN or infinite values (a diverged training run): a generator
+    built from them paints every patch white.
+
+    Raises:
+        CheckpointError: one line naming how many tensors are bad and the first of them.
+    """
+    import torch
+
+    bad = [k for k, v in state.items() if v.is_floating_point() and not torch.isfinite(v).all()]
+    if bad:
+        raise CheckpointError(
+            f"{path}: {len(bad)} of {len(state)} weight tensors hold NaN or infinite values "
+            f"(first: {bad[0]}), e.g. a training run that diverged; use an earlier checkpoint "
+            "or train again"
+        )
+
+
+def _generator_state(ckpt: dict[str, Any], path: str | Path, prefix: str) -> dict[str, Any]:
+    """The weights under ``prefix`` (without it), checked finite; CheckpointError if none."""
+    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
+    if not state:
+        raise CheckpointError(f"{path}: no weights under '{prefix}'")
+    check_finite(path, state)
+    return state
+
+
 def load_generator(
     path: str | Path, kind: str = "st", prefix: str | None = None
 ) -> tuple[ResnetGenerator, dict[str, Any]]:
@@ -83,9 +110,7 @@ def load_generator(
     if meta.get("kind") != kind:
         raise CheckpointError(f"{path}: a {meta.get('kind')!r} checkpoint, expected {kind!r}")
     prefix = prefix or ("generator." if kind == "st" else "g_ba.")
-    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
-    if not state:
-        raise CheckpointError(f"{path}: no weights under '{prefix}'")
+    state = _generator_state(ckpt, path, prefix)
     generator = ResnetGenerator(**meta["generator"])
     generator.load_state_dict(state)
     return generator.eval(), meta
@@ -100,7 +125,7 @@ def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any]
 
     Raises:
         CheckpointError: missing, unreadable, not an ST checkpoint, or weights that do not
-            fit the stored network.
+            fit the stored network or are not finite.
     """
     import torch
 
@@ -118,8 +143,7 @@ def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any]
         k: v for k, v in meta["generator"].items() if k not in ("in_channels", "out_channels")
     }
     generator = ResnetGenerator(**kwargs, in_channels=channels, out_channels=channels)
-    prefix = "generator."
-    state = {k[len(prefix) :]: v for k, v in ckpt["state_dict"].items() if k.startswith(prefix)}
+    state = _generator_state(ckpt, path, "generator.")
     try:
         generator.load_state_dict(state, strict=False)
     except RuntimeError as err:
