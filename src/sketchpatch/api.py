@@ -516,8 +516,18 @@ def _in_channels(generator: nn.Module) -> int:
 
 
 def _device(device: str | torch.device) -> torch.device:
+    """``device`` as a ``torch.device``.
+
+    Raises:
+        ValueError: a GPU that torch cannot use here (:func:`sketchpatch.device.missing_gpu`).
+    """
     import torch
 
+    from sketchpatch.device import missing_gpu
+
+    problem = missing_gpu(device)
+    if problem:
+        raise ValueError(f"device {device}: {problem}; use device='auto' or 'cpu'")
     if isinstance(device, torch.device):
         return device
     if device == "auto":

@@ -292,10 +292,23 @@ def _check_onnx_backend(cfg: DictConfig) -> None:
         raise ConfigError("backend=onnx runs float32 or int8: precision=bf16 needs backend=eager")
 
 
+def _check_device(cfg: DictConfig) -> None:
+    """``device=gpu`` (stylize): a GPU that torch can use (a CPU-only torch is refused)."""
+    from sketchpatch.device import missing_gpu
+
+    device = _select(cfg, "device")
+    if _select(cfg, "task") != "stylize" or device is _MISSING:
+        return
+    problem = missing_gpu(device)
+    if problem:
+        raise ConfigError(f"device={device}: {problem}; use device=auto or device=cpu")
+
+
 def _check_relations(cfg: DictConfig) -> None:
     """Checks between keys: ink_min below ink_max, overlap below the patch size, what
-    ``backend=onnx`` needs."""
+    ``backend=onnx`` and ``device=gpu`` need."""
     _check_onnx_backend(cfg)
+    _check_device(cfg)
     ink_min, ink_max = _select(cfg, "data.mining.ink_min"), _select(cfg, "data.mining.ink_max")
     if _MISSING not in (ink_min, ink_max) and ink_min >= ink_max:
         raise ConfigError(

@@ -37,3 +37,24 @@ def device_type(device: object) -> str:
 
         return "cuda" if torch.cuda.is_available() else "cpu"
     return "cuda" if kind in ("cuda", "gpu") else "cpu"
+
+
+def missing_gpu(device: object) -> str | None:
+    """Why ``device`` cannot run here: None where it names no GPU (``auto``, ``cpu``) or
+    torch can use the GPU it names; else one line (a CPU-only torch, no GPU found, no such
+    GPU number). Imports torch only for a GPU device."""
+    kind = getattr(device, "type", None) or str(device).split(":", 1)[0]
+    if kind not in ("cuda", "gpu"):
+        return None
+    import torch
+
+    if not torch.cuda.is_available():
+        if torch.version.cuda is None and torch.version.hip is None:
+            return f"this torch ({torch.__version__}) is built without GPU support"
+        return "torch finds no GPU here (no GPU driver or device)"
+    index = getattr(device, "index", None)
+    if index is None and ":" in str(device):
+        index = int(str(device).split(":", 1)[1])
+    if index is not None and index >= torch.cuda.device_count():
+        return f"no GPU number {index} (torch finds {torch.cuda.device_count()})"
+    return None
