@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import logging
+import os
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +70,18 @@ def test_list_images(tmp_path):
     with pytest.raises(InputError, match=r"c\.txt: unsupported file type \.txt") as err:
         list_images(tmp_path / "c.txt")
     _one_line(err)
+
+
+def test_named_pipe_is_listed_and_refused_unopened(tmp_path):
+    os.mkfifo(tmp_path / "p.png")
+    os.mkfifo(tmp_path / "q.svg")
+    assert [p.name for p in list_images(tmp_path, SKETCH_SUFFIXES)] == ["p.png", "q.svg"]
+    for name in ("p.png", "q.svg"):  # opening a pipe would wait here for a writer forever
+        with pytest.raises(InputError) as err:
+            read_sketch(tmp_path / name)
+        assert _one_line(err) == (
+            f"{tmp_path / name}: not a regular file (a named pipe); refused without reading it"
+        )
 
 
 def test_missing_path(tmp_path):

@@ -12,6 +12,7 @@ import logging
 import os
 import re
 import secrets
+import stat
 import warnings
 from collections.abc import Iterable
 from pathlib import Path
@@ -68,7 +69,8 @@ def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> l
 
     Args:
         path: one image file, or a folder whose image files are listed (not recursively;
-            hidden files starting with ``.`` are skipped).
+            hidden files starting with ``.`` are skipped; a named pipe, device or broken link
+            with an image suffix is listed too, so that reading it fails with its reason).
         suffixes: accepted file suffixes, lower case with the dot; matched case-insensitively.
 
     Returns:
@@ -86,7 +88,7 @@ def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> l
         files = sorted(
             p
             for p in path.iterdir()
-            if p.is_file() and not p.name.startswith(".") and p.suffix.lower() in suffixes
+            if not p.is_dir() and not p.name.startswith(".") and p.suffix.lower() in suffixes
         )
         if not files:
             raise InputError(f"{path}: folder holds no image files ({_suffix_list(suffixes)})")
@@ -97,6 +99,29 @@ def list_images(path: str | Path, suffixes: Iterable[str] = IMAGE_SUFFIXES) -> l
             f"{path}: unsupported file type {shown} (expected one of {_suffix_list(suffixes)})"
         )
     return [path]
+
+
+_NOT_REGULAR = {stat.S_IFIFO: "a named pipe", stat.S_IFSOCK: "a socket"}
+
+
+def require_regular_file(path: Path, name: str) -> None:
+    """Refuse ``path`` unless it is a regular file, from its ``stat`` alone: a named pipe or a
+    device is never opened (reading a pipe would wait for a writer forever).
+
+    Raises:
+        InputError: no such file, a folder, or not a regular file (named by its kind).
+    """
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise InputError(f"{name}: no such file") from None
+    except OSError as err:
+        raise InputError(f"{name}: cannot read ({err.strerror or err})") from None
+    if stat.S_ISDIR(mode):
+        raise InputError(f"{name}: is a folder, not an image file")
+    if not stat.S_ISREG(mode):
+        kind = _NOT_REGULAR.get(stat.S_IFMT(mode), "a device")
+        raise InputError(f"{name}: not a regular file ({kind}); refused without reading it")
 
 
 def _too_large(name: str, size: str, pixels: int, max_pixels: int) -> InputError:
@@ -134,7 +159,7 @@ def _open_image(source: Path | bytes, name: str, max_pixels: int) -> Image.Image
             f"over Pillow's decompression-bomb guard (2 x PIL.Image.MAX_IMAGE_PIXELS="
             f"{Image.MAX_IMAGE_PIXELS}); raise PIL.Image.MAX_IMAGE_PIXELS to allow it"
         ) from err
-    except (OSError, SyntaxError, ValueError) as err:
+    except Exception as err:  # noqa: BLE001 - OSError, SyntaxError, ValueError, a plugin's own
         raise InputError(f"{name}: cannot read image file ({_one_line(err)})") from err
     try:
         _check_pixels(name, im.width, im.height, max_pixels)
@@ -251,14 +276,13 @@ def read_ink(
         ``(channels, H, W)`` float32 in [0, 1], ink = 1, paper = 0.
 
     Raises:
-        InputError: missing, non-image, corrupt, truncated or too large file, or no ink.
+        InputError: missing, non-image, corrupt, truncated or too large file, not a regular
+            file, or no ink.
     """
     _check_channels(channels)
     path = Path(path)
     name = str(path)
-    if not path.is_file():
-        problem = "is a folder, not an image file" if path.is_dir() else "no such file"
-        raise InputError(f"{name}: {problem}")
+    require_regular_file(path, name)
     im = _open_image(path, name, max_pixels)
     try:
         paper = _paper_array(im, channels)
@@ -432,8 +456,7 @@ def read_sketch(
         return read_ink(path, channels=channels, max_pixels=max_pixels, require_ink=False)
     _check_channels(channels)
     name = str(path)
-    if not path.is_file():
-        raise InputError(f"{name}: no such file")
+    require_regular_file(path, name)
     try:
         import resvg_py  # noqa: F401  (checked before reading the file)
     except ImportError as err:

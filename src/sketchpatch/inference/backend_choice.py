@@ -66,21 +66,29 @@ class BackendChoice:
 
 def estimate_patches(paths: Iterable[str | os.PathLike[str]], stride: int = STRIDE) -> int:
     """Patches a run over ``paths`` translates at most: ``sum(width x height) / stride^2``
-    from the files' headers (SVG: its declared size); unreadable files count 0."""
+    from the files' headers (SVG: its declared size). A file that fails here in any way (not
+    a regular file, gone, a decompression bomb, a decoder's crash) counts 0: it fails again,
+    named, when the run reads it, and the others run."""
+    import warnings
+
     from PIL import Image
 
+    from sketchpatch.data.io import require_regular_file
     from sketchpatch.data.svg_size import svg_pixel_size
 
     pixels = 0
     for path in paths:
         path = Path(path)
         try:
+            require_regular_file(path, str(path))  # a named pipe is never opened
             if path.suffix.lower() == ".svg":
                 size = svg_pixel_size(path.read_text(errors="replace"))
             else:
-                with Image.open(path) as im:
-                    size = im.size
-        except (OSError, ValueError, SyntaxError):
+                with warnings.catch_warnings():  # the size is checked when it is read
+                    warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+                    with Image.open(path) as im:
+                        size = im.size
+        except Exception:  # noqa: BLE001 - see above: never the run's end
             continue
         if size is not None:
             pixels += int(size[0]) * int(size[1])
