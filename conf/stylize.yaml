@@ -10,7 +10,8 @@ defaults:
 task: stylize
 ckpt: ???              # the method's checkpoint (ST: last.ckpt of a training run)
 input: ???             # a sketch file (PNG, JPEG, BMP, TIFF, WebP, SVG) or a folder of them
-output: stylized       # output folder (never the input files)
+output: stylized       # output folder (never the input files); <stem>.png per sketch, two
+                       # inputs of one stem (x.png, x.jpg) are refused, never renamed
 exemplar: null         # optional styled exemplar image, recorded for the evaluation step
 device: auto           # auto | cpu | gpu
 precision: auto        # auto: bf16 where native (AMX / AVX-512 BF16 CPU, bf16 GPU), else 32;
@@ -82,6 +83,15 @@ hydra:
       Override anything in the config (foo.bar=value)
 
       $CONFIG
+
+      == Outputs ==
+      <stem>.png per sketch in output=DIR (gif, order_png, truth, svg: also <stem>.gif,
+      <stem>_order.png, <stem>_truth.png, <stem>.svg) and manifest.json. Names are never
+      made unique: inputs that would write one name twice (x.png and x.jpg) are refused
+      before any work, in one error line naming both (exit 2). Exit codes: 0 all written,
+      1 some sketches failed (one error line and one manifest entry each, the others
+      written), 2 nothing could start, 130 / 143 stopped by SIGINT / SIGTERM (manifest.json
+      lists what finished).
 
       ${hydra.help.footer}
   output_subdir: .hydra

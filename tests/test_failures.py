@@ -11,8 +11,12 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import signal
+import struct
 import subprocess
 import sys
+import time
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
@@ -20,6 +24,7 @@ from types import ModuleType
 import numpy as np
 import pytest
 import torch
+from PIL import Image
 
 import sketchpatch
 from helpers import compose_cfg, write_paper_png
@@ -50,9 +55,25 @@ class Evil:
         return (os.system, (f"touch {self.marker}",))
 
 
+def write_png_header(path: Path, width: int, height: int) -> Path:
+    """A PNG that declares ``width x height`` pixels (its data is a few bytes)."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+        return struct.pack(">I", len(data)) + kind + data + crc
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    path.write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(b"\0" * 64))
+        + chunk(b"IEND", b"")
+    )  # fmt: skip
+    return path
+
+
 @pytest.fixture(scope="module")
 def ckpts(tmp_path_factory) -> dict[str, Path]:
-    """A tiny ST checkpoint, and bad ones: corrupt, malicious, wrong kind, inference-only."""
+    """A tiny ST checkpoint, and bad ones: corrupt, malicious, wrong kind, inference-only,
+    weights with a NaN."""
     root = tmp_path_factory.mktemp("failures")
     cfg = compose_cfg(
         "train",
@@ -68,28 +89,39 @@ def ckpts(tmp_path_factory) -> dict[str, Path]:
     ckpt["sketchpatch"]["kind"] = "cyclegan"
     torch.save(ckpt, root / "cyclegan.ckpt")
     export_inference_checkpoint(good, root / "inference.ckpt")
+    ckpt["sketchpatch"]["kind"] = "st"
+    next(v for k, v in ckpt["state_dict"].items() if k.startswith("generator."))[0] = np.nan
+    torch.save(ckpt, root / "nan.ckpt")
     return {
         "ckpt": good,
         "corrupt": root / "corrupt.ckpt",
         "evil": root / "evil.ckpt",
         "cyclegan": root / "cyclegan.ckpt",
         "inference": root / "inference.ckpt",
+        "nan": root / "nan.ckpt",
         "pwned": root / "PWNED",
     }
 
 
 @pytest.fixture()
 def work(tmp_path, paired_images, monkeypatch) -> Path:
-    """A working folder (the cwd) with ``in/`` (two sketches), ``mixed/`` (two sketches and
-    a file that is no image), ``empty/``, ``notes.txt`` and ``keep/`` (an existing folder)."""
+    """A working folder (the cwd) with ``in/`` (two sketches), ``mixed/``, ``bomb/`` and
+    ``pipe/`` (two sketches and a file that is no image, a PNG declaring 60000 x 60000 px, a
+    named pipe), ``clash/`` (``a.png`` and ``a.jpg``), ``truth/`` (``a.png``,
+    ``a_truth.png``), ``empty/``, ``notes.txt`` and ``keep/`` (an existing folder)."""
     _, plain = paired_images
     small = np.ascontiguousarray(plain[:, :100, :120])
-    for name in ("in", "mixed", "empty", "keep"):
+    for name in ("in", "mixed", "bomb", "pipe", "clash", "truth", "empty", "keep"):
         (tmp_path / name).mkdir()
-    for folder in ("in", "mixed"):
+    for folder in ("in", "mixed", "bomb", "pipe"):
         write_paper_png(tmp_path / folder / "a.png", small)
         write_paper_png(tmp_path / folder / "b.png", small)
     (tmp_path / "mixed" / "bad.png").write_bytes(b"not an image")
+    write_png_header(tmp_path / "bomb" / "huge.png", 60000, 60000)
+    os.mkfifo(tmp_path / "pipe" / "p.png")
+    for name in ("clash/a.png", "truth/a.png", "truth/a_truth.png"):
+        write_paper_png(tmp_path / name, small)
+    Image.fromarray(np.full((20, 20), 255, np.uint8)).save(tmp_path / "clash" / "a.jpg")
     (tmp_path / "notes.txt").write_text("no sketch")
     (tmp_path / "keep" / "old.txt").write_text("kept")
     monkeypatch.chdir(tmp_path)
@@ -146,6 +178,8 @@ class Case:
 STYLE = ("progress=false", "precision=32")
 OUT_OK = frozenset({"out", "out/a.png", "out/b.png", "out/manifest.json", "out/stylize.log"})
 OUT_OK |= {f"out/{p}" for p in HYDRA_RUN}
+OUT_NONE = frozenset({"out", "out/manifest.json", "out/stylize.log"} | {f"out/{p}" for p in
+                      HYDRA_RUN})  # fmt: skip
 TRAIN = ("experiment=smoke", "hydra.run.dir=runs/x", "paths.cache_dir=cache")
 
 CASES = [
@@ -196,19 +230,34 @@ CASES = [
          "bad command line: Could not override 'no_such_key'"),
     Case("unknown_order", "stylize", ("ckpt={ckpt}", "input=in", "order=zigzag"), 2,
          "bad command line: In 'stylize': Could not find 'order/zigzag'"),
+    Case("colliding_outputs", "stylize", ("ckpt={ckpt}", "input=clash", "output=out"), 2,
+         "clash/a.jpg and clash/a.png would both write out/a.png"),
+    Case("colliding_truth", "stylize", ("ckpt={ckpt}", "input=truth", "output=out",
+         "truth=true"), 2, "truth/a.png and truth/a_truth.png would both write out/a_truth.png"),
+    Case("output_cannot_be_made", "stylize", ("ckpt={ckpt}", "input=in", "output=/proc/x"), 2,
+         "choose a folder you can write to"),
+    Case("nonfinite_checkpoint", "stylize", ("ckpt={nan}", "input=in", "output=out"), 2,
+         "weight tensors hold NaN or infinite values"),
     # -- stylize: some items failed (1), the others written --------------------------------
     Case("bad_file_in_folder", "stylize", ("ckpt={ckpt}", "input=mixed", "output=out", *STYLE),
          1, "1 sketch(es) failed, 2 written to out", OUT_OK, errors=2,
          first="mixed/bad.png: not an image file", failures=("mixed/bad.png",)),
+    Case("decompression_bomb_in_folder", "stylize", ("ckpt={ckpt}", "input=bomb",
+         "output=out", *STYLE), 1, "1 sketch(es) failed, 2 written to out", OUT_OK, errors=2,
+         first="bomb/huge.png: image is 3600000000 pixels", failures=("bomb/huge.png",)),
+    Case("named_pipe_in_folder", "stylize", ("ckpt={ckpt}", "input=pipe", "output=out",
+         *STYLE), 1, "1 sketch(es) failed, 2 written to out", OUT_OK, errors=2,
+         first="pipe/p.png: not a regular file (a named pipe)", failures=("pipe/p.png",)),
+    Case("named_pipe_input", "stylize", ("ckpt={ckpt}", "input=pipe/p.png", "output=out",
+         *STYLE), 1, "1 sketch(es) failed, 0 written to out", OUT_NONE, errors=2,
+         first="pipe/p.png: not a regular file", failures=("pipe/p.png",)),
     Case("unwritable_output_file", "stylize", ("ckpt={ckpt}", "input=in", "output=out",
          *STYLE), 1, "1 sketch(es) failed, 1 written to out",
          OUT_OK, errors=2,
          first="in/a.png: cannot write out/a.png (Is a directory)", failures=("in/a.png",),
          setup="out/a.png"),
     Case("too_large", "stylize", ("ckpt={ckpt}", "input=in", "output=out", "max_pixels=100",
-         *STYLE), 1, "2 sketch(es) failed, 0 written to out",
-         frozenset({"out", "out/manifest.json", "out/stylize.log"} | {f"out/{p}" for p in
-                   HYDRA_RUN}), errors=3,
+         *STYLE), 1, "2 sketch(es) failed, 0 written to out", OUT_NONE, errors=3,
          first="more than max_pixels=100; to allow it, raise the limit: max_pixels=12000",
          failures=("in/a.png", "in/b.png")),
     # -- stylize: everything done (0) ------------------------------------------------------
@@ -236,6 +285,9 @@ CASES = [
          "a 'cyclegan' checkpoint, this run resumes a 'st' one"),
     Case("resume_inference_copy", "train", (*TRAIN, "ckpt_path={inference}"), 2,
          "holds no training state"),
+    Case("resume_other_size", "train", (*TRAIN, "ckpt_path={ckpt}", "net.generator.ngf=4"), 2,
+         "holds a network of another size than this run's (generator.model.1.weight is "
+         "[8, 1, 7, 7] there, [4, 1, 7, 7] here; its generator: ngf=8 n_blocks=1"),
     Case("missing_exemplar", "train", (*TRAIN, "style=paired", "style.styled=missing.png",
          "style.plain=in/a.png"), 2, "missing.png: no such file or folder"),
     Case("sweep_bad_shared_value", "train", ("-m", "loss=recon,full", "trainer.max_steps=abc",
@@ -289,6 +341,66 @@ def test_read_only_output_folder(ckpts, work, monkeypatch, capsys):
         assert not any((work / "ro").iterdir())
     finally:
         (work / "ro").chmod(0o755)
+
+
+def test_gpu_on_a_cpu_only_torch(ckpts, work, monkeypatch, capsys):
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    monkeypatch.setattr(torch.version, "cuda", None)
+    before = snapshot(work)
+    args = [f"ckpt={ckpts['ckpt']}", "input=in", "output=out", "device=gpu"]
+    code, errors, stderr = run_main("stylize", args, monkeypatch, capsys)
+    assert code == 2 and "Traceback" not in stderr
+    assert errors == [
+        f"error: device=gpu: this torch ({torch.__version__}) is built without GPU support; "
+        "use device=auto or device=cpu"
+    ]
+    assert snapshot(work) == before
+    with pytest.raises(ValueError, match="built without GPU support"):
+        sketchpatch.Stylizer.from_checkpoint(ckpts["ckpt"], device="gpu", backend="eager")
+
+
+# the shipped double model on ONNX Runtime; the writer waits after the first sketch, so the
+# signal always comes mid-run
+WAIT_AFTER_FIRST = """
+import sys, time
+from sketchpatch import stylize
+from sketchpatch.inference.writer import StylizedWriter
+
+write_batch = StylizedWriter.write_batch
+
+def write_then_wait(self, *args):
+    write_batch(self, *args)
+    time.sleep(120)
+
+StylizedWriter.write_batch = write_then_wait
+stylize.main()
+"""
+
+
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_writes_the_manifest_of_what_finished(work, sig, code):
+    args = ["style=double", "backend=onnx", "input=in", "output=out", "progress=false"]
+    env = {**os.environ, "PYTHONPATH": SRC, "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, "-c", WAIT_AFTER_FIRST, *args]
+    proc = subprocess.Popen(
+        cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 120
+    while not (work / "out" / "a.png").exists() and proc.poll() is None:
+        assert time.monotonic() < deadline, "no sketch written"
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err[-2000:]
+    assert "Traceback" not in err
+    name = signal.Signals(sig).name
+    assert [ln for ln in err.splitlines() if ln.startswith("error: ")] == [
+        f"error: interrupted by {name}: 1 sketch(es) written to out, out/manifest.json lists them"
+    ]
+    assert out.splitlines() == ["out/a.png"]
+    manifest = json.loads((work / "out" / "manifest.json").read_text())
+    assert [i["stem"] for i in manifest["items"]] == ["a"] and manifest["interrupted"] == name
+    assert not (work / "out" / "b.png").exists()
 
 
 def test_shell_exit_code_and_one_line(ckpts, work):

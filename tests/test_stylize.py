@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,11 +13,13 @@ import torch
 from PIL import Image
 
 from helpers import compose_cfg, write_paper_png
+from sketchpatch.api import Stylizer
 from sketchpatch.data import io
 from sketchpatch.inference.methods import load_st_generator, st
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
+from sketchpatch.inference.writer import check_outputs
 from sketchpatch.models.checkpoint import CheckpointError
 from sketchpatch.train import train
 
@@ -90,6 +93,31 @@ def test_bad_and_empty_files_do_not_stop_the_others(tmp_path, smoke_ckpt, sketch
     assert blank.max() == 0 and "no ink" in caplog.text
 
 
+def test_any_read_failure_fails_that_file_only(tmp_path, smoke_ckpt, sketches, monkeypatch):
+    (sketches / "crash.png").write_bytes((sketches / "b.png").read_bytes())
+    read_sketch = io.read_sketch
+
+    def decoder_crash(path, *args, **kwargs):
+        if Path(path).name == "crash.png":
+            raise RuntimeError("decoder\nfell over")
+        return read_sketch(path, *args, **kwargs)
+
+    monkeypatch.setattr(io, "read_sketch", decoder_crash)
+    names = ["a.png", "crash.png", "gone.png", "b.png"]  # gone.png: deleted after listing
+    manifest = stylize_files(
+        st(smoke_ckpt, QuiltSettings()),
+        [sketches / n for n in names],
+        tmp_path / "out",
+        precision="32",
+        progress=False,
+    )
+    assert [i["stem"] for i in manifest["items"]] == ["a", "b"]
+    assert [f["error"] for f in manifest["failures"]] == [
+        f"{sketches / 'crash.png'}: cannot read (RuntimeError: decoder fell over)",
+        f"{sketches / 'gone.png'}: no such file",
+    ]
+
+
 def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
     before = (sketches / "a.png").read_bytes()
     with pytest.raises(io.OutputError, match="would overwrite the input"):
@@ -101,6 +129,25 @@ def test_output_never_overwrites_input(tmp_path, smoke_ckpt, sketches):
             progress=False,
         )
     assert (sketches / "a.png").read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    ("names", "extras", "clash"),
+    [
+        (["a.jpg", "a.png"], {}, "a.png"),
+        (["a.png", "a_order.png"], {"order_png": True}, "a_order.png"),
+        (["a.png", "a.svg"], {}, "a.png"),
+    ],
+)
+def test_no_output_overwrites_another(tmp_path, sketches, names, extras, clash):
+    paths = [sketches / n for n in names]
+    with pytest.raises(io.OutputError) as err:
+        check_outputs(paths, tmp_path / "out", **extras)
+    assert str(err.value) == (
+        f"{paths[0]} and {paths[1]} would both write {tmp_path / 'out' / clash} (outputs are "
+        "named by the input's stem); rename one of them"
+    )
+    assert check_outputs(paths[:1], tmp_path / "out", **extras) == paths[:1]
 
 
 def test_wrong_or_corrupt_checkpoints_give_clear_errors(tmp_path, smoke_ckpt):
@@ -115,6 +162,17 @@ def test_wrong_or_corrupt_checkpoints_give_clear_errors(tmp_path, smoke_ckpt):
     torch.save(ckpt, tmp_path / "cg.ckpt")
     with pytest.raises(CheckpointError, match="not an ST generator"):
         load_st_generator(tmp_path / "cg.ckpt")
+
+
+@pytest.mark.parametrize("backend", ["eager", "onnx"])
+def test_nonfinite_weights_are_refused_at_load(tmp_path, smoke_ckpt, backend, cache_dir):
+    ckpt = torch.load(smoke_ckpt, weights_only=True)
+    ckpt["state_dict"]["generator.model.1.weight"][0, 0, 0, 0] = float("inf")
+    torch.save(ckpt, tmp_path / "inf.ckpt")
+    with pytest.raises(CheckpointError, match=r"1 of \d+ weight tensors hold NaN or infinite "
+                       r"values \(first: model\.1\.weight\)"):  # fmt: skip
+        Stylizer.from_checkpoint(tmp_path / "inf.ckpt", backend=backend)
+    assert not list(tmp_path.rglob("*.onnx"))
 
 
 def test_channel_mismatch_is_reported(tmp_path, smoke_ckpt, paired_images):

@@ -33,6 +33,7 @@ import logging
 import os
 import shutil
 import sys
+import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -187,7 +188,9 @@ def _is_set(cfg: DictConfig, key: str) -> bool:
 
 
 def check_output_folder(output: Path, key: str = "output") -> None:
-    """Refuse an output that is not a folder, lies inside a file or cannot be written.
+    """Refuse an output that is not a folder, lies inside a file or cannot be written; the
+    folder is made (and a folder in it) and removed again, so a place where the permission
+    bits allow it but the file system does not (``/proc``, a read-only mount) is refused too.
 
     Raises:
         OutputError: one line naming ``key=output`` and the problem.
@@ -204,6 +207,28 @@ def check_output_folder(output: Path, key: str = "output") -> None:
     if not os.access(existing, os.W_OK | os.X_OK):
         what = "folder is not writable" if existing == output else f"{existing} is not writable"
         raise OutputError(f"{key}={output}: {what}; choose a folder you can write to")
+    try:
+        _try_to_make(output, existing)
+    except OSError as err:
+        raise OutputError(
+            f"{key}={output}: cannot be written ({err.strerror or err}); choose a folder you "
+            "can write to"
+        ) from None
+
+
+def _try_to_make(output: Path, existing: Path) -> None:
+    """Make ``output`` (``existing``: its nearest existing folder) and a folder in it, then
+    remove what was made. Raises the ``OSError`` of the first step that failed."""
+    missing = [output, *output.parents][: len(output.parts) - len(existing.parts)]
+    made: list[Path] = []
+    try:
+        for folder in reversed(missing):
+            folder.mkdir()
+            made.append(folder)
+        os.rmdir(tempfile.mkdtemp(prefix=".sketchpatch-probe-", dir=output))
+    finally:
+        for folder in reversed(made):
+            folder.rmdir()
 
 
 def _inside(path: Path, folder: Path) -> bool:
@@ -212,12 +237,13 @@ def _inside(path: Path, folder: Path) -> bool:
 
 
 def check_stylize_paths(cfg: DictConfig) -> None:
-    """Inputs exist, the output is a writable folder and is not (inside) an input folder.
+    """Inputs exist, the output is a writable folder, is not (inside) an input folder, and
+    no output overwrites an input or another input's output.
 
     Raises:
         InputError: no or bad ``input=``.
         OutputError: a bad ``output=`` (never written into an input folder, never over an
-            input file).
+            input file), or two inputs whose outputs have one name (``x.png``, ``x.jpg``).
     """
     if not _is_set(cfg, "input"):
         raise InputError("input=FILE_OR_DIR is required (a sketch file or a folder of them)")
@@ -231,12 +257,10 @@ def check_stylize_paths(cfg: DictConfig) -> None:
         raise OutputError(
             f"output={output}: is inside the input folder {source}; choose a folder outside it"
         )
-    for path in inputs:
-        if path.resolve() == (output / f"{path.stem}.png").resolve():
-            raise OutputError(
-                f"output={output}: {output / (path.stem + '.png')} would overwrite the input "
-                f"{path}; choose another output folder"
-            )
+    from sketchpatch.inference.writer import check_outputs  # the run's own check, earlier
+
+    extras = {key: bool(cfg.get(key, False)) for key in ("gif", "order_png", "truth", "svg")}
+    check_outputs(inputs, output, **extras)
 
 
 def check_train_paths(cfg: DictConfig) -> None:

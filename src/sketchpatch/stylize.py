@@ -5,6 +5,13 @@ quilts with an ST checkpoint through :class:`sketchpatch.api.Stylizer` without L
 the baselines, in :mod:`sketchpatch.inference.methods`, run through ``Trainer.predict``) and
 stylizes the sketches (:func:`sketchpatch.inference.run.stylize_files`): ``<stem>.png`` per
 sketch, optional GIF / order / truth pictures, ``<stem>.svg``, ``manifest.json``.
+
+Outputs are named by the input's stem, never renamed: a folder whose inputs would write one
+name twice (``x.png`` and ``x.jpg``; ``x.png`` and ``x_truth.png`` with ``truth=true``) is
+refused before any work, in one ``error:`` line naming both inputs (exit 2). A file that
+fails in any way (unreadable, too large, not a regular file, gone) is one ``error:`` line
+and one ``failures`` entry of the manifest while the others finish (exit 1). SIGINT or
+SIGTERM writes the manifest of what finished and exits 130 or 143.
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ from sketchpatch.config_utils import CONFIG_DIR
 from sketchpatch.data import io
 from sketchpatch.inference.backend_choice import estimate_patches
 from sketchpatch.inference.methods import build_method
-from sketchpatch.inference.run import stylize_files
+from sketchpatch.inference.run import Interrupted, interruptible, stylize_files
 
 logger = logging.getLogger(__name__)
 
@@ -86,19 +93,44 @@ def main(cfg: DictConfig) -> None:
     """Hydra entry point; see :func:`stylize`.
 
     Exit code 0 when every sketch was written, 1 when some failed (each named on stderr and
-    in ``manifest.json``), 2 when nothing could start.
+    in ``manifest.json``), 2 when nothing could start, 130 / 143 when SIGINT / SIGTERM
+    stopped it (``manifest.json`` lists what finished, where the run had begun).
     """
-    manifest = stylize(cfg)
+    try:
+        with interruptible():
+            manifest = stylize(cfg)
+    except Interrupted as stop:
+        exit_interrupted(stop, Path(cfg.output))
     failures = manifest["failures"]
     if failures:
-        for failure in failures:
-            print(f"error: {failure['error']}", file=sys.stderr)
+        print_failures(manifest)
         written = len(manifest["items"])
         fail(
             f"{len(failures)} sketch(es) failed, {written} written to {cfg.output} "
             "(manifest.json lists the failures)",
             EXIT_PARTIAL,
         )
+
+
+def print_failures(manifest: dict[str, Any]) -> None:
+    """One ``error:`` line on stderr per failed input of ``manifest``."""
+    for failure in manifest["failures"]:
+        print(f"error: {failure['error']}", file=sys.stderr)
+
+
+def exit_interrupted(stop: Interrupted, output: Path) -> None:
+    """End a run that a signal stopped: the files it wrote on stdout, one ``error:`` line
+    saying what the manifest in ``output`` holds, exit 128 + the signal's number."""
+    if stop.manifest is None:
+        fail(f"interrupted by {stop.name} before any sketch was stylized", stop.exit_code)
+    items = stop.manifest["items"]
+    print_paths(output / item["output"] for item in items)
+    print_failures(stop.manifest)
+    fail(
+        f"interrupted by {stop.name}: {len(items)} sketch(es) written to {output}, "
+        f"{output / 'manifest.json'} lists them",
+        stop.exit_code,
+    )
 
 
 if __name__ == "__main__":

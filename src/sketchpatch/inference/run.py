@@ -6,12 +6,20 @@ the files (device, precision and inference mode set here as a Trainer would set 
 ``python -m sketchpatch.stylize`` never imports Lightning for it (seconds of start-up); the
 baselines run through ``Trainer.predict``, Lightning imported only then. An ST method on ONNX
 Runtime (``needs_torch`` false) runs without torch at all.
+
+A run that stops early (Ctrl-C, SIGTERM under :func:`interruptible`, a crash) still writes
+``manifest.json`` with what finished, marked ``"interrupted"``.
 """
 
 from __future__ import annotations
 
 import contextlib
+import logging
+import signal
+import threading
+from collections.abc import Iterator
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 from sketchpatch.data import io
@@ -22,6 +30,48 @@ from sketchpatch.inference.predict import StylizeMethod, lightning_module
 from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.inference.writer import SketchFiles, StylizedWriter, as_list, check_outputs
 from sketchpatch.precision import inference_precision
+
+logger = logging.getLogger(__name__)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(BaseException):
+    """A run stopped by a signal (raised by the handlers of :func:`interruptible`).
+
+    A ``BaseException``, as ``KeyboardInterrupt`` is: no ``except Exception`` swallows it,
+    and ``Trainer.predict`` passes it on. Attributes: ``name`` (``SIGINT``, ``SIGTERM``),
+    ``exit_code`` (128 + the signal's number: 130, 143) and ``manifest`` (what finished, set
+    by :func:`stylize_files` once it has written ``manifest.json``; None before that).
+    """
+
+    def __init__(self, signum: int) -> None:
+        self.name = signal.Signals(signum).name
+        self.exit_code = 128 + signum
+        self.manifest: dict[str, Any] | None = None
+        super().__init__(self.name)
+
+
+@contextlib.contextmanager
+def interruptible() -> Iterator[None]:
+    """Inside, SIGINT and SIGTERM raise :class:`Interrupted` (the first one; later ones are
+    ignored while it unwinds, so the manifest gets written); the previous handlers come back
+    at the end. Outside the main thread (no handlers can be set) it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    fired: list[int] = []
+
+    def stop(signum: int, frame: FrameType | None) -> None:
+        if not fired:
+            fired.append(signum)
+            raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, stop) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def stylize_files(
@@ -59,23 +109,60 @@ def stylize_files(
         written sketch) and ``failures`` (``{"input", "error"}`` per failed input).
 
     Raises:
-        OutputError: an input would be overwritten, or the output folder cannot be made.
+        OutputError: an output would overwrite an input or another input's output
+            (:func:`~sketchpatch.inference.writer.check_outputs`), or the output folder
+            cannot be made.
+        Interrupted, KeyboardInterrupt: the run was stopped; ``manifest.json`` lists what
+            finished and has ``"interrupted"`` (the signal's or the exception's name).
     """
     manifest = {**module.manifest, "exemplar": exemplar}
-    inputs = check_outputs(inputs, output_dir)
-    writer = StylizedWriter(
-        output_dir, gif=gif, order_png=order_png, truth=truth, manifest=manifest, svg=svg
-    )
+    extras = {"gif": gif, "order_png": order_png, "truth": truth, "svg": svg}
+    inputs = check_outputs(inputs, output_dir, **extras)
+    writer = StylizedWriter(output_dir, manifest=manifest, **extras)
     try:
         output_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise io.OutputError(f"{output_dir}: cannot create the output folder ({err})") from None
+    files = SketchFiles(inputs, module.channels, max_pixels)
+    try:
+        _run(module, files, writer, device, precision, progress)
+    except BaseException as err:  # stopped: what finished is kept, then the stop goes on
+        _finish_stopped(writer, err, len(inputs))
+        raise
+    return writer.manifest
+
+
+def _finish_stopped(writer: StylizedWriter, err: BaseException, total: int) -> None:
+    """Write the manifest of a run stopped by ``err`` (marked ``"interrupted"``); an
+    :class:`Interrupted` gets it as its ``manifest``."""
+    writer.manifest["interrupted"] = (
+        err.name if isinstance(err, Interrupted) else type(err).__name__
+    )
+    writer.finish()
+    done = len(writer.manifest["items"])
+    logger.warning(
+        "stopped (%s) after %d of %d sketch(es); %s lists those written",
+        writer.manifest["interrupted"], done, total, writer.output_dir / "manifest.json",
+    )  # fmt: skip
+    if isinstance(err, Interrupted):
+        err.manifest = writer.manifest
+
+
+def _run(
+    module: StylizeMethod,
+    files: SketchFiles,
+    writer: StylizedWriter,
+    device: str,
+    precision: str,
+    progress: bool,
+) -> None:
+    """Stylize ``files`` with ``module`` on ``device``, each written by ``writer``, then the
+    manifest (see :func:`stylize_files`)."""
     # device=auto asks torch only where a GPU driver is present (sketchpatch.device)
     device_type = resolve_device_type(device)
     accelerator = ("gpu" if device_type == "cuda" else "cpu") if device == "auto" else device
     # ONNX Runtime runs float32 whatever the precision: no autocast to choose
     bf16 = module.needs_torch and inference_precision(precision, device_type) == "bf16"
-    files = SketchFiles(inputs, module.channels, max_pixels)
     if module.trainer:
         _trainer_predict(module, files, writer, accelerator, bf16, progress)
     else:
@@ -90,8 +177,6 @@ def stylize_files(
                 prediction = module.predict([item], target)
             writer.write_batch([item], prediction, module.style_info)
         writer.finish()
-    writer.manifest["failures"] = writer.failures
-    return writer.manifest
 
 
 def _torch_context(

@@ -29,9 +29,10 @@ logger = logging.getLogger(__name__)
 class SketchFiles:
     """Sketch files as items ``{"stem", "path", "ink" (C, H, W) float32}`` or ``{"error"}``.
 
-    A file that cannot be read yields an item with an ``error`` message instead of raising,
-    so that one bad file of a folder does not stop the others. A map-style dataset (length
-    and indexing) for ``DataLoader``, without importing torch.
+    A file that cannot be read, whatever the reason (a decoder's crash too), yields an item
+    with an ``error`` message instead of raising, so that one bad file of a folder does not
+    stop the others. A map-style dataset (length and indexing) for ``DataLoader``, without
+    importing torch.
     """
 
     def __init__(
@@ -49,12 +50,29 @@ class SketchFiles:
             item["ink"] = io.read_sketch(path, self.channels, self.max_pixels)
         except io.InputError as err:
             item["error"] = str(err)
+        except Exception as err:  # noqa: BLE001 - a decoder's own crash fails this file only
+            reason = " ".join(str(err).split())
+            item["error"] = f"{path}: cannot read ({type(err).__name__}: {reason})"
         return item
 
 
 def as_list(batch: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Collate function keeping a batch as its list of items (sketches differ in size)."""
     return batch
+
+
+def output_names(
+    stem: str, gif: bool = False, order_png: bool = False, truth: bool = False, svg: bool = False
+) -> dict[str, str]:
+    """The files a sketch ``stem`` writes, by kind: ``png`` always, then ``gif``, ``order``,
+    ``truth`` and ``svg`` where asked for (see :class:`StylizedWriter`)."""
+    extras = {
+        "gif": (gif, f"{stem}.gif"),
+        "order": (order_png, f"{stem}_order.png"),
+        "truth": (truth, f"{stem}_truth.png"),
+        "svg": (svg, f"{stem}.svg"),
+    }
+    return {"png": f"{stem}.png", **{kind: name for kind, (on, name) in extras.items() if on}}
 
 
 def ground_truth(ink: np.ndarray, style_info: dict[str, Any]) -> np.ndarray | None:
@@ -132,7 +150,8 @@ class StylizedWriter:
         self, item: dict[str, Any], out: dict[str, Any], truth: np.ndarray | None
     ) -> dict[str, Any]:
         stem = item["stem"]
-        target = self.output_dir / f"{stem}.png"
+        names = output_names(stem, self.gif, self.order_png, self.truth, self.svg)
+        target = self.output_dir / names["png"]
         result = out["result"]
         io.write_ink(target, result.styled)
         entry: dict[str, Any] = {
@@ -143,8 +162,8 @@ class StylizedWriter:
             "stroke_iterations": result.stroke_iterations,
         }
         if self.svg:
-            (self.output_dir / f"{stem}.svg").write_text(ink_to_svg(result.styled))
-            entry["svg"] = f"{stem}.svg"
+            (self.output_dir / names["svg"]).write_text(ink_to_svg(result.styled))
+            entry["svg"] = names["svg"]
         if result.empty:
             logger.warning("%s: no ink; copied through unchanged", item["path"])
             return entry
@@ -160,13 +179,13 @@ class StylizedWriter:
         if result.info is not None:
             entry["patches"] = result.info.translated
         if self.gif and result.frames:
-            save_gif([result.canvas, *result.frames], self.output_dir / f"{stem}.gif")
+            save_gif([result.canvas, *result.frames], self.output_dir / names["gif"])
         if self.order_png and grid is not None and result.traversal is not None:
             picture = order_image(result.canvas, grid, result.traversal)
-            write_rgb(self.output_dir / f"{stem}_order.png", picture)
+            write_rgb(self.output_dir / names["order"], picture)
         if truth is not None:
-            io.write_ink(self.output_dir / f"{stem}_truth.png", truth)
-            entry["truth"] = str(self.output_dir / f"{stem}_truth.png")
+            io.write_ink(self.output_dir / names["truth"], truth)
+            entry["truth"] = str(self.output_dir / names["truth"])
         patches = f" ({result.info.translated} patches)" if result.info is not None else ""
         logger.info("%s -> %s%s", item["path"], target, patches)
         return entry
@@ -186,16 +205,36 @@ def write_rgb(path: Path, rgb_paper: np.ndarray) -> None:
     Image.fromarray(np.moveaxis(img, 0, -1)).save(path)
 
 
-def check_outputs(paths: list[Path], output_dir: Path) -> list[Path]:
-    """Refuse to overwrite inputs.
+def check_outputs(paths: list[Path], output_dir: Path, **extras: bool) -> list[Path]:
+    """Refuse a run where an output would overwrite an input or another input's output;
+    ``paths`` as given.
+
+    Outputs are named by the input's stem (:func:`output_names`), so ``x.png`` and ``x.jpg``
+    of one folder both write ``x.png``: such a run is refused, never made unique by renaming.
+
+    Args:
+        paths: the sketch files.
+        output_dir: the run folder.
+        **extras: ``gif``, ``order_png``, ``truth``, ``svg`` as the writer gets them.
 
     Raises:
-        OutputError: an input whose output path is the input itself (checked before any
-            file is written, so the run stops with nothing done).
+        OutputError: one line naming the output and the input(s) (checked before any file is
+            written, so the run stops with nothing done).
     """
+    inputs = {p.resolve(): p for p in paths}
+    writers: dict[str, Path] = {}
     for p in paths:
-        if (output_dir / f"{p.stem}.png").resolve() == p.resolve():
-            raise io.OutputError(
-                f"{p}: its output would overwrite the input; choose another output folder"
-            )
+        for name in output_names(p.stem, **extras).values():
+            target = output_dir / name
+            if target.resolve() in inputs:
+                raise io.OutputError(
+                    f"{target} would overwrite the input {inputs[target.resolve()]}; "
+                    "choose another output folder"
+                )
+            if name in writers:
+                raise io.OutputError(
+                    f"{writers[name]} and {p} would both write {target} (outputs are named "
+                    "by the input's stem); rename one of them"
+                )
+            writers[name] = p
     return paths
