@@ -6,6 +6,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PORT ?= 7860
 CKPT ?=
+# pytest-xdist workers: one per CPU (the 2-core machines run two, each one thread)
+TEST_WORKERS ?= auto
 
 .PHONY: help install test lint format demo web bench clean
 
@@ -21,8 +23,8 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)  ## create .venv with a CPU torch ($(TORCH)) and the package in editable mode
 
-test: install  ## run the test suite
-	$(BIN)/python -m pytest
+test: install  ## run the test suite (TEST_WORKERS=1 for one process)
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist worksteal
 
 lint: install  ## ruff lint + format check
 	$(BIN)/ruff check src tests experiments

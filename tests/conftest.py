@@ -9,7 +9,13 @@ import pytest
 import torch
 from skimage.draw import disk, line_aa
 
-torch.set_num_threads(2)
+# `make test` runs two pytest-xdist workers on a 2-core CPU: each worker, and every process it
+# starts, then runs one thread (two OpenMP pools on two cores spin-wait each other)
+PARALLEL = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1
+if PARALLEL:
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = "1"
+torch.set_num_threads(1 if PARALLEL else 2)
 # stylize runs eager in tests unless a test asks for another backend: an AOT package build
 # takes about half a minute per checkpoint (tests/test_aot_backend.py covers it)
 os.environ.setdefault("SKETCHPATCH_BACKEND", "eager")

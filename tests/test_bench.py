@@ -46,6 +46,7 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     layouts = {(r["precision"], r["channels_last"]) for r in train["results"]}
     assert layouts == {(p, cl) for p in ("32-true", "bf16-mixed") for cl in (False, True)}
     assert any(r["stock_layers"] for r in train["results"])  # the side-by-side baseline
+    assert not any(r["compile"] for r in train["results"])  # --quick: eager only
     for r in train["results"]:
         assert r["s_per_step"] > 0
         assert r["patches_per_s"] == pytest.approx(r["batch"] / r["s_per_step"])
@@ -56,7 +57,7 @@ def test_quick_bench_writes_json_and_markdown(tmp_path):
     rows = stylize["results"]
     assert {(r["mode"], r["precision"], r["compile"]) for r in rows} == {
         (m, p, False) for m in ("sequential", "wavefront") for p in ("fp32", "bf16")
-    } | {("wavefront", "bf16", True)}
+    }  # --quick: eager only
     for size in {r["size"] for r in rows}:
         same = [r for r in rows if r["size"] == size]
         # every mode translates the same patches; wavefront batches need fewer forwards

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import logging
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -141,28 +139,22 @@ def test_typeface_against_plain_typeface(tmp_path):
     assert Path(result["checkpoint"]).exists()
 
 
-def test_named_typeface_without_font_is_one_actionable_error(tmp_path):
-    env = {"HOME": str(tmp_path), "PATH": "/usr/bin:/bin", "PYTHONPATH": ""}
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "sketchpatch.train",
-            "style=glazkrak",
-            *SMOKE,
-            f"paths.output_dir={tmp_path / 'run'}",
-            f"paths.cache_dir={tmp_path / 'cache'}",
-        ],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert lines[-1].startswith("error:") and "Traceback" not in proc.stderr
-    assert "Glazkrak.ttf" in lines[-1] and "~/.local/share/sketchpatch/fonts" in lines[-1]
-    assert "style.font=PATH" in lines[-1]
+def test_named_typeface_without_font_is_one_actionable_error(tmp_path, monkeypatch, capsys):
+    from test_failures import run_main
+
+    monkeypatch.setenv("HOME", str(tmp_path))  # no ~/.local/share/sketchpatch/fonts
+    monkeypatch.delenv("SKETCHPATCH_FONTS", raising=False)
+    args = [
+        "style=glazkrak",
+        *SMOKE,
+        f"paths.output_dir={tmp_path / 'run'}",
+        f"paths.cache_dir={tmp_path / 'cache'}",
+    ]
+    code, errors, err = run_main("train", args, monkeypatch, capsys)
+    assert code == 2 and len(errors) == 1 and "Traceback" not in err
+    assert err.strip().splitlines()[-1] == errors[0]
+    assert "Glazkrak.ttf" in errors[0] and "~/.local/share/sketchpatch/fonts" in errors[0]
+    assert "style.font=PATH" in errors[0]
 
 
 def test_centerline_pairing_trains_without_cyclegan_and_reuses_its_stages(tmp_path, caplog):

@@ -50,6 +50,36 @@ def test_paired_smoke_run_writes_checkpoint_and_images(tmp_path, exemplar_files)
     assert "loss/d" in acc.Tags()["scalars"] and "lr" in acc.Tags()["scalars"]
 
 
+@pytest.mark.slow
+def test_compiled_training_traces_every_network(tmp_path, exemplar_files, monkeypatch):
+    """``model.compile=true``: each network compiled at fit start and its training step traced
+    by dynamo and AOTAutograd (backend ``aot_eager``: Inductor's C++ build of a training step
+    takes over a minute on a cold cache; tests/test_translator.py checks Inductor's output),
+    and the checkpoint keeps the plain state-dict keys."""
+    from torch._dynamo.utils import counters
+
+    compiled: list[str] = []
+    original = torch.nn.Module.compile
+
+    def compile_aot_eager(self, *args, **kwargs):
+        compiled.append(type(self).__name__)
+        return original(self, *args, **{**kwargs, "backend": "aot_eager"})
+
+    monkeypatch.setattr(torch.nn.Module, "compile", compile_aot_eager)
+    counters.clear()
+    cfg = compose_cfg(
+        "train",
+        [*_paired(exemplar_files), "loss=full", "model.compile=true", *SMOKE],
+        tmp_path / "run",
+        tmp_path / "cache",
+    )
+    ckpt = torch.load(train(cfg)["checkpoint"], weights_only=True)
+    assert sorted(compiled) == ["NLayerDiscriminator", "ResnetGenerator"]
+    assert counters["stats"]["unique_graphs"] >= 2  # a forward graph of each network at least
+    assert not any("_orig_mod" in k for k in ckpt["state_dict"])
+    torch._dynamo.reset()
+
+
 @pytest.mark.parametrize("loss", ["recon", "recon_blur"])
 def test_loss_sets_without_discriminator_build_none(tmp_path, exemplar_files, loss):
     cfg = compose_cfg(
@@ -105,51 +135,41 @@ def test_bad_exemplar_raises_input_error(tmp_path, exemplar_files):
 
 
 @pytest.mark.slow
-def test_cli_bad_input_prints_one_line(tmp_path, exemplar_files):
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "sketchpatch.train",
-            "style=paired",
-            f"style.styled={tmp_path / 'missing.png'}",
-            f"style.plain={exemplar_files[1]}",
-            *SMOKE,
-            f"hydra.run.dir={tmp_path / 'run'}",
-            f"paths.cache_dir={tmp_path / 'c'}",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    err_lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert err_lines[-1].startswith("error: ") and "missing.png" in err_lines[-1]
-    assert "Traceback" not in proc.stderr
+def test_cli_bad_input_prints_one_line(tmp_path, exemplar_files, monkeypatch, capsys):
+    from test_failures import run_main
+
+    monkeypatch.chdir(tmp_path)
+    args = [
+        "style=paired",
+        f"style.styled={tmp_path / 'missing.png'}",
+        f"style.plain={exemplar_files[1]}",
+        *SMOKE,
+        f"hydra.run.dir={tmp_path / 'run'}",
+        f"paths.cache_dir={tmp_path / 'c'}",
+    ]
+    code, errors, err = run_main("train", args, monkeypatch, capsys)
+    assert code == 2 and len(errors) == 1 and "missing.png" in errors[0]
+    assert [ln for ln in err.splitlines() if ln.strip()][-1] == errors[0]
+    assert "Traceback" not in err
 
 
 @pytest.mark.slow
-def test_multirun_ablation_sweep(tmp_path, exemplar_files):
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "sketchpatch.train",
-            "-m",
-            "loss=recon,recon_disc,recon_blur,full",
-            *_paired(exemplar_files),
-            *SMOKE,
-            "trainer.max_epochs=1",
-            f"hydra.sweep.dir={tmp_path / 'sweep'}",
-            f"paths.cache_dir={tmp_path / 'c'}",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr[-2000:]
+def test_multirun_ablation_sweep(tmp_path, exemplar_files, monkeypatch, capsys):
+    """The ablation as a Hydra multirun (in-process: the basic launcher runs the jobs in turn)."""
+    from test_failures import run_main
+
+    monkeypatch.chdir(tmp_path)
+    args = [
+        "-m",
+        "loss=recon,recon_disc,recon_blur,full",
+        *_paired(exemplar_files),
+        *SMOKE,
+        "trainer.max_epochs=1",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        f"paths.cache_dir={tmp_path / 'c'}",
+    ]
+    code, errors, err = run_main("train", args, monkeypatch, capsys)
+    assert code == 0 and not errors, err[-2000:]
     runs = sorted(p for p in (tmp_path / "sweep").iterdir() if p.is_dir())
     assert len(runs) == 4
     with_d = {}

@@ -43,9 +43,28 @@ QUICK_MODEL = {
     "optim": {"lr": 2e-4, "beta1": 0.5, "beta2": 0.999},
     "schedule": {"n_constant": 100, "n_decay": 100},
 }
+# --quick times both layouts of both precisions, eager only: a compiled training step takes
+# Inductor over a minute to build on a cold cache (tests/test_train.py traces one with a
+# cheaper backend), longer still in bf16 on CPUs without native bf16
+QUICK_TRAIN_CONFIGS = [c for c in bench_train.CONFIGS if not (c[2:3] and c[2])]
 QUICK = {
-    "train": {"steps": 2, "warmup": 1, "batch": 8, "n_pairs": 64, "model": QUICK_MODEL},
-    "stylize": {"sizes": [128, 160], "repeats": 1, "ngf": 8, "n_blocks": 1, "isolate": False},
+    "train": {
+        "steps": 2,
+        "warmup": 1,
+        "batch": 8,
+        "n_pairs": 64,
+        "model": QUICK_MODEL,
+        "configs": QUICK_TRAIN_CONFIGS,
+    },
+    # eager modes only (tests/test_translator.py checks the compiled translator)
+    "stylize": {
+        "sizes": [128, 160],
+        "repeats": 1,
+        "ngf": 8,
+        "n_blocks": 1,
+        "isolate": False,
+        "modes": [m for m in bench_stylize.MODES if len(m) == 2],
+    },
     "peak": {"seconds": 0.2, "runs": 1, "matmul_size": 256, "conv_size": 8, "conv_batch": 4},
 }
 FULL = {
