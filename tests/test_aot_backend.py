@@ -167,18 +167,26 @@ def test_translator_aot_backend_uses_the_cache(built, monkeypatch) -> None:
 
 
 @pytest.mark.slow
-def test_corrupt_package_is_rebuilt_with_a_warning(built, tmp_path, caplog) -> None:
+def test_corrupt_package_is_rebuilt_with_a_warning(built, tmp_path, caplog, monkeypatch) -> None:
+    """A truncated package is rebuilt (the build itself, a real AOTInductor compile, is what
+    ``built`` checks; here it hands back the good package so that no second compile runs)."""
     _, good = built
     bad = tmp_path / good.name
     bad.write_bytes(good.read_bytes()[: good.stat().st_size // 3])  # truncated
+    rebuilt: list[Path] = []
+
+    def build_again(generator, path, **kwargs) -> None:
+        rebuilt.append(path)
+        path.write_bytes(good.read_bytes())
+
+    monkeypatch.setattr(aot_backend, "build_package", build_again)
     gen = _tiny()
     with caplog.at_level(logging.WARNING, logger="sketchpatch.aot_backend"):
         forward = aot_backend.load_or_build(
             gen, key="st", cache_dir=tmp_path, sample_shape=SHAPE, max_batch=8
         )
     assert "rebuilding" in caplog.text
-    assert bad.stat().st_size > good.stat().st_size // 3
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp file left
+    assert rebuilt == [bad] and bad.stat().st_size == good.stat().st_size
     x = _inputs(2)
     with torch.inference_mode():
         torch.testing.assert_close(forward(x), gen(x), atol=FP32_ATOL, rtol=0)

@@ -12,9 +12,8 @@ import torch
 
 from helpers import compose_cfg, write_paper_png
 from sketchpatch.config_utils import to_container
-from sketchpatch.data.datamodule import load_patches
 from sketchpatch.data.io import InputError
-from sketchpatch.data.mining import MiningConfig
+from sketchpatch.data.mining import MiningConfig, load_patches
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
     check_widths,

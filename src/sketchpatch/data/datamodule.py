@@ -8,15 +8,13 @@ from __future__ import annotations
 
 import logging
 import os
-from pathlib import Path
 from typing import Any
 
 import lightning as L
-import numpy as np
 from torch.utils.data import DataLoader
 
 from sketchpatch.data.datasets import HybridPatchDataset, SeededSampler, UnpairedPatchDataset
-from sketchpatch.data.mining import MiningConfig
+from sketchpatch.data.mining import MiningConfig, load_patches
 
 logger = logging.getLogger(__name__)
 
@@ -28,11 +26,6 @@ def auto_workers(requested: int | str) -> int:
         return int(requested)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return 0 if (cores or 1) <= 2 else min(8, (cores or 1) // 2)
-
-
-def load_patches(path: str | Path) -> np.ndarray:
-    """Memory-map a mined ``(N, K, C, p, p)`` uint8 ``.npy`` stack."""
-    return np.load(path, mmap_mode="r")
 
 
 class _PatchDataModule(L.LightningDataModule):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -196,3 +197,8 @@ __all__ = [
     "rotate_ink",
     "rotations",
 ]
+
+
+def load_patches(path: str | Path) -> np.ndarray:
+    """Memory-map a mined ``(N, K, C, p, p)`` uint8 ``.npy`` stack (read-only)."""
+    return np.load(path, mmap_mode="r")

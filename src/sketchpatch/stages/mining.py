@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchpatch.data.datamodule import load_patches
-from sketchpatch.data.mining import MiningConfig, mine_exemplars
+from sketchpatch.data.mining import MiningConfig, load_patches, mine_exemplars
 from sketchpatch.data.style_source import StyleSource
 from sketchpatch.stages.cache import content_key, save_npy
 from sketchpatch.strokes import estimate_stroke_width

@@ -30,9 +30,8 @@ from PIL import Image
 from tqdm.auto import tqdm
 
 from sketchpatch.config_utils import file_tag, to_container
-from sketchpatch.data.datamodule import load_patches
 from sketchpatch.data.io import DEFAULT_MAX_PIXELS
-from sketchpatch.data.mining import MiningConfig
+from sketchpatch.data.mining import MiningConfig, load_patches
 from sketchpatch.data.plain_domain import (
     build_plain_domain,
     check_widths,
