@@ -42,7 +42,7 @@ outputs:
 hydra:
   callbacks:             # config and path checks before the run folder is made (cli.py)
     preflight:
-      _target_: sketchpatch.cli.Preflight
+      _target_: sketchpatch.app.cli.Preflight
   output_subdir: null
   run:
     dir: .

@@ -64,7 +64,7 @@ progress: true
 hydra:
   callbacks:             # config and path checks before the run folder is made (cli.py)
     preflight:
-      _target_: sketchpatch.cli.Preflight
+      _target_: sketchpatch.app.cli.Preflight
   run:
     dir: ${output}
   help:

@@ -27,7 +27,7 @@ preview:
 hydra:
   callbacks:             # config and path checks before the run folder is made (cli.py)
     preflight:
-      _target_: sketchpatch.cli.Preflight
+      _target_: sketchpatch.app.cli.Preflight
   run:
     dir: outputs/train/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:

@@ -20,7 +20,7 @@ from typing import Any
 
 import torch
 
-from sketchpatch.perf import cpu_flags, cpu_model, isa_class
+from sketchpatch.runtime.perf import cpu_flags, cpu_model, isa_class
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from sketchpatch.data.mining import MiningConfig
-from sketchpatch.stages.cache import save_npy
+from sketchpatch.runtime.files import save_npy
 from sketchpatch.stages.mining import mine_cached
 
 MINING = MiningConfig(rotation_step=90.0, stride=24)

@@ -18,7 +18,7 @@ from torch.utils.data import Dataset
 
 from helpers import compose_cfg
 from sketchpatch.data.datamodule import PairedPatchDataModule
-from sketchpatch.training import build_trainer
+from sketchpatch.training.trainer import build_trainer
 
 
 class SamplerItems(Dataset):

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import torch
 
-from sketchpatch import aot_backend, cache_dirs
 from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.nn.generators import ResnetGenerator
+from sketchpatch.runtime import aot_backend, cache_dirs
 
 P = 16  # patch side of the tests (a multiple of 4)
 SHAPE = (1, P, P)

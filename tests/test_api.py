@@ -15,9 +15,9 @@ from PIL import Image
 import sketchpatch.api
 from helpers import CONF
 from sketchpatch.api import Stylizer, read_image
+from sketchpatch.app.methods import st
 from sketchpatch.data.io import InputError
 from sketchpatch.inference.backend_loading import BACKEND_ENV
-from sketchpatch.inference.methods import st
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.models.checkpoint import CheckpointError

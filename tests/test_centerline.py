@@ -10,7 +10,7 @@ from skimage.morphology import disk, skeletonize
 from sketchpatch.data.centerline import PairScore, pair_glyphs, plain_from_styled
 from sketchpatch.data.stroke_body import auto_close_radius, centre_line, draw_line, stroke_body
 from sketchpatch.data.typeface import render_glyphs
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.imaging.strokes import estimate_stroke_width
 
 SIZE = 128
 WIDTH = 8.0  # plain stroke width of the synthetic shapes, px

@@ -13,7 +13,7 @@ import pytest
 from omegaconf import OmegaConf
 from PIL import Image
 
-import sketchpatch.cli
+import sketchpatch.app.cli
 from sketchpatch import stylize as stylize_cli
 
 LOG_LINE = re.compile(r"^\[\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}\]\[[\w.]+\]\[[A-Z]+\] - ")
@@ -23,13 +23,13 @@ LOG_LINE = re.compile(r"^\[\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}\]\[[\w.]+\]\[[A-
 def direct_calls(monkeypatch) -> list[int]:
     """Counts the runs that took the direct path."""
     calls: list[int] = []
-    real = sketchpatch.cli._run_job
+    real = sketchpatch.app.cli._run_job
 
     def spy(task, cfg):
         calls.append(1)
         return real(task, cfg)
 
-    monkeypatch.setattr(sketchpatch.cli, "_run_job", spy)
+    monkeypatch.setattr(sketchpatch.app.cli, "_run_job", spy)
     return calls
 
 

@@ -11,7 +11,7 @@ from sketchpatch.data.datamodule import UnpairedPatchDataModule
 from sketchpatch.models.checkpoint import CheckpointError, load_generator
 from sketchpatch.models.cyclegan import PatchCycleGAN
 from sketchpatch.models.image_pool import ImagePool
-from sketchpatch.stages.cache import save_npy
+from sketchpatch.runtime.files import save_npy
 
 TINY = {
     "generator": {"ngf": 4, "n_blocks": 1},

@@ -20,8 +20,8 @@ from sketchpatch.data.io import InputError
 from sketchpatch.evaluate import evaluate, main
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.report import align_offset, load_run, read_image, score_run
-from sketchpatch.ink import ink_bbox
-from sketchpatch.strokes import resample
+from sketchpatch.imaging.ink import ink_bbox
+from sketchpatch.imaging.strokes import resample
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 SIZE = 192

@@ -16,6 +16,7 @@ from PIL import Image
 from torch import nn
 
 from helpers import CONF, TINY, write_paper_png
+from sketchpatch.app.methods import MethodUnavailable, build_method
 from sketchpatch.baselines.fscg import fit_square, rotated_stack, translate_whole, unfit
 from sketchpatch.baselines.nst import (
     NSTSettings,
@@ -27,7 +28,6 @@ from sketchpatch.baselines.nst import (
 )
 from sketchpatch.baselines.patchwise import cut_tiles, join_tiles, translate_tiles
 from sketchpatch.data.glyph_grids import aligned_grid, procedural_glyphs
-from sketchpatch.inference.methods import MethodUnavailable, build_method
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.models.cyclegan import PatchCycleGAN

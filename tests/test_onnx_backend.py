@@ -19,11 +19,9 @@ import torch
 from PIL import Image
 
 import sketchpatch
-from sketchpatch import onnx_backend
-from sketchpatch import precision as P
 from sketchpatch.api import Stylizer
+from sketchpatch.app.config_check import ConfigError
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
-from sketchpatch.config_check import ConfigError
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.inference import backend_loading
@@ -33,6 +31,8 @@ from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator, read_checkpoint
 from sketchpatch.nn import ResnetGenerator
+from sketchpatch.runtime import onnx_backend
+from sketchpatch.runtime import precision as P
 from test_shipped_models import THRESHOLDS
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -111,7 +111,7 @@ def test_cache_miss_then_hit_and_a_new_key_for_a_changed_checkpoint(ckpt, monkey
 
 
 def test_read_only_checkpoint_folder_uses_the_user_cache(ckpt, cache_dir, monkeypatch):
-    monkeypatch.setattr(sketchpatch.cache_dirs.os, "access", lambda *a: False)
+    monkeypatch.setattr(sketchpatch.runtime.cache_dirs.os, "access", lambda *a: False)
     model = onnx_backend.load_or_export(ckpt)
     assert model.path.parent == cache_dir / "onnx"
     assert onnx_backend.load_cached(ckpt).path == model.path
@@ -122,7 +122,7 @@ def test_a_stale_or_foreign_file_beside_the_checkpoint_is_skipped(ckpt, caplog):
     onnx_backend.export_checkpoint_onnx(other, ckpt.with_suffix(".onnx"))  # other's hash
     assert onnx_backend.load_cached(ckpt) is None
     ckpt.with_suffix(".onnx").write_bytes(b"not onnx")
-    with caplog.at_level(logging.WARNING, logger="sketchpatch.onnx_backend"):
+    with caplog.at_level(logging.WARNING, logger="sketchpatch.runtime.onnx_backend"):
         assert onnx_backend.load_cached(ckpt) is None
     assert "skipped" in caplog.text
     onnx_backend.export_checkpoint_onnx(ckpt)  # the shipped layout: <stem>.onnx beside it
@@ -293,7 +293,7 @@ def test_backend_onnx_config_errors(extra, message):
     from hydra import compose, initialize_config_dir
 
     from helpers import CONF
-    from sketchpatch.config_check import check_config
+    from sketchpatch.app.config_check import check_config
 
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose("stylize", ["input=x", "backend=onnx", extra])

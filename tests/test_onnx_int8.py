@@ -14,15 +14,15 @@ import logging
 import numpy as np
 import pytest
 
-from sketchpatch import onnx_backend, onnx_int8
-from sketchpatch import precision as P
 from sketchpatch.api import Stylizer
+from sketchpatch.app.config_check import ConfigError
 from sketchpatch.assets import shipped_checkpoint
-from sketchpatch.config_check import ConfigError
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.inference.backend_choice import choose_backend
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.runtime import onnx_backend, onnx_int8
+from sketchpatch.runtime import precision as P
 from test_onnx_backend import run_cli, tiny_checkpoint
 from test_shipped_models import THRESHOLDS
 
@@ -209,7 +209,7 @@ def test_int8_config_errors(extra, message):
     from hydra import compose, initialize_config_dir
 
     from helpers import CONF
-    from sketchpatch.config_check import check_config
+    from sketchpatch.app.config_check import check_config
 
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose("stylize", ["input=x", "precision=int8", "backend=auto", *extra])

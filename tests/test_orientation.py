@@ -7,10 +7,10 @@ import pytest
 from omegaconf import OmegaConf
 
 from sketchpatch.data.mining import MiningConfig, mine_patches, rotations
-from sketchpatch.data.orientation import augmentation_for, measured_orientation
 from sketchpatch.data.procedural import paired_exemplar
 from sketchpatch.data.style_source import StyleSource
-from sketchpatch.training import fit_augmentation_to_style
+from sketchpatch.training.orientation import augmentation_for, measured_orientation
+from sketchpatch.training.trainer import fit_augmentation_to_style
 
 
 def test_relative_keeps_the_given_augmentation_and_fixed_keeps_only_the_half_turn():

@@ -11,7 +11,6 @@ import pytest
 import torch
 
 from helpers import compose_cfg, write_paper_png
-from sketchpatch.config_utils import to_container
 from sketchpatch.data.io import InputError
 from sketchpatch.data.mining import MiningConfig, load_patches
 from sketchpatch.data.plain_domain import (
@@ -23,6 +22,7 @@ from sketchpatch.data.plain_domain import (
 from sketchpatch.data.procedural import paired_exemplar
 from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.models.cyclegan import PatchCycleGAN
+from sketchpatch.runtime.config_utils import to_container
 from sketchpatch.stages.centerline import CentrelineSettings, pair_by_centre_line
 from sketchpatch.train import train
 

@@ -1,4 +1,4 @@
-"""sketchpatch.perf: FLOP counts equal their formulas, peaks are positive, bf16 only where
+"""sketchpatch.runtime.perf: FLOP counts equal their formulas, peaks are positive, bf16 only where
 native, fractions (the machines table is checked by the quick bench in test_bench.py)."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from sketchpatch import perf
-from sketchpatch.precision import Support
+from sketchpatch.runtime import perf
+from sketchpatch.runtime.precision import Support
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 

@@ -8,7 +8,7 @@ import warnings
 import pytest
 import torch
 
-from sketchpatch import precision as P
+from sketchpatch.runtime import precision as P
 
 
 @pytest.fixture
@@ -35,7 +35,7 @@ AVX512_NO_BF16 = AVX2 | {"avx512f", "avx512bw", "avx512vl", "avx512dq"}
 
 def test_auto_picks_fp32_without_native_bf16(cpu, caplog) -> None:
     cpu(False, AVX2)
-    with caplog.at_level(logging.INFO, logger="sketchpatch.precision"):
+    with caplog.at_level(logging.INFO, logger="sketchpatch.runtime.precision"):
         assert P.inference_precision("auto", "cpu") == "32"
     assert "precision=auto -> 32" in caplog.text and "no native bf16" in caplog.text
     assert P.trainer_precision("auto", "cpu") == "32-true"
@@ -43,7 +43,7 @@ def test_auto_picks_fp32_without_native_bf16(cpu, caplog) -> None:
 
 def test_auto_picks_bf16_with_amx(cpu, caplog) -> None:
     cpu(True, AMX)
-    with caplog.at_level(logging.INFO, logger="sketchpatch.precision"):
+    with caplog.at_level(logging.INFO, logger="sketchpatch.runtime.precision"):
         assert P.inference_precision("auto", "cpu") == "bf16"
     assert "amx_bf16" in caplog.text
     assert P.trainer_precision("auto", "cpu") == "bf16-mixed"
@@ -130,7 +130,7 @@ def test_gpu_with_bf16(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_every_recipe_defaults_to_auto() -> None:
     from hydra import compose, initialize_config_dir
 
-    from sketchpatch.config_utils import CONFIG_DIR
+    from sketchpatch.runtime.config_utils import CONFIG_DIR
 
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
         for overrides in ([], ["experiment=demo"], ["experiment=smoke"], ["trainer=gpu"]):

@@ -1,5 +1,5 @@
-"""Background imports (sketchpatch.preload) and what a plain stylize call imports before its
-first patch is translated."""
+"""Background imports (sketchpatch.runtime.preload) and what a plain stylize call imports before
+its first patch is translated."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from sketchpatch.preload import preload
+from sketchpatch.runtime.preload import preload
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
@@ -30,7 +30,7 @@ def test_no_scipy_or_skimage_before_translation():
     # first patch is translated (scipy.ndimage is then preloaded beside the translation)
     code = (
         "import sys, numpy as np\n"
-        "import sketchpatch.stylize, sketchpatch.inference.methods, sketchpatch.inference.run\n"
+        "import sketchpatch.stylize, sketchpatch.app.methods, sketchpatch.inference.run\n"
         "from sketchpatch.quilting import build_canvas, make_traversal\n"
         "ink = np.zeros((1, 200, 260), np.float32); ink[0, 40:48, 10:250] = 1\n"
         "ink[0, 120:180, 100:106] = 1\n"

@@ -18,7 +18,7 @@ from sketchpatch.data.procedural import (
     sample_sketches,
     stroke_library,
 )
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.imaging.strokes import estimate_stroke_width
 
 W = 6
 

@@ -9,7 +9,7 @@ from scipy.ndimage import gaussian_filter, maximum_filter
 from scipy.sparse.csgraph import connected_components
 from skimage.draw import circle_perimeter_aa, line_aa
 
-from sketchpatch.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting import (
     ORDERS,
     PatchGrid,

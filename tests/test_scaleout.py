@@ -26,8 +26,8 @@ import cache_workers
 from helpers import CONF, compose_cfg
 from sketchpatch.data.datasets import SeededSampler
 from sketchpatch.data.mining import mine_exemplars
-from sketchpatch.stages.cache import save_npy
-from sketchpatch.training import build_trainer
+from sketchpatch.runtime.files import save_npy
+from sketchpatch.training.trainer import build_trainer
 
 TESTS = Path(__file__).resolve().parent
 SRC = TESTS.parent / "src"

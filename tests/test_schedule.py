@@ -9,7 +9,6 @@ import pytest
 import torch
 from lightning.pytorch.callbacks import Timer
 
-from sketchpatch.callbacks import ScheduleToTimeBudget
 from sketchpatch.models.schedule import (
     LinearDecay,
     fit_to_time,
@@ -17,6 +16,7 @@ from sketchpatch.models.schedule import (
     schedule_warning,
     set_schedule,
 )
+from sketchpatch.training.callbacks import ScheduleToTimeBudget
 
 
 def _optimizer() -> torch.optim.Optimizer:
@@ -104,7 +104,7 @@ def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
     module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
                                                    "unit": "step"}})  # fmt: skip
     clock = iter(float(t) for t in range(0, 200, 2))  # read at batches 2 and 4: 1 s a batch
-    monkeypatch.setattr("sketchpatch.callbacks.time.perf_counter", lambda: next(clock))
+    monkeypatch.setattr("sketchpatch.training.callbacks.time.perf_counter", lambda: next(clock))
     callback = ScheduleToTimeBudget(probe=4, warmup=2)
     for _ in range(4):
         opt.step()

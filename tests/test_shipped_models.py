@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sketchpatch.app.methods import load_st_generator
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import (
@@ -17,7 +18,6 @@ from sketchpatch.evaluation.metrics import (
     ground_truth_similarity,
     seam_visibility,
 )
-from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import read_checkpoint

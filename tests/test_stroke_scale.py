@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import draw_strokes
-from sketchpatch.inference.sketch import QuiltSettings, stroke_match, stylize_array
-from sketchpatch.strokes import (
+from sketchpatch.imaging.strokes import (
     SCALE_ABOVE,
     SCALE_BELOW,
     estimate_stroke_width,
@@ -15,6 +14,7 @@ from sketchpatch.strokes import (
     resample,
     resize_to,
 )
+from sketchpatch.inference.sketch import QuiltSettings, stroke_match, stylize_array
 
 
 def identity(batch: np.ndarray) -> np.ndarray:

@@ -8,7 +8,11 @@ import numpy as np
 import pytest
 from scipy import ndimage as ndi
 
-from sketchpatch.strokes import adjust_stroke_weight, estimate_stroke_width, iterations_to_match
+from sketchpatch.imaging.strokes import (
+    adjust_stroke_weight,
+    estimate_stroke_width,
+    iterations_to_match,
+)
 
 
 def drawn_line(width: float, angle: float, size: int = 160, offset: float = 0.3) -> np.ndarray:

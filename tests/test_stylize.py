@@ -14,8 +14,8 @@ from PIL import Image
 
 from helpers import compose_cfg, write_paper_png
 from sketchpatch.api import Stylizer
+from sketchpatch.app.methods import load_st_generator, st
 from sketchpatch.data import io
-from sketchpatch.inference.methods import load_st_generator, st
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator

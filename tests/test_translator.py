@@ -72,7 +72,7 @@ def test_bf16_package_module_runs_as_under_autocast(monkeypatch):
     import numpy as np
     import torch
 
-    import sketchpatch.aot_backend as aot
+    import sketchpatch.runtime.aot_backend as aot
     from sketchpatch.inference.translator import torch_translator
     from sketchpatch.nn import ResnetGenerator
 

@@ -24,7 +24,7 @@ from sketchpatch.data.typeface import (
     load_font,
     render_glyphs,
 )
-from sketchpatch.ink import ink_bbox
+from sketchpatch.imaging.ink import ink_bbox
 
 BUNDLED = "Pillow's bundled font (Aileron Regular)"
 AKRONIM = "Akronim-Regular.ttf"

@@ -7,6 +7,6 @@ periodic_checkpoint:
   every_n_epochs: 10
   save_last: false
 last_checkpoint:         # last.ckpt after every epoch, at the end, and on interruption
-  _target_: sketchpatch.callbacks.LastCheckpoint
+  _target_: sketchpatch.training.callbacks.LastCheckpoint
   dirpath: ${paths.output_dir}/checkpoints
   every_n_steps: 1000    # also every 1000 optimiser steps (a killed run loses at most that)

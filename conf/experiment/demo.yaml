@@ -20,7 +20,7 @@ callbacks:
   # make demo caps training at 5 minutes (trainer.max_time): on a CPU too slow for the 2000
   # batches the schedule shrinks to what fits, so its decay still runs
   schedule_to_time_budget:
-    _target_: sketchpatch.callbacks.ScheduleToTimeBudget
+    _target_: sketchpatch.training.callbacks.ScheduleToTimeBudget
 preview:
   enabled: false
 # unpaired styles (style=unpaired / typeface): a CPU-sized patch CycleGAN as well

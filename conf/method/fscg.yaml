@@ -4,5 +4,5 @@
 # training resolution, translated by g_ba and resized back.
 method: fscg
 stylizer:
-  _target_: sketchpatch.inference.methods.fscg
+  _target_: sketchpatch.app.methods.fscg
   ckpt: ${oc.select:ckpt,null}

@@ -6,7 +6,7 @@
 method: gpdm
 ckpt: null
 stylizer:
-  _target_: sketchpatch.inference.methods.gpdm
+  _target_: sketchpatch.app.methods.gpdm
   options: ${gpdm}
 gpdm:
   exemplar:

@@ -9,7 +9,7 @@
 method: image_analogies
 ckpt: null
 stylizer:
-  _target_: sketchpatch.inference.methods.image_analogies
+  _target_: sketchpatch.app.methods.image_analogies
   options: ${image_analogies}
 image_analogies:
   exemplar:

@@ -6,7 +6,7 @@
 method: nst
 ckpt: null
 stylizer:
-  _target_: sketchpatch.inference.methods.nst
+  _target_: sketchpatch.app.methods.nst
   options: ${nst}
 nst:
   weights: null

@@ -7,7 +7,7 @@ pbcg:
   pad: ${grid.pad}          # paper px around the ink box before tiling (as the ST canvas)
   translate_empty: false    # patches without ink stay paper
 stylizer:
-  _target_: sketchpatch.inference.methods.patchwise
+  _target_: sketchpatch.app.methods.patchwise
   name: pbcg
   ckpt: ${oc.select:ckpt,null}
   pad: ${pbcg.pad}

@@ -7,7 +7,7 @@ pix2pix:
   pad: ${grid.pad}
   translate_empty: false
 stylizer:
-  _target_: sketchpatch.inference.methods.patchwise
+  _target_: sketchpatch.app.methods.patchwise
   name: pix2pix
   ckpt: ${oc.select:ckpt,null}
   pad: ${pix2pix.pad}

@@ -3,7 +3,7 @@
 # grid, paste_keep, margins, stroke, ... settings of stylize.yaml apply.
 method: st
 stylizer:
-  _target_: sketchpatch.inference.methods.st
+  _target_: sketchpatch.app.methods.st
   ckpt: ${oc.select:ckpt,null}
   style: ${oc.select:style.name,null}
   compile: ${compile}

@@ -11,7 +11,7 @@ inside, ink = 1 on paper = 0 (see :mod:`sketchpatch`).
 
 torch is imported only where a torch backend runs: with ``backend="onnx"`` (or an ``auto``
 that picks it) and the checkpoint's ONNX file on disk, loading and stylizing need
-``onnxruntime`` and numpy only (:mod:`sketchpatch.onnx_backend`). ``auto`` knows the run's
+``onnxruntime`` and numpy only (:mod:`sketchpatch.runtime.onnx_backend`). ``auto`` knows the run's
 size on the command line only (``from_checkpoint(patches=...)``), so pass the same
 ``backend`` to both where the pixels must be the same.
 
@@ -54,7 +54,7 @@ from PIL import Image
 
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data import io
-from sketchpatch.device import device_type
+from sketchpatch.imaging.ink import to_paper
 from sketchpatch.inference.backend_loading import (
     auto_onnx,
     load_onnx,
@@ -62,16 +62,16 @@ from sketchpatch.inference.backend_loading import (
     torch_is_imported,
 )
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
-from sketchpatch.ink import to_paper
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
-from sketchpatch.precision import inference_precision, onnx_precision
 from sketchpatch.quilting.grid import PATCH_SIZE
+from sketchpatch.runtime.device import device_type
+from sketchpatch.runtime.precision import inference_precision, onnx_precision
 
 if TYPE_CHECKING:  # torch is imported where a torch backend runs, not for ONNX
     import torch
     from torch import nn
 
-    from sketchpatch.onnx_backend import OnnxModel
+    from sketchpatch.runtime.onnx_backend import OnnxModel
 
 logger = logging.getLogger(__name__)
 
@@ -143,12 +143,12 @@ class Stylizer:
             ``torch.device`` (``backend="onnx"``: the CPU, kept as the string ``"cpu"``).
         precision: ``"auto"`` (bf16 where native; on ONNX: int8 where the CPU has int8 dot
             products), ``"bf16"``, ``"32"`` or ``"int8"`` (ONNX only, an int8 model,
-            :mod:`sketchpatch.onnx_int8`); None: whatever autocast the caller has active (how
-            the command line runs it).
+            :mod:`sketchpatch.runtime.onnx_int8`); None: whatever autocast the caller has
+            active (how the command line runs it).
         backend: translator backend, ``"auto"`` (default: ``"aot"`` for generators
             of at least :data:`AOT_MIN_PARAMETERS` parameters, else ``"eager"``; from a
             checkpoint it may pick ``"onnx"``, see :meth:`from_checkpoint`), ``"onnx"`` (ONNX
-            Runtime on the CPU, float32, :mod:`sketchpatch.onnx_backend`; a generator given
+            Runtime on the CPU, float32, :mod:`sketchpatch.runtime.onnx_backend`; a generator given
             here is exported in memory), ``"eager"``, ``"compile"`` or ``"aot"`` (see
             :func:`~sketchpatch.inference.translator.torch_translator`); None:
             ``$SKETCHPATCH_BACKEND``, else ``"auto"`` (``aot``: a package built once per
@@ -198,14 +198,14 @@ class Stylizer:
             if str(device) != "auto" and device_type(device) != "cpu":
                 raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
             if onnx_model is None:  # a generator given here: exported in memory
-                from sketchpatch.config_check import require_onnxruntime
-                from sketchpatch.onnx_backend import onnx_bytes, open_onnx
+                from sketchpatch.app.config_check import require_onnxruntime
+                from sketchpatch.runtime.onnx_backend import onnx_bytes, open_onnx
 
                 require_onnxruntime()
                 data = onnx_bytes(generator, self.meta, self.seed_patch)
                 onnx_model = open_onnx(data)
                 if onnx_precision(str(precision)) == "int8":
-                    from sketchpatch.onnx_int8 import quantize_bytes
+                    from sketchpatch.runtime.onnx_int8 import quantize_bytes
 
                     onnx_model = open_onnx(quantize_bytes(onnx_model, data))
             self.device: Any = "cpu"
@@ -244,7 +244,7 @@ class Stylizer:
         """The generator of an ST checkpoint (``last.ckpt`` of a training run).
 
         ``backend="onnx"`` loads the checkpoint's ONNX file (no torch), exporting it once
-        first where there is none (:func:`sketchpatch.onnx_backend.load_or_export`; eager
+        first where there is none (:func:`sketchpatch.runtime.onnx_backend.load_or_export`; eager
         torch with a warning where that fails). ``backend="auto"`` takes ONNX on a CPU when
         ``onnxruntime`` is installed and either the precision is float32 or the run is small
         enough that the torch import it saves outweighs its slower patches
@@ -269,7 +269,7 @@ class Stylizer:
         wanted = str(precision if precision is not None else (run_precision or "auto"))
         _check_int8_backend(wanted, backend)
         if backend == "onnx":
-            from sketchpatch.config_check import require_onnxruntime
+            from sketchpatch.app.config_check import require_onnxruntime
 
             require_onnxruntime()
             model = load_onnx(path, precision=onnx_precision(wanted))
@@ -447,7 +447,7 @@ class Stylizer:
             aot_cache = None
             backend = self.backend  # torch_translator runs a bf16 request eager
             if backend == "aot":
-                from sketchpatch.aot_backend import cache_dir_for
+                from sketchpatch.runtime.aot_backend import cache_dir_for
 
                 aot_cache = cache_dir_for(self.checkpoint)
             self._translators[key] = torch_translator(
@@ -519,11 +519,12 @@ def _device(device: str | torch.device) -> torch.device:
     """``device`` as a ``torch.device``.
 
     Raises:
-        ValueError: a GPU that torch cannot use here (:func:`sketchpatch.device.missing_gpu`).
+        ValueError: a GPU that torch cannot use here
+            (:func:`sketchpatch.runtime.device.missing_gpu`).
     """
     import torch
 
-    from sketchpatch.device import missing_gpu
+    from sketchpatch.runtime.device import missing_gpu
 
     problem = missing_gpu(device)
     if problem:

@@ -13,11 +13,11 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.cli import command, exit_on_user_error
-from sketchpatch.config_utils import CONFIG_DIR
+from sketchpatch.app.cli import command, exit_on_user_error
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluation.report import load_run, run_contact_sheet, score_run
 from sketchpatch.evaluation.tables import write_json, write_markdown_table
+from sketchpatch.runtime.config_utils import CONFIG_DIR
 
 
 def _optional(cfg: DictConfig, key: str) -> str | None:

@@ -2,7 +2,7 @@
 
 Builds the method of ``conf/method/<name>.yaml`` (its ``stylizer`` node; the default ``st``
 quilts with an ST checkpoint through :class:`sketchpatch.api.Stylizer` without Lightning,
-the baselines, in :mod:`sketchpatch.inference.methods`, run through ``Trainer.predict``) and
+the baselines, in :mod:`sketchpatch.app.methods`, run through ``Trainer.predict``) and
 stylizes the sketches (:func:`sketchpatch.inference.run.stylize_files`): ``<stem>.png`` per
 sketch, optional GIF / order / truth pictures, ``<stem>.svg``, ``manifest.json``.
 
@@ -27,7 +27,7 @@ from typing import Any
 import hydra
 from omegaconf import DictConfig
 
-from sketchpatch.cli import (
+from sketchpatch.app.cli import (
     EXIT_PARTIAL,
     check_stylize_paths,
     command,
@@ -35,11 +35,11 @@ from sketchpatch.cli import (
     exit_on_user_error,
     fail,
 )
-from sketchpatch.config_utils import CONFIG_DIR
+from sketchpatch.app.methods import build_method
 from sketchpatch.data import io
 from sketchpatch.inference.backend_choice import estimate_patches
-from sketchpatch.inference.methods import build_method
 from sketchpatch.inference.run import Interrupted, interruptible, stylize_files
+from sketchpatch.runtime.config_utils import CONFIG_DIR
 
 logger = logging.getLogger(__name__)
 

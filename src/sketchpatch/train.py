@@ -16,16 +16,16 @@ import lightning as L
 import torch
 from omegaconf import DictConfig
 
-from sketchpatch.cli import command, exit_on_user_error
-from sketchpatch.config_utils import CONFIG_DIR, to_container
+from sketchpatch.app.cli import command, exit_on_user_error
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
 from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.models.schedule import schedule_warning
+from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import (
+from sketchpatch.training.trainer import (
     build_trainer,
     check_resume,
     fit_augmentation_to_style,

@@ -22,9 +22,9 @@ import hydra
 import lightning as L
 from omegaconf import DictConfig
 
-from sketchpatch.baselines.training import train_fscg, train_pbcg
-from sketchpatch.cli import command, exit_on_user_error
-from sketchpatch.config_utils import CONFIG_DIR
+from sketchpatch.app.cli import command, exit_on_user_error
+from sketchpatch.baselines.fit import train_fscg, train_pbcg
+from sketchpatch.runtime.config_utils import CONFIG_DIR
 
 BASELINES = ("fscg", "pbcg")
 

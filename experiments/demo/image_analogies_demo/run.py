@@ -19,7 +19,7 @@ from scipy.ndimage import distance_transform_edt
 from skimage.draw import bezier_curve, circle_perimeter, line
 
 from sketchpatch.baselines.image_analogies import image_analogies
-from sketchpatch.ink import to_paper
+from sketchpatch.imaging.ink import to_paper
 
 FIGURE = Path(__file__).resolve().parent / "image_analogies_demo.png"
 

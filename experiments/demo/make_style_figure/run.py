@@ -20,7 +20,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, paired_exemplar, sample_sketches
-from sketchpatch.ink import to_paper
+from sketchpatch.imaging.ink import to_paper
 
 TILE = 300  # px of every image cell
 LABEL_W = 150

@@ -1,7 +1,7 @@
 """Learning curves: ST quality against training batches and CPU time, per network size.
 
 For each built-in style and generator size, one training run saves checkpoints at growing
-budgets (``sketchpatch.callbacks.CheckpointAtSteps``, which also records wall and CPU
+budgets (``sketchpatch.training.callbacks.CheckpointAtSteps``, which also records wall and CPU
 seconds); every checkpoint stylizes a fixed sketch set (the bundled samples plus a sheet of
 long straight strokes) and is scored against the procedural ground truth with the project's
 evaluator. Everything is an ordinary command (printed before it runs).
@@ -31,7 +31,7 @@ from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import seam_visibility
 from sketchpatch.evaluation.report import load_run, score_run
-from sketchpatch.perf import cpu_model, isa_class
+from sketchpatch.runtime.perf import cpu_model, isa_class
 
 HERE = Path(__file__).resolve().parent
 # generator ngf x residual blocks, discriminator ndf (paper: 64 x 9, 64)
@@ -114,7 +114,7 @@ def train(
             # 2026-12-17 gave these in Trainer steps, twice too long: they never decayed)
             f"model.schedule.n_constant={batches * 3 // 4}",
             f"model.schedule.n_decay={batches - batches * 3 // 4}",
-            "+callbacks.curve._target_=sketchpatch.callbacks.CheckpointAtSteps",
+            "+callbacks.curve._target_=sketchpatch.training.callbacks.CheckpointAtSteps",
             f"+callbacks.curve.dirpath={ckpts}",
             f"+callbacks.curve.batches=[{','.join(map(str, budgets))}]",
             "trainer.enable_progress_bar=false",

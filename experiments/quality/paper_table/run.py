@@ -52,8 +52,8 @@ from experiments.common import ROOT, fmt, git_commit
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.app.methods import load_st_generator
 from sketchpatch.baselines.patchwise import translate_tiles
-from sketchpatch.config_utils import CONFIG_DIR, to_container
 from sketchpatch.data import io
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.data.style_source import load_exemplars
@@ -61,12 +61,12 @@ from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.evaluation.tables import finite_or_none
-from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
-from sketchpatch.ink import INK_THRESHOLD, ink_bbox
 from sketchpatch.quilting.grid import build_canvas
 from sketchpatch.quilting.quilt import Translator
+from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
 from sketchpatch.train import train
 
 # Trainings per style: the loss set (conf/loss/) and the hybrid rule (conf/data/ hybrid.rule).

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from experiments.common import git_commit, machine_facts
 
+from sketchpatch.app.methods import load_st_generator
 from sketchpatch.assets import CHECKPOINT_DIR
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import (
@@ -29,11 +30,10 @@ from sketchpatch.evaluation.metrics import (
     ground_truth_similarity,
     seam_visibility,
 )
-from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
-from sketchpatch.onnx_backend import beside_name, export_checkpoint_onnx, open_onnx
+from sketchpatch.runtime.onnx_backend import beside_name, export_checkpoint_onnx, open_onnx
 
 
 def stylized_house(path: Path, onnx: Path | None = None) -> tuple[np.ndarray, Any]:
@@ -145,10 +145,10 @@ def main(argv: list[str] | None = None) -> None:
         "One seamless-translation (ST) generator per built-in style, generator weights only",
         "(`sketchpatch.models.checkpoint.export_inference_checkpoint`), loaded by",
         "`python -m sketchpatch.stylize style=<name>` and `make demo`; beside each, its ONNX",
-        "file (`sketchpatch.onnx_backend.export_checkpoint_onnx`, the checkpoint's hash in its",
-        "metadata), which `backend=onnx` / `auto` run without torch, and its int8 file",
-        "(`<style>.int8.onnx`, `sketchpatch.onnx_int8`: what `precision=auto` runs on a CPU",
-        "with int8 dot products).",
+        "file (`sketchpatch.runtime.onnx_backend.export_checkpoint_onnx`, the checkpoint's hash",
+        "in its metadata), which `backend=onnx` / `auto` run without torch, and its int8 file",
+        "(`<style>.int8.onnx`, `sketchpatch.runtime.onnx_int8`: what `precision=auto` runs on a",
+        "CPU with int8 dot products).",
         "",
         f"Exported at commit `{git_commit()['commit']}` on {machine['cpu_model']} "
         f"({machine.get('isa', '')}), with `python -m experiments.quality.pretrained.run`.",

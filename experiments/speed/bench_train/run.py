@@ -29,7 +29,7 @@ from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
 from sketchpatch.nn.generators import ChannelsLastReflectionPad2d
 from sketchpatch.nn.norms import InstanceNorm2d
-from sketchpatch.stages.cache import save_npy
+from sketchpatch.runtime.files import save_npy
 
 REFERENCE_S_PER_STEP = 7.29
 REFERENCE_PATCHES_PER_S = 8.8

@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from sketchpatch.app.methods import load_st_generator
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
-from sketchpatch.inference.methods import load_st_generator
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 

@@ -29,7 +29,7 @@ from sketchpatch.evaluation.metrics import ground_truth_similarity, style_distan
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator
-from sketchpatch.onnx_backend import load_or_export
+from sketchpatch.runtime.onnx_backend import load_or_export
 
 HERE = Path(__file__).resolve().parent
 VARIANTS = ("onnx_fp32", "onnx_int8", "torch_bf16")

@@ -23,12 +23,12 @@ from typing import Any
 
 from experiments.common import git_commit, machine_facts, markdown_table
 
-from sketchpatch import onnx_int8
 from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-from sketchpatch.onnx_backend import load_or_export, open_onnx
+from sketchpatch.runtime import onnx_int8
+from sketchpatch.runtime.onnx_backend import load_or_export, open_onnx
 
 HERE = Path(__file__).resolve().parent
 STYLES = ("double", "hatched", "beads", "barbed")

@@ -31,7 +31,7 @@ from typing import Any
 import torch
 from experiments.speed.bench_train import run as bench_train
 
-from sketchpatch import perf
+from sketchpatch.runtime import perf
 
 PATCH = 64  # the generator's patch side (the paper's 64x64 one-channel patches)
 HERE = Path(__file__).resolve().parent

@@ -115,7 +115,7 @@ def rates_child(ckpt: str) -> dict[str, Any]:
 
     from sketchpatch.inference.translator import torch_translator
     from sketchpatch.models.checkpoint import load_st_generator
-    from sketchpatch.onnx_backend import load_or_export
+    from sketchpatch.runtime.onnx_backend import load_or_export
 
     model = load_or_export(ckpt)
     generator, _, _ = load_st_generator(ckpt)
@@ -205,7 +205,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     from sketchpatch.assets import shipped_checkpoint
     from sketchpatch.data import io
-    from sketchpatch.onnx_backend import load_or_export
+    from sketchpatch.runtime.onnx_backend import load_or_export
 
     work = Path(tempfile.mkdtemp(prefix="start_up-"))
     sketch = work / f"sketch_{args.size}.png"

@@ -40,14 +40,14 @@ import torch
 from experiments.common import git_commit
 from PIL import Image
 
+from sketchpatch.app.methods import load_st_generator
 from sketchpatch.data.io import read_ink, write_ink
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
 from sketchpatch.evaluation.metrics import score_all, style_distance
-from sketchpatch.inference.methods import load_st_generator
+from sketchpatch.imaging.strokes import estimate_stroke_width, resample
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.translator import torch_translator
-from sketchpatch.strokes import estimate_stroke_width, resample
 
 KEYS = ("content_spurious", "style_ratio", "seam_visibility", "content_coverage")
 THRESHOLDS = {  # issue part 5

@@ -43,11 +43,11 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.config_check import ConfigError, check_config
-from sketchpatch.config_utils import CONFIG_DIR
+from sketchpatch.app.config_check import ConfigError, check_config
 from sketchpatch.data import io
 from sketchpatch.data.io import InputError, OutputError
 from sketchpatch.models.checkpoint import CheckpointError
+from sketchpatch.runtime.config_utils import CONFIG_DIR
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -317,7 +317,7 @@ class Preflight(Callback):
 
 # -- the task wrapper -------------------------------------------------------------------------
 def exit_on_user_error(fn: F) -> F:
-    """Run ``fn(cfg)`` after :func:`~sketchpatch.config_check.check_config`; a user error
+    """Run ``fn(cfg)`` after :func:`~sketchpatch.app.config_check.check_config`; a user error
     prints ``error: <message>``, removes Hydra's leftovers of this run and exits 2."""
 
     @functools.wraps(fn)

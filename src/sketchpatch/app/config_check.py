@@ -14,9 +14,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.precision import INFERENCE_PRECISIONS, STYLIZE_PRECISIONS
+from sketchpatch.runtime.precision import INFERENCE_PRECISIONS, STYLIZE_PRECISIONS
 
-# Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.precision)
+# Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.runtime.precision)
 TRAINER_PRECISIONS = (
     "auto",
     "bf16-mixed",
@@ -294,7 +294,7 @@ def _check_onnx_backend(cfg: DictConfig) -> None:
 
 def _check_device(cfg: DictConfig) -> None:
     """``device=gpu`` (stylize): a GPU that torch can use (a CPU-only torch is refused)."""
-    from sketchpatch.device import missing_gpu
+    from sketchpatch.runtime.device import missing_gpu
 
     device = _select(cfg, "device")
     if _select(cfg, "task") != "stylize" or device is _MISSING:

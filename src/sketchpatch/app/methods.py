@@ -30,16 +30,16 @@ from omegaconf import DictConfig
 
 from sketchpatch.api import Stylizer
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
-from sketchpatch.config_utils import to_container
 from sketchpatch.data.io import InputError
 from sketchpatch.data.procedural import STYLE_NAMES
+from sketchpatch.imaging.ink import ink_mask
 from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult
-from sketchpatch.ink import ink_mask
 from sketchpatch.models.checkpoint import load_generator
 from sketchpatch.models.checkpoint import load_st_generator as load_st_generator  # re-export
 from sketchpatch.quilting.grid import CANVAS_PAD
 from sketchpatch.quilting.quilt import MAX_BATCH
+from sketchpatch.runtime.config_utils import to_container
 
 if TYPE_CHECKING:  # the baselines (and torch) are imported by their builders only
     import torch

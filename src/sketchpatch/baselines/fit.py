@@ -16,14 +16,14 @@ import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.baselines.fscg import rotated_stack_cached
-from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.style_source import load_exemplars, whole_images
+from sketchpatch.runtime.config_utils import file_tag, to_container
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training import build_trainer, check_resume, fit_augmentation_to_style
+from sketchpatch.training.trainer import build_trainer, check_resume, fit_augmentation_to_style
 
 logger = logging.getLogger(__name__)
 

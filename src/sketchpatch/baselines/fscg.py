@@ -23,10 +23,11 @@ import numpy as np
 from skimage.transform import resize
 
 from sketchpatch.data.mining import MiningConfig, rotate_ink, rotations
+from sketchpatch.imaging.ink import INK_THRESHOLD, crop_to_ink, ink_bbox, to_uint8
 from sketchpatch.inference.sketch import StylizeResult
-from sketchpatch.ink import INK_THRESHOLD, crop_to_ink, ink_bbox, to_uint8
 from sketchpatch.quilting.quilt import Translator
-from sketchpatch.stages.cache import atomic_path, content_key
+from sketchpatch.runtime.files import atomic_path
+from sketchpatch.stages.cache import content_key
 
 logger = logging.getLogger(__name__)
 

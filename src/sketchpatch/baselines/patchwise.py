@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from sketchpatch.imaging.ink import INK_THRESHOLD
+from sketchpatch.imaging.strokes import adjust_stroke_weight
 from sketchpatch.inference.sketch import StylizeResult, stroke_iterations
-from sketchpatch.ink import INK_THRESHOLD
 from sketchpatch.quilting.cleanup import clean_paper
 from sketchpatch.quilting.grid import CANVAS_PAD, PATCH_SIZE, PatchGrid, build_canvas, place_back
 from sketchpatch.quilting.quilt import QuiltInfo, Translator
-from sketchpatch.strokes import adjust_stroke_weight
 
 
 def cut_tiles(canvas: np.ndarray, grid: PatchGrid) -> np.ndarray:

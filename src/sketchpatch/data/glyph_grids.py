@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from sketchpatch.data.procedural import apply_style, glyph_sheet
-from sketchpatch.ink import INK_THRESHOLD, ink_bbox
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox
 
 # The paper's glyph set: 26 capital letters and 10 digits.
 GLYPHS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"

@@ -22,7 +22,7 @@ from PIL import Image, UnidentifiedImageError
 
 from sketchpatch.data.svg_refs import SVGReferenceError, render_svg
 from sketchpatch.data.svg_size import svg_pixel_size
-from sketchpatch.ink import ink_mask, to_paper
+from sketchpatch.imaging.ink import ink_mask, to_paper
 
 logger = logging.getLogger(__name__)
 
@@ -268,7 +268,7 @@ def read_ink(
         path: the image file.
         channels: 1 for luminance, 3 to keep colour (grey input is replicated).
         max_pixels: largest allowed ``width * height``.
-        require_ink: raise when no pixel is above the ink threshold (``sketchpatch.ink``).
+        require_ink: raise when no pixel is above the ink threshold (``sketchpatch.imaging.ink``).
         auto_invert: flip white-on-black input (dark border and more than half the pixels
             dark), logging it at INFO level.
 

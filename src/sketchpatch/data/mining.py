@@ -16,7 +16,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from skimage.transform import rotate
 
-from sketchpatch.ink import INK_THRESHOLD, ink_bbox, to_uint8
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox, to_uint8
 
 logger = logging.getLogger(__name__)
 

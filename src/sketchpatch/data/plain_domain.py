@@ -29,8 +29,8 @@ from skimage.morphology import disk
 
 from sketchpatch.data import io, typeface
 from sketchpatch.data.procedural import stroke_library
-from sketchpatch.ink import crop_to_ink, repeat_channels
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.imaging.ink import crop_to_ink, repeat_channels
+from sketchpatch.imaging.strokes import estimate_stroke_width
 
 logger = logging.getLogger(__name__)
 

@@ -29,7 +29,7 @@ from sketchpatch.data import io, typeface
 from sketchpatch.data import plain_domain as pd
 from sketchpatch.data.glyph_grids import aligned_grid, procedural_glyphs
 from sketchpatch.data.procedural import paired_exemplar
-from sketchpatch.ink import repeat_channels
+from sketchpatch.imaging.ink import repeat_channels
 
 logger = logging.getLogger(__name__)
 
@@ -221,7 +221,7 @@ def style_images(
             ``seed``, ``font``, ``plain_font``, ``fscg``, ``canvas``, ``cap_height``.
         channels: channels of the returned images.
         fscg_plain: ``(styled glyphs, exemplar.fscg) -> plain glyphs``, for ``fscg``
-            (:func:`sketchpatch.inference.methods.fscg_plain`).
+            (:func:`sketchpatch.app.methods.fscg_plain`).
 
     Raises:
         io.InputError: no source given, or unreadable files / fonts.

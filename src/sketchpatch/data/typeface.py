@@ -25,7 +25,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from sketchpatch.data.io import InputError
-from sketchpatch.ink import ink_bbox
+from sketchpatch.imaging.ink import ink_bbox
 
 logger = logging.getLogger(__name__)
 
@@ -222,7 +222,8 @@ def _render(font: ImageFont.FreeTypeFont, char: str) -> np.ndarray:
 
 
 def _box_height(glyph: np.ndarray) -> int:
-    """Height of the ink bounding box (ink threshold of ``sketchpatch.ink``), 0 when empty."""
+    """Height of the ink bounding box (ink threshold of ``sketchpatch.imaging.ink``), 0 when
+    empty."""
     box = ink_bbox(glyph) if glyph.size else None
     return 0 if box is None else box[2] - box[0]
 
@@ -261,7 +262,7 @@ def render_glyphs(
     Scale rule, the same for every font so that all fonts share one cap height: render
     O, S, G and I (those of them the font has; all of ``charset`` if it has none) at a probe
     size, measure the mean height of their ink bounding boxes (pixels above the ink threshold
-    of ``sketchpatch.ink``), and choose the font size so that this mean equals
+    of ``sketchpatch.imaging.ink``), and choose the font size so that this mean equals
     ``cap_height`` px (refined over a few renderings, to within half a pixel where hinting
     allows). Each glyph's ink bounding box is centred on the canvas.
 

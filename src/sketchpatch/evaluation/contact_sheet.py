@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from sketchpatch.ink import to_paper
+from sketchpatch.imaging.ink import to_paper
 
 
 def _thumbnail(ink: np.ndarray, cell: int) -> Image.Image:

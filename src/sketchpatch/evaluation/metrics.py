@@ -3,7 +3,7 @@
 Every metric takes internal ink images: ``float32`` arrays ``(C, H, W)`` (or ``(H, W)``) in
 ``[0, 1]`` with ink = 1 and paper = 0. Multi-channel images are reduced to one grey ink
 channel by their channel maximum. A pixel counts as ink above
-:data:`sketchpatch.ink.INK_THRESHOLD` (50 / 255, the reference cropping threshold).
+:data:`sketchpatch.imaging.ink.INK_THRESHOLD` (50 / 255, the reference cropping threshold).
 
 The metrics put numbers on what the paper's comparisons judge by eye (Sec. 4.2, 4.3):
 
@@ -38,9 +38,9 @@ from sketchpatch.evaluation.seams import (
     seam_visibility,
 )
 from sketchpatch.evaluation.style import ink_patches, sliced_wasserstein, style_distance
-from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.imaging.ink import INK_THRESHOLD
+from sketchpatch.imaging.strokes import estimate_stroke_width
 from sketchpatch.quilting.grid import OVERLAP
-from sketchpatch.strokes import estimate_stroke_width
 
 __all__ = [
     "STRIDE",
@@ -70,7 +70,7 @@ def _same_shape(a: np.ndarray, b: np.ndarray, what: str) -> None:
 def stroke_width(sketch: np.ndarray) -> float:
     """Typical stroke width of a sketch in px, ``nan`` when it holds no ink.
 
-    :func:`sketchpatch.strokes.estimate_stroke_width`: twice the median distance to paper
+    :func:`sketchpatch.imaging.strokes.estimate_stroke_width`: twice the median distance to paper
     over the skeleton of the (2x upsampled, binarised at 0.5) strokes, at least 1.
 
     Args:

@@ -29,9 +29,9 @@ from scipy import ndimage, signal
 from sketchpatch.data.io import SKETCH_SUFFIXES, InputError, read_ink, read_sketch
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all, to_grey
-from sketchpatch.ink import ink_mask
+from sketchpatch.imaging.ink import ink_mask
+from sketchpatch.imaging.strokes import resample
 from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE, PatchGrid
-from sketchpatch.strokes import resample
 
 MANIFEST = "manifest.json"
 # Blur (px) of the images matched when an output and its input differ in size: it makes

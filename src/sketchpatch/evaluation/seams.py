@@ -13,7 +13,7 @@ from scipy import ndimage
 from skimage.feature import structure_tensor
 
 from sketchpatch.evaluation.grey import to_grey
-from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.imaging.ink import INK_THRESHOLD
 from sketchpatch.quilting.grid import OVERLAP, PATCH_SIZE
 
 # The quilting grid (paper Sec. 3.3): stride 48 = patch 64 - overlap 16.

@@ -13,7 +13,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy import ndimage
 
 from sketchpatch.evaluation.grey import to_grey
-from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.imaging.ink import INK_THRESHOLD
 
 
 def _block_mean(grey: np.ndarray, factor: int) -> np.ndarray:

@@ -1,7 +1,7 @@
 """``backend=auto``: ONNX Runtime or torch, by what a whole call would cost.
 
-ONNX Runtime (:mod:`sketchpatch.onnx_backend`) runs float32 only, but a process that uses it
-never imports torch. Measured on an AMX CPU at one thread (``experiments/speed/start_up``):
+ONNX Runtime (:mod:`sketchpatch.runtime.onnx_backend`) runs float32 only, but a process that
+uses it never imports torch. Measured on an AMX CPU at one thread (``experiments/speed/start_up``):
 a whole call on ONNX saves about 1.25 s of start-up; per patch, ONNX float32 is 1.2-1.4x
 faster than torch float32 and 1.4-2.1x slower than torch bf16 autocast, which makes
 a stylization about 6.5 ms longer per GFLOP of patches translated. So:
@@ -14,7 +14,7 @@ a stylization about 6.5 ms longer per GFLOP of patches translated. So:
   the paper's size;
 * ``precision=bf16`` asked for, a GPU, no ``onnxruntime``: torch, as before.
 
-ONNX runs int8 (:mod:`sketchpatch.onnx_int8`) where the CPU has int8 dot products (or
+ONNX runs int8 (:mod:`sketchpatch.runtime.onnx_int8`) where the CPU has int8 dot products (or
 ``precision=int8`` asks for it): per patch that is about as fast as torch bf16 on an AMX CPU
 (``ONNX_INT8_EXTRA_S_PER_GFLOP``), so ``auto`` then takes ONNX for runs of up to ~1800
 patches at ngf 32 x 6.

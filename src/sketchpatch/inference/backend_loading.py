@@ -17,14 +17,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sketchpatch.device import device_type
 from sketchpatch.inference.backend_choice import BACKENDS, choose_backend, onnxruntime_available
-from sketchpatch.precision import inference_precision, onnx_precision
+from sketchpatch.runtime.device import device_type
+from sketchpatch.runtime.precision import inference_precision, onnx_precision
 
 if TYPE_CHECKING:
     import torch
 
-    from sketchpatch.onnx_backend import OnnxModel
+    from sketchpatch.runtime.onnx_backend import OnnxModel
 
 logger = logging.getLogger(__name__)
 
@@ -58,7 +58,7 @@ def load_onnx(
     """The checkpoint's ONNX model in ``precision`` (``"32"`` or ``"int8"``; exported or
     quantized first if missing); float32 where int8 fails, None where the export fails (the
     caller runs torch), each with a warning."""
-    from sketchpatch.onnx_backend import OnnxExportError, load_or_export
+    from sketchpatch.runtime.onnx_backend import OnnxExportError, load_or_export
 
     if precision == "int8":
         try:
@@ -81,7 +81,7 @@ def auto_onnx(
 ) -> tuple[OnnxModel | None, Loaded | None]:
     """``backend="auto"`` from a checkpoint: (the ONNX model where ONNX is chosen, else None;
     the torch generator where it had to be read to count its FLOPs, else None)."""
-    from sketchpatch.onnx_backend import load_cached
+    from sketchpatch.runtime.onnx_backend import load_cached
 
     available, kind = onnxruntime_available(), device_type(device)
     candidate = available and kind == "cpu" and precision not in ("bf16", "int8")
@@ -97,7 +97,7 @@ def auto_onnx(
             import torch
 
             from sketchpatch.models.checkpoint import load_st_generator
-            from sketchpatch.perf import model_flops
+            from sketchpatch.runtime.perf import model_flops
 
             loaded = load_st_generator(path)
             c, p = int(loaded[1]["channels"]), int(loaded[1]["patch_size"])

@@ -1,7 +1,7 @@
 """One stylization method object for every method (ST quilting and the baselines).
 
 A method is a pure function ``(sketch (C, H, W) float32 ink, device) -> StylizeResult``
-(:mod:`sketchpatch.inference.methods` builds them); :class:`StylizeMethod` runs it per sketch
+(:mod:`sketchpatch.app.methods` builds them); :class:`StylizeMethod` runs it per sketch
 (:meth:`StylizeMethod.predict`), either in a plain loop (ST: no Lightning, short start-up) or
 inside ``Trainer.predict`` through :func:`lightning_module` (the baselines: the Trainer picks
 the device and the precision), and :class:`sketchpatch.inference.writer.StylizedWriter`

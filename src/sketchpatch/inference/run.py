@@ -22,14 +22,14 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from sketchpatch.app.methods import st
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
-from sketchpatch.device import device_type as resolve_device_type
-from sketchpatch.inference.methods import st
 from sketchpatch.inference.predict import StylizeMethod, lightning_module
 from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.inference.writer import SketchFiles, StylizedWriter, as_list, check_outputs
-from sketchpatch.precision import inference_precision
+from sketchpatch.runtime.device import device_type as resolve_device_type
+from sketchpatch.runtime.precision import inference_precision
 
 logger = logging.getLogger(__name__)
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -88,14 +88,14 @@ def stylize_files(
     progress: bool = True,
     svg: bool = False,
 ) -> dict[str, Any]:
-    """Stylize sketch files with ``module`` (see :mod:`sketchpatch.inference.methods`).
+    """Stylize sketch files with ``module`` (see :mod:`sketchpatch.app.methods`).
 
     Args:
         module: the method.
         inputs: sketch files (none may be overwritten by its output).
         output_dir: the run folder (created).
         device: ``"auto"``, ``"cpu"`` or ``"gpu"``.
-        precision: ``"auto"``, ``"bf16"`` or ``"32"`` (see :mod:`sketchpatch.precision`).
+        precision: ``"auto"``, ``"bf16"`` or ``"32"`` (see :mod:`sketchpatch.runtime.precision`).
         gif, order_png, truth: extra files (see
             :class:`~sketchpatch.inference.writer.StylizedWriter`).
         exemplar: a styled exemplar image, recorded for the evaluation step.
@@ -158,7 +158,7 @@ def _run(
 ) -> None:
     """Stylize ``files`` with ``module`` on ``device``, each written by ``writer``, then the
     manifest (see :func:`stylize_files`)."""
-    # device=auto asks torch only where a GPU driver is present (sketchpatch.device)
+    # device=auto asks torch only where a GPU driver is present (sketchpatch.runtime.device)
     device_type = resolve_device_type(device)
     accelerator = ("gpu" if device_type == "cuda" else "cpu") if device == "auto" else device
     # ONNX Runtime runs float32 whatever the precision: no autocast to choose

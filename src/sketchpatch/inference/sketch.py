@@ -13,7 +13,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from sketchpatch.preload import preload
+from sketchpatch.imaging.strokes import (
+    adjust_stroke_weight,
+    estimate_stroke_width,
+    iterations_to_match,
+    match_mode,
+    resample,
+    resize_to,
+)
 from sketchpatch.quilting.cleanup import (
     CLEAN_PAPER,
     SCIPY_MODULES,
@@ -39,14 +46,7 @@ from sketchpatch.quilting.quilt import (
     Translator,
     quilt,
 )
-from sketchpatch.strokes import (
-    adjust_stroke_weight,
-    estimate_stroke_width,
-    iterations_to_match,
-    match_mode,
-    resample,
-    resize_to,
-)
+from sketchpatch.runtime.preload import preload
 
 logger = logging.getLogger(__name__)
 
@@ -78,7 +78,7 @@ class QuiltSettings:
             ``"morphology"`` (dilate / erode), ``"scale"`` (resample the sketch by
             ``training / sketch`` width, stylize, resample back to the input's size),
             ``"auto"`` (morphology for width ratios in [0.67, 1.5], scale outside:
-            :func:`sketchpatch.strokes.match_mode`); or an int of dilation (> 0) /
+            :func:`sketchpatch.imaging.strokes.match_mode`); or an int of dilation (> 0) /
             erosion (< 0) iterations, 0 for none.
         seed_orientation: paste an exemplar sub-patch into each root's empty area.
         crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.

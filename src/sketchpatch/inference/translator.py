@@ -2,7 +2,7 @@
 
 Backends: eager PyTorch (optionally under autocast, channels-last), ``torch.compile``'d
 with frozen weights, run in a few fixed batch sizes, and an AOTInductor package built once per
-weights and machine (:mod:`sketchpatch.aot_backend`). Every backend translates each sample
+weights and machine (:mod:`sketchpatch.runtime.aot_backend`). Every backend translates each sample
 independently of its batch mates, so quilting gives the same result whatever the batching.
 """
 
@@ -20,8 +20,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from sketchpatch.imaging.ink import from_net, to_net
 from sketchpatch.inference.backend_choice import TORCH_BACKENDS
-from sketchpatch.ink import from_net, to_net
 from sketchpatch.quilting.quilt import Translator
 
 logger = logging.getLogger(__name__)
@@ -114,11 +114,12 @@ def torch_translator(
         backend: ``"eager"``, ``"compile"`` (as ``compile=True``) or ``"aot"``: an
             AOTInductor package of the generator, built once per weights and machine into
             ``aot_cache`` and loaded in well under a second later
-            (:mod:`sketchpatch.aot_backend`; eager with a warning where it cannot be built).
+            (:mod:`sketchpatch.runtime.aot_backend`; eager with a warning where it cannot be
+            built).
             Its dtype is ``autocast_dtype``, else that of an autocast active at this call
             (a Trainer's bf16-mixed), else float32. ``None``: from ``compile``.
         aot_cache: the packages' folder (``None``: the user cache, see
-            :func:`sketchpatch.aot_backend.user_cache_dir`).
+            :func:`sketchpatch.runtime.aot_backend.user_cache_dir`).
         aot_key: readable prefix of the package file name (e.g. the checkpoint's stem).
         patch_size: the patch side ``p`` (the AOT package is built for ``(C, p, p)``).
 
@@ -146,7 +147,7 @@ def torch_translator(
     else:
         run_dtype = autocast_dtype or torch.float32
     if backend == "aot":
-        from sketchpatch.aot_backend import load_or_build, user_cache_dir
+        from sketchpatch.runtime.aot_backend import load_or_build, user_cache_dir
 
         dtype = run_dtype
         channels = next(m for m in generator.modules() if isinstance(m, nn.Conv2d)).in_channels

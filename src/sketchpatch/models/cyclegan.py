@@ -22,7 +22,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from sketchpatch.ink import to_net
+from sketchpatch.imaging.ink import to_net
 from sketchpatch.models.base import PatchGANModule
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
 from sketchpatch.models.image_pool import ImagePool

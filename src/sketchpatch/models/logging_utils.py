@@ -5,8 +5,8 @@ from __future__ import annotations
 import lightning as L
 import torch
 
-from sketchpatch.ink import from_net
-from sketchpatch.viz import make_grid
+from sketchpatch.imaging.ink import from_net
+from sketchpatch.imaging.viz import make_grid
 
 
 def log_image_rows(

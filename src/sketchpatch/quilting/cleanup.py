@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.imaging.ink import INK_THRESHOLD
 
 # Output ink fainter than this, where the plain input is paper, becomes paper (the faint grey
 # a generator leaves in empty parts of a patch; 0 turns the clean-up off).

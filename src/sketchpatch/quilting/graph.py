@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sketchpatch.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.grid import Patch, PatchGrid
 
 if TYPE_CHECKING:

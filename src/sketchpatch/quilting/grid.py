@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sketchpatch.ink import INK_THRESHOLD, ink_bbox
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox
 
 # Paper, Sec. 3.3 "Inference time": patch size p = 64 and overlap extent o = 16 (stride 48).
 PATCH_SIZE = 64

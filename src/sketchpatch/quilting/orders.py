@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sketchpatch.ink import INK_THRESHOLD
+from sketchpatch.imaging.ink import INK_THRESHOLD
 from sketchpatch.quilting.graph import (
     OverlapGraph,
     components,

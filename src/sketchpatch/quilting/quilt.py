@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sketchpatch.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.imaging.ink import INK_THRESHOLD, ink_mask
 from sketchpatch.quilting.cleanup import drop_islands
 from sketchpatch.quilting.grid import Patch, PatchGrid
 from sketchpatch.quilting.orders import Traversal

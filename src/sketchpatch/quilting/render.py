@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from sketchpatch.ink import to_paper
+from sketchpatch.imaging.ink import to_paper
 from sketchpatch.quilting.grid import PatchGrid
 from sketchpatch.quilting.orders import Traversal
 

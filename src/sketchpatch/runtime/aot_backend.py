@@ -33,8 +33,8 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from sketchpatch import cache_dirs
-from sketchpatch.cpuinfo import cpu_flags
+from sketchpatch.runtime import cache_dirs
+from sketchpatch.runtime.cpuinfo import cpu_flags
 
 logger = logging.getLogger(__name__)
 

@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 
 CACHE_ENV = "SKETCHPATCH_CACHE"
-PACKAGE_DIR = Path(__file__).resolve().parent  # the installed sketchpatch package
+PACKAGE_DIR = Path(__file__).resolve().parents[1]  # the installed sketchpatch package
 
 
 def user_cache_dir(kind: str) -> Path:

@@ -9,7 +9,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 # absolute, so console scripts and in-process calls find it too (conf/ is no module)
-CONFIG_DIR = str(Path(__file__).resolve().parent / "conf")
+CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def to_container(node: Any) -> Any:

@@ -1,8 +1,8 @@
 """What ``/proc/cpuinfo`` says about this CPU, read without torch.
 
-The one reader of that file: the precision choice (:mod:`sketchpatch.precision`: native bf16
-instructions), the AOT package key (:mod:`sketchpatch.aot_backend`) and the machine records
-of the benchmarks (:mod:`sketchpatch.perf`) all ask here.
+The one reader of that file: the precision choice (:mod:`sketchpatch.runtime.precision`:
+native bf16 instructions), the AOT package key (:mod:`sketchpatch.runtime.aot_backend`) and the
+machine records of the benchmarks (:mod:`sketchpatch.runtime.perf`) all ask here.
 """
 
 from __future__ import annotations

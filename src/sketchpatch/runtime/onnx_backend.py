@@ -6,17 +6,17 @@ metadata as JSON, the orientation seed patch, the parameter and FLOP counts) in 
 ``metadata_props``, so a process that finds one runs with ``onnxruntime`` alone.
 
 The graph maps ink to ink: ``(N, C, p, p)`` float32 in [0, 1] (ink = 1) in, the same out
-(the [-1, 1] network range is converted inside, as :mod:`sketchpatch.ink` does), float32
+(the [-1, 1] network range is converted inside, as :mod:`sketchpatch.imaging.ink` does), float32
 throughout (opset 17, a dynamic batch dimension).
 
 One file per checkpoint, named after a hash of the checkpoint file's bytes (so a changed
 checkpoint gets a new file and a stale one is never used) and built once, with torch and the
 ``onnx`` package: into ``.sketchpatch-onnx/`` beside the checkpoint when that folder is
-writable, else into the user cache (:mod:`sketchpatch.cache_dirs`). ``<stem>.onnx`` right
+writable, else into the user cache (:mod:`sketchpatch.runtime.cache_dirs`). ``<stem>.onnx`` right
 beside ``<stem>.ckpt`` is used too when it records the same hash: how the shipped models
 come with theirs (:func:`export_checkpoint_onnx`).
 
-An int8 variant (``precision="int8"``, :mod:`sketchpatch.onnx_int8`) is quantized from the
+An int8 variant (``precision="int8"``, :mod:`sketchpatch.runtime.onnx_int8`) is quantized from the
 float32 file once and cached the same way, as ``<stem>.int8.onnx`` beside the checkpoint or
 ``<stem>-<hash>-r<recipe>-int8.onnx`` in the cache folders.
 """
@@ -37,11 +37,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sketchpatch import cache_dirs
 from sketchpatch.models.checkpoint import CheckpointError
+from sketchpatch.runtime import cache_dirs
 
 # "int8" for a quantized file (absent: float32), and the weight format of an int8 file
-from sketchpatch.onnx_int8 import FORMAT_KEY, INT8_FORMAT, PRECISION_KEY
+from sketchpatch.runtime.onnx_int8 import FORMAT_KEY, INT8_FORMAT, PRECISION_KEY
 
 if TYPE_CHECKING:
     from torch import nn
@@ -109,7 +109,7 @@ class OnnxModel:
         parameters: the generator's parameter count.
         flops_per_patch: forward FLOPs of one patch (2 per multiply-add).
         path: the file, or None for an in-memory export.
-        precision: ``"32"`` or ``"int8"`` (a quantized file, :mod:`sketchpatch.onnx_int8`).
+        precision: ``"32"`` or ``"int8"`` (a quantized file, :mod:`sketchpatch.runtime.onnx_int8`).
     """
 
     session: Any
@@ -278,12 +278,12 @@ def load_or_export(
 
 
 def int8_bytes(model: OnnxModel) -> bytes:
-    """The serialized int8 model of an opened float32 one (:mod:`sketchpatch.onnx_int8`).
+    """The serialized int8 model of an opened float32 one (:mod:`sketchpatch.runtime.onnx_int8`).
 
     Raises:
         OnnxExportError: quantization failed, or ``model`` has no file to quantize.
     """
-    from sketchpatch.onnx_int8 import QuantizeError, quantize_bytes
+    from sketchpatch.runtime.onnx_int8 import QuantizeError, quantize_bytes
 
     if model.path is None:
         raise OnnxExportError("an in-memory ONNX model: quantize its bytes with quantize_bytes")
@@ -317,8 +317,8 @@ def onnx_bytes(
 
     import torch
 
-    from sketchpatch.ink import from_net, to_net
-    from sketchpatch.perf import model_flops
+    from sketchpatch.imaging.ink import from_net, to_net
+    from sketchpatch.runtime.perf import model_flops
 
     try:
         import onnx
@@ -408,8 +408,8 @@ def store_float16_where_exact(model: Any) -> int:
 
 
 def _write_atomic(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through :func:`sketchpatch.stages.cache.atomic_path`."""
-    from sketchpatch.stages.cache import atomic_path
+    """Write ``data`` to ``path`` through :func:`sketchpatch.runtime.files.atomic_path`."""
+    from sketchpatch.runtime.files import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)

@@ -4,7 +4,7 @@ On a CPU with int8 dot-product instructions (AVX-512 VNNI, AVX-VNNI, AMX int8) O
 quantized convolutions run about twice as fast as its float32 ones, as fast as torch's bf16
 autocast on an AMX CPU, and a process that uses them still never imports torch
 (``experiments/speed/int8_onnx``). The file is the float32 export of
-:mod:`sketchpatch.onnx_backend` with static int8 quantization (ONNX Runtime's
+:mod:`sketchpatch.runtime.onnx_backend` with static int8 quantization (ONNX Runtime's
 ``quantize_static``: the convolutions only, per-channel 7-bit weights in int8, uint8
 activations, MinMax ranges; the residual additions and normalizations stay float32): its
 activation ranges are calibrated on the hybrids the float32 model itself translates while
@@ -53,9 +53,10 @@ class QuantizeError(RuntimeError):
 
 
 def calibration_hybrids(model: Any) -> np.ndarray:
-    """The hybrids ``model`` (an opened float32 :class:`~sketchpatch.onnx_backend.OnnxModel`)
-    translates while stylizing the calibration sheet (BFS, default
-    settings): ``(N, C, p, p)`` float32 ink in [0, 1], N a multiple of the calibration batch."""
+    """The hybrids ``model`` (an opened float32
+    :class:`~sketchpatch.runtime.onnx_backend.OnnxModel`) translates while stylizing the
+    calibration sheet (BFS, default settings): ``(N, C, p, p)`` float32 ink in [0, 1], N a
+    multiple of the calibration batch."""
     from sketchpatch.data.procedural.library import plain_exemplar
     from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 

@@ -25,9 +25,9 @@ from typing import Any, Literal
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
-from sketchpatch.cpuinfo import cpu_flags as cpu_flag_set
-from sketchpatch.cpuinfo import cpu_model, isa_class
-from sketchpatch.precision import bf16_support
+from sketchpatch.runtime.cpuinfo import cpu_flags as cpu_flag_set
+from sketchpatch.runtime.cpuinfo import cpu_model, isa_class
+from sketchpatch.runtime.precision import bf16_support
 
 PeakKind = Literal["matmul", "conv"]
 
@@ -161,8 +161,8 @@ def measure_peak(
             256 -> 256 channels at ``size`` x ``size``, default 16, ``batch`` default 64;
             channels-last for bf16).
         dtype: ``torch.float32`` or ``torch.bfloat16``. bf16 is measured only where it is
-            native (:func:`sketchpatch.precision.bf16_support`); elsewhere ``gflops`` is None
-            and ``reason`` says why.
+            native (:func:`sketchpatch.runtime.precision.bf16_support`); elsewhere ``gflops`` is
+            None and ``reason`` says why.
         threads: torch intra-op threads for the measurement (restored afterwards; CPU only).
         seconds: total timed time, split over ``repeats``; each repeat runs whole calls
             until its share is spent (at least one call).

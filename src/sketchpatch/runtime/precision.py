@@ -19,7 +19,7 @@ import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from sketchpatch import cpuinfo
+from sketchpatch.runtime import cpuinfo
 
 if TYPE_CHECKING:
     import torch
@@ -32,7 +32,8 @@ INFERENCE_PRECISIONS = ("auto", "bf16", "32")
 TRAINER_BF16, TRAINER_FP32 = "bf16-mixed", "32-true"
 CPU_BF16_ENV = "SKETCHPATCH_CPU_BF16"
 CPU_INT8_ENV = "SKETCHPATCH_CPU_INT8"
-# stylize's precisions: int8 runs an ST model quantized for ONNX Runtime (sketchpatch.onnx_int8)
+# stylize's precisions: int8 runs an ST model quantized for ONNX Runtime
+# (sketchpatch.runtime.onnx_int8)
 STYLIZE_PRECISIONS = (*INFERENCE_PRECISIONS, "int8")
 
 
@@ -45,7 +46,8 @@ class Support:
 
 
 def _cpu_flags() -> set[str] | None:
-    """The CPU feature flags (:func:`sketchpatch.cpuinfo.cpu_flags`), None where unreadable."""
+    """The CPU feature flags (:func:`sketchpatch.runtime.cpuinfo.cpu_flags`), None where
+    unreadable."""
     return cpuinfo.cpu_flags()
 
 

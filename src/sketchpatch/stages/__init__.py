@@ -4,5 +4,6 @@
 * :mod:`~sketchpatch.stages.width`: stroke width of the styled exemplars;
 * :mod:`~sketchpatch.stages.pairing`: patch CycleGAN and generated plain partners for an
   unpaired style (paper Sec. 3.6);
-* :mod:`~sketchpatch.stages.cache`: the one cache helper (stage key, atomic write, done marker).
+* :mod:`~sketchpatch.stages.cache`: the one cache helper (stage key, done marker; the atomic
+  writes are :mod:`sketchpatch.runtime.files`).
 """

@@ -29,17 +29,18 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.centerline import pair_glyphs
 from sketchpatch.data.io import DEFAULT_MAX_PIXELS
 from sketchpatch.data.mining import MiningConfig
-from sketchpatch.data.orientation import augmentation_for, measured_orientation
 from sketchpatch.data.plain_domain import build_plain_domain, close_radius, target_stroke_width
 from sketchpatch.data.style_source import StyleSource
-from sketchpatch.ink import from_uint8, to_uint8
-from sketchpatch.stages.cache import content_key, save_npy, write_json
+from sketchpatch.imaging.ink import from_uint8, to_uint8
+from sketchpatch.runtime.config_utils import file_tag, to_container
+from sketchpatch.runtime.files import save_npy, write_json
+from sketchpatch.stages.cache import content_key
 from sketchpatch.stages.mining import mine_paired
 from sketchpatch.stages.width import styled_width_cached
+from sketchpatch.training.orientation import augmentation_for, measured_orientation
 
 logger = logging.getLogger(__name__)
 
@@ -164,7 +165,7 @@ def pair_by_centre_line(
         cache_dir: cache folder of every stage.
         output_dir: the run folder (``centerline/pairing.json``).
         channels, max_pixels: how the plain domain's images are read.
-        orientation: the style's (:mod:`sketchpatch.data.orientation`); ``auto`` measures it
+        orientation: the style's (:mod:`sketchpatch.training.orientation`); ``auto`` measures it
             on the centre-line pairs, and ``fixed`` mines them with the half turn only.
 
     Returns:

@@ -20,11 +20,11 @@ import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
 from sketchpatch.models.schedule import schedule_warning
+from sketchpatch.runtime.config_utils import file_tag, to_container
 from sketchpatch.stages.cache import clear_done, mark_done, read_done, stage_key
-from sketchpatch.training import build_trainer
+from sketchpatch.training.trainer import build_trainer
 
 logger = logging.getLogger(__name__)
 
@@ -185,7 +185,7 @@ def train_cyclegan(
         {
             "callbacks": {
                 "last_checkpoint": {
-                    "_target_": "sketchpatch.callbacks.LastCheckpoint",
+                    "_target_": "sketchpatch.training.callbacks.LastCheckpoint",
                     "dirpath": str(folder),
                     "every_n_steps": stage.checkpoint_every_n_steps,
                 }

@@ -16,8 +16,9 @@ import numpy as np
 
 from sketchpatch.data.mining import MiningConfig, load_patches, mine_exemplars
 from sketchpatch.data.style_source import StyleSource
-from sketchpatch.stages.cache import content_key, save_npy
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.imaging.strokes import estimate_stroke_width
+from sketchpatch.runtime.files import save_npy
+from sketchpatch.stages.cache import content_key
 
 logger = logging.getLogger(__name__)
 

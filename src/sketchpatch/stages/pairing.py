@@ -29,7 +29,6 @@ from omegaconf import DictConfig
 from PIL import Image
 from tqdm.auto import tqdm
 
-from sketchpatch.config_utils import file_tag, to_container
 from sketchpatch.data.io import DEFAULT_MAX_PIXELS
 from sketchpatch.data.mining import MiningConfig, load_patches
 from sketchpatch.data.plain_domain import (
@@ -39,16 +38,18 @@ from sketchpatch.data.plain_domain import (
     target_stroke_width,
 )
 from sketchpatch.data.style_source import StyleSource
-from sketchpatch.ink import from_net, from_uint8, to_net, to_uint8
+from sketchpatch.imaging.ink import from_net, from_uint8, to_net, to_uint8
+from sketchpatch.imaging.strokes import estimate_stroke_width
+from sketchpatch.imaging.viz import make_grid
 from sketchpatch.models.checkpoint import load_generator
-from sketchpatch.precision import inference_precision
-from sketchpatch.stages.cache import save_npy, stage_key, write_json
+from sketchpatch.runtime.config_utils import file_tag, to_container
+from sketchpatch.runtime.files import save_npy, write_json
+from sketchpatch.runtime.precision import inference_precision
+from sketchpatch.stages.cache import stage_key
 from sketchpatch.stages.centerline import pair_by_centre_line_from_config
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain
 from sketchpatch.stages.width import styled_width_cached
-from sketchpatch.strokes import estimate_stroke_width
-from sketchpatch.viz import make_grid
 
 logger = logging.getLogger(__name__)
 

@@ -14,7 +14,8 @@ import numpy as np
 
 from sketchpatch.data.mining import MiningConfig
 from sketchpatch.data.plain_domain import styled_stroke_width
-from sketchpatch.stages.cache import content_key, write_json
+from sketchpatch.runtime.files import write_json
+from sketchpatch.stages.cache import content_key
 
 logger = logging.getLogger(__name__)
 

@@ -10,10 +10,10 @@ import hydra
 import lightning as L
 from omegaconf import DictConfig, open_dict
 
-from sketchpatch.data.orientation import augmentation_for, measured_orientation
 from sketchpatch.data.style_source import StyleSource
 from sketchpatch.models.checkpoint import CheckpointError, read_checkpoint
-from sketchpatch.precision import trainer_precision
+from sketchpatch.runtime.precision import trainer_precision
+from sketchpatch.training.orientation import augmentation_for, measured_orientation
 
 logger = logging.getLogger(__name__)
 
@@ -123,8 +123,8 @@ def fit_augmentation_to_style(
     cfg: DictConfig, exemplars: StyleSource | None = None, orientation: str | None = None
 ) -> None:
     """Set ``data.mining.rotation_step`` and ``data.hybrid.flip`` for ``style.orientation``
-    (:func:`sketchpatch.data.orientation.augmentation_for`; ``auto``:
-    :func:`~sketchpatch.data.orientation.measured_orientation` of ``exemplars``), in place,
+    (:func:`sketchpatch.training.orientation.augmentation_for`; ``auto``:
+    :func:`~sketchpatch.training.orientation.measured_orientation` of ``exemplars``), in place,
     logging the choice. ``orientation``: one already decided (e.g. measured on centre-line
     pairs), instead of ``style.orientation``."""
     orientation = orientation or str(cfg.style.get("orientation", "auto"))

@@ -8,7 +8,7 @@ version by a deterministic geometric construction on its centre line, so that
 * the ground truth of any test sketch is ``apply_style(sketch, style)``.
 
 Modules: :mod:`.render` (analytic capsule rasterisation), :mod:`.glyphs` (monoline glyphs),
-:mod:`.library` (the stroke library, plain exemplars), :mod:`.centreline` and
+:mod:`.library` (the stroke library, plain exemplars), :mod:`.centerline` and
 :mod:`.positions` (the centre line of a drawing and positions along it), :mod:`.styles`
 (the styles), :mod:`.samples` (bundled demo sketches).
 """

@@ -9,7 +9,7 @@ import math
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from sketchpatch.data.procedural.centreline import centreline
+from sketchpatch.data.procedural.centerline import centreline
 from sketchpatch.data.procedural.positions import resample
 from sketchpatch.data.procedural.render import Polyline, render_lines
 

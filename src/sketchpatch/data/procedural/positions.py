@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from sketchpatch.data.procedural.centreline import Centreline
+from sketchpatch.data.procedural.centerline import Centreline
 from sketchpatch.data.procedural.render import Polyline
 
 

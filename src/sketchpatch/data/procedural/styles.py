@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from sketchpatch.data.procedural.centreline import Centreline, centreline
+from sketchpatch.data.procedural.centerline import Centreline, centreline
 from sketchpatch.data.procedural.library import plain_exemplar
 from sketchpatch.data.procedural.positions import resample, spread
 from sketchpatch.data.procedural.render import (
@@ -18,7 +18,7 @@ from sketchpatch.data.procedural.render import (
     ramp,
     render_lines,
 )
-from sketchpatch.strokes import estimate_stroke_width
+from sketchpatch.imaging.strokes import estimate_stroke_width
 
 STYLE_NAMES = ("hatched", "beads", "double", "barbed")
 
