@@ -1,5 +1,11 @@
-"""The code base's shape: no import cycles, entry points imported by nothing, one place for
-each default, stylize's help listing only what stylization reads."""
+"""The code base's shape: the layer order of docs/architecture.md, no import cycles (module
+or package), entry points imported by nothing, one place for each default, stylize's help
+listing only what stylization reads.
+
+Every import statement counts, wherever it stands in a file: at module level, inside a
+function (deferred for start-up time, it is still a dependency when the function runs) and
+under ``TYPE_CHECKING`` (a reader of the annotation needs the other package too). Imports by
+name at run time (``importlib``, ``preload``, ``_target_`` strings in ``conf/``) do not."""
 
 from __future__ import annotations
 
@@ -21,6 +27,33 @@ ENTRY_POINTS = {
     for name in ("train", "stylize", "evaluate", "train_baseline", "web.__main__")
 }
 TESTS = Path(__file__).resolve().parent
+
+# The package's layers, top to bottom (docs/architecture.md, "Layers"): a package imports
+# only packages of the layers below its own, none of its own layer or above. The root's
+# modules count as one package each (api); the entry points sit above every layer.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("app", "web"),  # the command line's contract, config checks, methods; the web demo
+    ("api",),  # Stylizer, the Python API
+    ("baselines",),  # the methods the paper compares with, and their training
+    ("inference", "stages"),  # the stylization engine; the stages before ST training
+    ("training",),  # Lightning Trainer wiring, callbacks, orientation augmentation
+    ("runtime",),  # backends, precision, CPU facts, caches, atomic files, config helpers
+    ("models", "evaluation"),  # LightningModules, checkpoints; metrics and reports
+    ("quilting", "data"),  # numpy quilting; image I/O, exemplars, mining, datasets
+    ("nn", "imaging", "assets"),  # plain nn.Modules; ink helpers; shipped files
+)
+ROOT_MODULES = {"__init__", "api", "train", "stylize", "evaluate", "train_baseline"}
+
+# The upward imports that stay, as (importing module, imported module). The test fails when
+# any other appears, and when one of these is gone (then delete it here).
+ALLOWED_UPWARD = {
+    # int8 calibration: the float32 ONNX model stylizes a procedural stroke sheet with the
+    # quilting engine itself and records the hybrids it translates (calibration_hybrids,
+    # imported inside it, run only when an int8 file is built). Giving the engine to the
+    # quantizer as an argument would thread it through every caller of onnx_backend's int8
+    # loading; the int8 files are a runtime cache, so the backend stays in runtime.
+    ("sketchpatch.runtime.onnx_int8", "sketchpatch.inference.sketch"),
+}
 
 
 def _module_name(path: Path) -> str:
@@ -67,6 +100,82 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
         if node not in state and (cycle := visit(node)):
             return cycle
     return None
+
+
+def package_of(module: str) -> str | None:
+    """The package a module belongs to for the layer order: ``sketchpatch.data.io`` -> ``data``,
+    a root module is its own (``sketchpatch.api`` -> ``api``); None for the package root."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else None
+
+
+def layer_of(package: str) -> int:
+    """Index of ``package``'s layer in :data:`LAYERS` (0 = top)."""
+    return next(i for i, layer in enumerate(LAYERS) if package in layer)
+
+
+def cross_package_imports(graph: dict[str, set[str]]) -> set[tuple[str, str]]:
+    """``(importer, imported)`` module pairs of ``graph`` in two different packages, entry
+    points left out (they may import anything and are imported by nothing)."""
+    pairs = set()
+    for module, deps in graph.items():
+        if module in ENTRY_POINTS or package_of(module) is None:
+            continue
+        for dep in deps:
+            if package_of(dep) not in (None, package_of(module)):
+                pairs.add((module, dep))
+    return pairs
+
+
+def upward_imports(graph: dict[str, set[str]]) -> set[tuple[str, str]]:
+    """The cross-package imports of ``graph`` into the importer's own layer or above."""
+    return {
+        (a, b)
+        for a, b in cross_package_imports(graph)
+        if layer_of(package_of(b)) <= layer_of(package_of(a))
+    }
+
+
+def package_graph(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    """Package -> the packages it imports, the allowed upward imports left out."""
+    packages: dict[str, set[str]] = {p: set() for layer in LAYERS for p in layer}
+    for a, b in cross_package_imports(graph) - ALLOWED_UPWARD:
+        packages[package_of(a)].add(package_of(b))
+    return packages
+
+
+def test_package_root_holds_the_api_and_the_entry_points_only():
+    assert {p.stem for p in (SRC / PACKAGE).glob("*.py")} <= ROOT_MODULES
+
+
+def test_every_package_has_one_layer():
+    listed = [p for layer in LAYERS for p in layer]
+    assert len(listed) == len(set(listed))
+    packages = {package_of(m) for m in import_graph()} - {None}
+    packages -= {m.split(".")[1] for m in ENTRY_POINTS if m.count(".") == 1}
+    assert packages == set(listed), "place each package in LAYERS (and docs/architecture.md)"
+
+
+def test_no_package_imports_its_own_layer_or_above():
+    found = upward_imports(import_graph())
+    assert found - ALLOWED_UPWARD == set(), "an import against the layer order"
+    assert ALLOWED_UPWARD - found == set(), "gone: remove it from ALLOWED_UPWARD"
+
+
+def test_no_package_cycles():
+    assert find_cycle(package_graph(import_graph())) is None
+
+
+def test_layer_check_finds_an_upward_import():
+    graph = {
+        "sketchpatch.data.io": {"sketchpatch.imaging.ink", "sketchpatch.inference.sketch"},
+        "sketchpatch.quilting.grid": {"sketchpatch.data.io"},  # same layer
+        "sketchpatch.inference.sketch": {"sketchpatch.data.io"},
+    }
+    assert upward_imports(graph) == {
+        ("sketchpatch.data.io", "sketchpatch.inference.sketch"),
+        ("sketchpatch.quilting.grid", "sketchpatch.data.io"),
+    }
 
 
 def test_no_import_cycles():

@@ -198,7 +198,7 @@ class Stylizer:
             if str(device) != "auto" and device_type(device) != "cpu":
                 raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
             if onnx_model is None:  # a generator given here: exported in memory
-                from sketchpatch.app.config_check import require_onnxruntime
+                from sketchpatch.inference.backend_choice import require_onnxruntime
                 from sketchpatch.runtime.onnx_backend import onnx_bytes, open_onnx
 
                 require_onnxruntime()
@@ -269,7 +269,7 @@ class Stylizer:
         wanted = str(precision if precision is not None else (run_precision or "auto"))
         _check_int8_backend(wanted, backend)
         if backend == "onnx":
-            from sketchpatch.app.config_check import require_onnxruntime
+            from sketchpatch.inference.backend_choice import require_onnxruntime
 
             require_onnxruntime()
             model = load_onnx(path, precision=onnx_precision(wanted))

@@ -17,6 +17,7 @@ import torch
 from omegaconf import DictConfig
 
 from sketchpatch.app.cli import command, exit_on_user_error
+from sketchpatch.app.methods import st
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
 from sketchpatch.data.style_source import load_exemplars
@@ -93,7 +94,8 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     }
     if trainer.is_global_zero and cfg.get("preview", {}).get("enabled", False):
         result["preview"] = preview_samples(
-            checkpoint,
+            # eager: an AOT package (about a minute to build) never pays off for a few samples
+            lambda settings: st(checkpoint, settings, backend="eager"),
             output_dir / "preview",
             order=str(cfg.order.name),
             seed=int(cfg.order.seed),

@@ -14,6 +14,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.inference.backend_choice import require_onnxruntime
+from sketchpatch.runtime.config_utils import ConfigError
 from sketchpatch.runtime.precision import INFERENCE_PRECISIONS, STYLIZE_PRECISIONS
 
 # Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.runtime.precision)
@@ -32,10 +34,6 @@ TRAINER_PRECISIONS = (
     "transformer-engine",
     "transformer-engine-float16",
 )
-
-
-class ConfigError(ValueError):
-    """A config value of the wrong type or out of range (one-line message)."""
 
 
 @dataclass(frozen=True)
@@ -252,18 +250,6 @@ def check_config(cfg: DictConfig, extra: dict[str, Rule] | None = None) -> None:
                 shown = str(value).lower()
             raise ConfigError(f"{key}={shown}: {rule.describe()}")
     _check_relations(cfg)
-
-
-def require_onnxruntime() -> None:
-    """Raise :class:`ConfigError` (one line) where ``onnxruntime`` cannot be imported: what
-    ``backend=onnx`` says then."""
-    from sketchpatch.inference.backend_choice import onnxruntime_available
-
-    if not onnxruntime_available():
-        raise ConfigError(
-            "backend=onnx: onnxruntime is not installed (pip install onnxruntime, or choose "
-            "backend=auto or eager)"
-        )
 
 
 def _check_onnx_backend(cfg: DictConfig) -> None:

@@ -56,6 +56,18 @@ def onnxruntime_available() -> bool:
         return False
 
 
+def require_onnxruntime() -> None:
+    """Raise :class:`~sketchpatch.runtime.config_utils.ConfigError` (one line) where
+    ``onnxruntime`` cannot be imported: what ``backend=onnx`` says then."""
+    from sketchpatch.runtime.config_utils import ConfigError  # omegaconf only when raised
+
+    if not onnxruntime_available():
+        raise ConfigError(
+            "backend=onnx: onnxruntime is not installed (pip install onnxruntime, or choose "
+            "backend=auto or eager)"
+        )
+
+
 @dataclass(frozen=True)
 class BackendChoice:
     """``backend``: ``"onnx"`` or ``"torch"`` (eager or AOT, as before); ``reason``: why."""

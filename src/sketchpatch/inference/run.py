@@ -17,12 +17,11 @@ import contextlib
 import logging
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from sketchpatch.app.methods import st
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.inference.predict import StylizeMethod, lightning_module
@@ -239,7 +238,7 @@ def _trainer_predict(
 
 
 def preview_samples(
-    checkpoint: str | Path,
+    method: Callable[[QuiltSettings], StylizeMethod],
     output_dir: Path,
     order: str = "bfs",
     seed: int = 0,
@@ -250,6 +249,11 @@ def preview_samples(
 
     Writes the samples to ``output_dir/inputs`` and their stylizations, order pictures and
     ground truths (``gif``: GIFs too) to ``output_dir``; returns the manifest.
+
+    Args:
+        method: the ST method of the checkpoint for the given settings (the training run
+            passes :func:`sketchpatch.app.methods.st` of it, which sits above this package).
+        output_dir, order, seed, gif, precision: see above; ``precision`` is the run's.
     """
     inputs_dir = output_dir / "inputs"
     paths = []
@@ -258,8 +262,7 @@ def preview_samples(
         io.write_ink(paths[-1], ink)
     settings = QuiltSettings(order=order, seed=seed, record_frames=gif)
     return stylize_files(
-        # eager: an AOT package (about a minute to build) never pays off for a few samples
-        st(checkpoint, settings, backend="eager"),
+        method(settings),
         paths,
         output_dir,
         precision=precision,

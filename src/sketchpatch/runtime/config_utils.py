@@ -1,5 +1,5 @@
 """Small helpers shared by the Hydra entry points and stages: where the configs live, plain
-containers from config nodes, file-name-safe tags."""
+containers from config nodes, file-name-safe tags, the error of a bad config value."""
 
 from __future__ import annotations
 
@@ -10,6 +10,10 @@ from omegaconf import DictConfig, OmegaConf
 
 # absolute, so console scripts and in-process calls find it too (conf/ is no module)
 CONFIG_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+class ConfigError(ValueError):
+    """A config value of the wrong type or out of range (one-line message)."""
 
 
 def to_container(node: Any) -> Any:

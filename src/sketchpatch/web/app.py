@@ -53,13 +53,13 @@ import numpy as np
 import torch
 from PIL import Image
 
-from sketchpatch.app.methods import load_st_generator
 from sketchpatch.assets import CHECKPOINT_DIR, shipped_styles
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.svg import SVGUnavailable, ink_to_svg, require_vtracer
 from sketchpatch.inference.translator import torch_translator
+from sketchpatch.models.checkpoint import load_st_generator
 from sketchpatch.quilting.orders import ORDERS
 from sketchpatch.quilting.render import order_image, save_gif
 
