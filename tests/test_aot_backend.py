@@ -86,7 +86,7 @@ def test_falls_back_to_eager_with_a_warning(tmp_path, monkeypatch, caplog, failu
             raise RuntimeError("cannot export")
 
         monkeypatch.setattr(aot_backend, "build_package", fail)
-    with caplog.at_level(logging.WARNING, logger="sketchpatch.aot_backend"):
+    with caplog.at_level(logging.WARNING, logger="sketchpatch.runtime.aot_backend"):
         forward = aot_backend.load_or_build(
             gen, key="st", cache_dir=tmp_path, sample_shape=SHAPE, max_batch=8
         )
@@ -181,7 +181,7 @@ def test_corrupt_package_is_rebuilt_with_a_warning(built, tmp_path, caplog, monk
 
     monkeypatch.setattr(aot_backend, "build_package", build_again)
     gen = _tiny()
-    with caplog.at_level(logging.WARNING, logger="sketchpatch.aot_backend"):
+    with caplog.at_level(logging.WARNING, logger="sketchpatch.runtime.aot_backend"):
         forward = aot_backend.load_or_build(
             gen, key="st", cache_dir=tmp_path, sample_shape=SHAPE, max_batch=8
         )

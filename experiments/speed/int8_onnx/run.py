@@ -3,7 +3,7 @@
     OMP_NUM_THREADS=1 .venv/bin/python -m experiments.speed.int8_onnx.run [--styles ...]
 
 Per shipped style: the bundled samples (384 px, 6 px strokes) stylized with the float32 ONNX
-file, the int8 one (``precision=int8``, :mod:`sketchpatch.onnx_int8`) and torch under bf16
+file, the int8 one (``precision=int8``, :mod:`sketchpatch.runtime.onnx_int8`) and torch under bf16
 autocast (eager), BFS, default stitching; each scored against the procedural ground truth
 (GT SSIM, style distance to the paired exemplar) and against the float32 output (SSIM);
 ``stylize_ink`` seconds over the six sketches and milliseconds per batch of 64 hybrids.

@@ -3,7 +3,7 @@
     .venv/bin/python -m experiments.speed.peak.run [--runs 3] [--seconds 3] [--threads 2]
         [--recorded experiments/speed/bench/bench.json] [--out-dir experiments/speed/peak]
 
-Measures this machine's achievable GFLOP/s (:func:`sketchpatch.perf.measure_peaks`: fp32 and,
+Measures this machine's achievable GFLOP/s (:func:`sketchpatch.runtime.perf.measure_peaks`: fp32 and,
 where native, bf16, a square GEMM and the generator's residual-block 3x3 convolution),
 ``--runs`` times, and keeps the best run as the peak (every run is in the JSON: the spread).
 With ``--recorded`` it also gives a benchmark report written earlier by
@@ -41,7 +41,7 @@ MACHINES_HEADER = """# Machines the benchmarks ran on
 One row per machine (CPU model, ISA class, torch threads, device), updated by every
 `python -m experiments.speed.bench.run` or `python -m experiments.speed.peak.run` run on
 it (data: `machines.json`). Peaks:
-best GFLOP/s of `sketchpatch.perf.measure_peak` (GEMM 2048^3; 3x3 conv 256->256 channels at
+best GFLOP/s of `sketchpatch.runtime.perf.measure_peak` (GEMM 2048^3; 3x3 conv 256->256 channels at
 16x16, batch 64, channels-last for bf16), `-` where bf16 is not native; each cell: the
 wall-clock figure (in brackets: from CPU time, the idle-machine estimate), `*` marking the one
 the fractions divide by. Headline numbers: patches/s and, in brackets, the fraction of the conv
@@ -51,12 +51,12 @@ peak of the same precision.
 
 # -- peaks ------------------------------------------------------------------------------------
 def measure(settings: dict[str, Any], threads: int | None = None) -> dict[str, Any]:
-    """``settings["runs"]`` passes of :func:`sketchpatch.perf.measure_peaks`; best run counts.
+    """``settings["runs"]`` passes of :func:`sketchpatch.runtime.perf.measure_peaks`; best run counts.
 
     Returns:
         ``{"runs": [per-run {name: result}], "gflops": {name: best or None},
         "spread": {name: [every run's best]}, "gflops_cpu" and "spread_cpu" (the same from
-        CPU time: the idle-machine estimate, see :func:`sketchpatch.perf.measure_peak`),
+        CPU time: the idle-machine estimate, see :func:`sketchpatch.runtime.perf.measure_peak`),
         "reason": {name: why None}, "threads", "settings"}``.
     """
     settings = dict(settings)
