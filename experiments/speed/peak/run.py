@@ -3,7 +3,8 @@
     .venv/bin/python -m experiments.speed.peak.run [--runs 3] [--seconds 3] [--threads 2]
         [--recorded experiments/speed/bench/bench.json] [--out-dir experiments/speed/peak]
 
-Measures this machine's achievable GFLOP/s (:func:`sketchpatch.runtime.perf.measure_peaks`: fp32 and,
+Measures this machine's achievable GFLOP/s
+(:func:`sketchpatch.runtime.perf.measure_peaks`: fp32 and,
 where native, bf16, a square GEMM and the generator's residual-block 3x3 convolution),
 ``--runs`` times, and keeps the best run as the peak (every run is in the JSON: the spread).
 With ``--recorded`` it also gives a benchmark report written earlier by
@@ -51,7 +52,8 @@ peak of the same precision.
 
 # -- peaks ------------------------------------------------------------------------------------
 def measure(settings: dict[str, Any], threads: int | None = None) -> dict[str, Any]:
-    """``settings["runs"]`` passes of :func:`sketchpatch.runtime.perf.measure_peaks`; best run counts.
+    """``settings["runs"]`` passes of :func:`sketchpatch.runtime.perf.measure_peaks`; the best
+    run counts.
 
     Returns:
         ``{"runs": [per-run {name: result}], "gflops": {name: best or None},

@@ -40,7 +40,7 @@ logger = logging.getLogger(__name__)
 CALIBRATION_SIZE = 512  # px side of the calibration sheet
 CALIBRATION_BATCH = 32
 CALIBRATION_SEED = 0
-PRECISION_KEY = "sketchpatch.runtime.precision"  # "int8" in a quantized file's metadata
+PRECISION_KEY = "sketchpatch.precision"  # "int8" in a quantized file's metadata
 FORMAT_KEY = "sketchpatch.int8_format"  # how the weights were quantized (see INT8_FORMAT)
 # uint8 activations x int8 weights limited to 7 bits (|w| <= 64): no int16 pair overflow
 INT8_FORMAT = "u8s7"
@@ -83,7 +83,7 @@ def calibration_hybrids(model: Any) -> np.ndarray:
 def quantize_bytes(model: Any, source: bytes, reduce_range: bool = True) -> bytes:
     """The int8 model of a float32 export: ``source`` (the bytes of ``model``'s file),
     quantized with ranges calibrated by :func:`calibration_hybrids`, with ``model``'s
-    metadata and ``sketchpatch.runtime.precision = int8``. ``reduce_range``: 7-bit weights
+    metadata and ``sketchpatch.precision = int8``. ``reduce_range``: 7-bit weights
     (:data:`INT8_FORMAT`, right on every x86 CPU); False only to show what full-range
     weights do (such a file records no format and is never loaded as a cached int8 file).
 
