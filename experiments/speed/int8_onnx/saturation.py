@@ -5,12 +5,12 @@
 Per shipped style: the float32 ONNX file is quantized twice from the same calibration hybrids,
 once with full-range int8 weights (``reduce_range`` off, how the files were made before) and
 once in :data:`sketchpatch.runtime.onnx_int8.INT8_FORMAT` (7-bit weights, what is shipped
-now); each file is checked in numpy
-(:func:`~sketchpatch.runtime.onnx_int8.worst_pair_sum`, the share of the first convolution's outputs that the int16 pair saturation changes on the calibration hybrids)
-and run on this CPU on the house sample (BFS, default stitching): GT SSIM, SSIM to the float32
-output, seconds. On a CPU with VNNI both files run unsaturated; on one without, the
-full-range file is what the saturation damages. Writes ``saturation.json`` beside this file
-(``--out`` elsewhere) and prints a Markdown table.
+now). Each file is checked in numpy (:func:`~sketchpatch.runtime.onnx_int8.worst_pair_sum`;
+the share of the first convolution's outputs that the int16 pair saturation changes on the
+calibration hybrids) and run on this CPU on the house sample (BFS, default stitching): GT
+SSIM, SSIM to the float32 output, seconds. On a CPU with VNNI both files run unsaturated; on
+one without, the full-range file is what the saturation damages. Writes ``saturation.json``
+beside this file (``--out`` elsewhere) and prints a Markdown table.
 """
 
 from __future__ import annotations
