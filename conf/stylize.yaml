@@ -35,9 +35,11 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
                        # C++ compiler is found. compile: true overrides it
 wavefront: true        # exact wavefront batching (false: one patch per forward pass)
 grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding
-  overlap: 16
-  pad: 40
-  strip: null          # px of a finished neighbour given to the hybrid (null: the overlap)
+  overlap: 16          # 1..32 (at most half the patch); the limits of every option:
+                       # sketchpatch/inference/limits.py (the API and the web demo's too)
+  pad: 40              # 0..1024
+  strip: null          # px of a finished neighbour given to the hybrid, 1..overlap (null: the
+                       # overlap)
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
 seam: mincut           # mincut (minimum-error cut per strip: no knots) | straight (cut at
                        # paste_keep, the reference)
@@ -48,7 +50,7 @@ clean_detached: auto   # ink wholly farther than this (px) from every stroke is 
 stroke:
   adjust: 0            # auto (scale when the width ratio is outside [0.67, 1.5], morphology
                        # inside) | scale (resample, stylize, resample back) | morphology |
-                       # N (N > 0 dilates, N < 0 erodes, binary morphology)
+                       # N in -10..10 (N > 0 dilates, N < 0 erodes, binary morphology)
 seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)
 crop:
   enabled: false       # false: the input's own canvas, pixel aligned

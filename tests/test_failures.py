@@ -220,7 +220,7 @@ CASES = [
     Case("bad_precision", "stylize", ("ckpt={ckpt}", "input=in", "precision=fp8"), 2,
          "precision=fp8: must be one of auto, bf16, 32"),
     Case("bad_strip", "stylize", ("ckpt={ckpt}", "input=in", "grid.strip=abc"), 2,
-         "grid.strip=abc: must be an integer >= 0 or null"),
+         "grid.strip=abc: must be an integer >= 1 or null"),
     Case("bad_paste_keep", "stylize", ("ckpt={ckpt}", "input=in", "paste_keep=2"), 2,
          "paste_keep=2: must be a number in [0, 1]"),
     Case("bad_max_pixels", "stylize", ("ckpt={ckpt}", "input=in", "max_pixels=-5"), 2,

@@ -61,6 +61,7 @@ from sketchpatch.inference.backend_loading import (
     requested_backend,
     torch_is_imported,
 )
+from sketchpatch.inference.limits import check_option
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
 from sketchpatch.quilting.grid import PATCH_SIZE
@@ -340,6 +341,8 @@ class Stylizer:
 
         Raises:
             TypeError: an unknown setting (the message lists the known ones).
+            ConfigError: a value outside its limit
+                (:data:`sketchpatch.inference.limits.LIMITS`, as on the command line).
         """
         known = {f.name for f in fields(QuiltSettings)} - {"record_frames"}
         unknown = sorted(set(settings) - known)
@@ -358,6 +361,7 @@ class Stylizer:
         stroke_adjust: int | str = 0,
         seed: int = 0,
         frames: bool = False,
+        max_pixels: int = io.DEFAULT_MAX_PIXELS,
         **settings: Any,
     ) -> StylizedImage:
         """Restyle a whole black-on-white sketch.
@@ -373,6 +377,8 @@ class Stylizer:
                 erosion (< 0) steps.
             seed: seed of the traversal's random roots.
             frames: keep the canvas after each wavefront (:attr:`StylizedImage.frames`).
+            max_pixels: largest allowed ``width * height`` of the image (the command line's
+                ``max_pixels``).
             **settings: any other :class:`~sketchpatch.inference.sketch.QuiltSettings` field
                 (``overlap``, ``pad``, ``margins``, ``clean_detached``, ``crop``, ...).
 
@@ -381,11 +387,15 @@ class Stylizer:
             black on white, on the input's canvas unless ``crop=True``.
 
         Raises:
-            InputError: an unreadable file or an image of an unusable type or shape.
+            InputError: an unreadable file, an image of an unusable type or shape, or one
+                larger than ``max_pixels``.
             TypeError: an unknown setting.
+            ConfigError: a value outside its limit (:data:`sketchpatch.inference.limits.LIMITS`,
+                the command line's check), or an overlap above half the model's patch size.
         """
-        ink = read_image(image, self.channels)
         quilt = self.settings(order, stroke_adjust, seed, frames, **settings)
+        quilt.check_patch(self.patch_size)
+        ink = read_image(image, self.channels, max_pixels)
         result = self.stylize_ink(ink, quilt)
         return StylizedImage(ink=result.styled, result=result)
 
@@ -404,6 +414,10 @@ class Stylizer:
 
         Returns:
             The :class:`~sketchpatch.inference.sketch.StylizeResult` (``styled`` is ink = 1).
+
+        Raises:
+            ValueError: ink of the wrong shape, or a device the backend cannot run on.
+            ConfigError: an overlap above half the model's patch size.
         """
         if ink.ndim != 3 or ink.shape[0] != self.channels:
             raise ValueError(f"ink must be ({self.channels}, H, W), not {ink.shape}")
@@ -464,19 +478,25 @@ class Stylizer:
         return self._translators[key]
 
 
-def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
+def read_image(
+    image: ImageInput, channels: int = 1, max_pixels: int = io.DEFAULT_MAX_PIXELS
+) -> np.ndarray:
     """A black-on-white sketch (file, PIL image or array) as ``(channels, H, W)`` float32 ink.
 
     Files are read by :func:`sketchpatch.data.io.read_sketch`, PIL images and uint8 arrays
     through the same decoding (so an array and its PNG give the same ink); float arrays in
-    [0, 1] are taken as they are (paper = 1). White-on-black input is flipped.
+    [0, 1] are taken as they are (paper = 1). White-on-black input is flipped. No image may
+    have more than ``max_pixels`` pixels.
 
     Raises:
-        InputError: an unreadable file, or an image of an unusable type, shape or range.
+        InputError: an unreadable file, or an image of an unusable type, shape, range or size.
+        ConfigError: ``max_pixels`` is not an integer >= 1.
     """
+    check_option("max_pixels", max_pixels)
     if isinstance(image, str | os.PathLike):
-        return io.read_sketch(image, channels)
+        return io.read_sketch(image, channels, max_pixels)
     if isinstance(image, Image.Image):
+        io.check_pixels("image", image.width, image.height, max_pixels)
         return io.ink_from_image(image, channels)
     if not isinstance(image, np.ndarray):
         raise io.InputError(
@@ -488,6 +508,7 @@ def read_image(image: ImageInput, channels: int = 1) -> np.ndarray:
         )
     if min(image.shape[:2]) < 1:
         raise io.InputError(f"image array is empty: {image.shape}")
+    io.check_pixels("image", image.shape[1], image.shape[0], max_pixels)
     if image.dtype == np.uint8:
         return io.ink_from_image(Image.fromarray(image), channels)
     if image.dtype.kind != "f":

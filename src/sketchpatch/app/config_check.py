@@ -8,14 +8,16 @@ what is allowed, e.g. ``data.batch_size=-1: must be an integer >= 1``.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.inference.backend_choice import require_onnxruntime
-from sketchpatch.runtime.config_utils import ConfigError
+from sketchpatch.inference.limits import LIMITS, check_relations
+from sketchpatch.runtime.config_utils import BOOL, ConfigError, Rule
+from sketchpatch.runtime.config_utils import choice_rule as _choice
+from sketchpatch.runtime.config_utils import float_rule as _float
+from sketchpatch.runtime.config_utils import int_rule as _int
 from sketchpatch.runtime.precision import INFERENCE_PRECISIONS, STYLIZE_PRECISIONS
 
 # Lightning's Trainer(precision=...) names plus our ``auto`` (see sketchpatch.runtime.precision)
@@ -35,86 +37,6 @@ TRAINER_PRECISIONS = (
     "transformer-engine-float16",
 )
 
-
-@dataclass(frozen=True)
-class Rule:
-    """What a config value may be.
-
-    Attributes:
-        kind: ``int``, ``float``, ``bool``, ``choice`` (one of ``choices``) or ``str``.
-        low: smallest allowed number (inclusive), or None.
-        high: largest allowed number (inclusive), or None.
-        choices: allowed words; for numbers, words accepted besides a number (``auto``).
-        nullable: ``null`` is allowed.
-    """
-
-    kind: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    nullable: bool = False
-
-    def describe(self) -> str:
-        """What is allowed, in words (the tail of the error message)."""
-        if self.kind == "choice":
-            text = "must be one of " + ", ".join(self.choices)
-        elif self.kind == "bool":
-            text = "must be true or false"
-        elif self.kind == "str":
-            text = "must be a string"
-        else:
-            noun = "an integer" if self.kind == "int" else "a number"
-            if self.low is not None and self.high is not None:
-                text = f"must be {noun} in [{_num(self.low)}, {_num(self.high)}]"
-            elif self.low is not None:
-                text = f"must be {noun} >= {_num(self.low)}"
-            elif self.high is not None:
-                text = f"must be {noun} <= {_num(self.high)}"
-            else:
-                text = f"must be {noun}"
-            if self.choices:
-                text += " or " + " or ".join(self.choices)
-        return text + (" or null" if self.nullable else "")
-
-    def accepts(self, value: Any) -> bool:
-        """Whether ``value`` (a plain Python value from the config) is allowed."""
-        if value is None:
-            return self.nullable
-        if self.kind == "bool":
-            return isinstance(value, bool)
-        if self.kind == "str":
-            return isinstance(value, str)
-        if self.kind == "choice" or (isinstance(value, str) and self.choices):
-            return str(value) in self.choices
-        if isinstance(value, bool):
-            return False
-        if self.kind == "int" and not isinstance(value, int):
-            return False
-        if self.kind == "float" and not isinstance(value, (int, float)):
-            return False
-        if self.kind == "float" and not math.isfinite(value):
-            return False
-        low_ok = self.low is None or value >= self.low
-        return low_ok and (self.high is None or value <= self.high)
-
-
-def _num(x: float) -> str:
-    return str(int(x)) if float(x).is_integer() else str(x)
-
-
-def _int(low: float | None = None, high: float | None = None, **kw: Any) -> Rule:
-    return Rule("int", low, high, **kw)
-
-
-def _float(low: float | None = None, high: float | None = None, **kw: Any) -> Rule:
-    return Rule("float", low, high, **kw)
-
-
-def _choice(*choices: str, nullable: bool = False) -> Rule:
-    return Rule("choice", choices=choices, nullable=nullable)
-
-
-BOOL = Rule("bool")
 
 # rules per entry point (the config's ``task``); keys a config lacks are skipped
 TRAIN_RULES: dict[str, Rule] = {
@@ -166,32 +88,17 @@ TRAIN_RULES: dict[str, Rule] = {
     "preview.gif": BOOL,
     "order.seed": _int(0),
 }
+# the quilting options and max_pixels: the table the API and the web demo check too
 STYLIZE_RULES: dict[str, Rule] = {
     "device": _choice("auto", "cpu", "gpu", "cuda"),
-    "batch": _int(1),
     "compile": BOOL,
     "backend": _choice("auto", "onnx", "eager", "compile", "aot"),
-    "wavefront": BOOL,
-    "grid.overlap": _int(0, 63),
-    "grid.pad": _int(0),
-    "grid.strip": _int(0, nullable=True),
-    "paste_keep": _float(0, 1),
-    "seam": _choice("straight", "mincut"),
-    "margins": BOOL,
-    "clean_paper": _float(0, 1),
-    "clean_detached": _float(0, choices=("auto",)),
-    "stroke.adjust": _int(choices=("auto",)),
-    "seed_orientation": BOOL,
-    "crop.enabled": BOOL,
-    "crop.margin": _int(0),
-    "gif": BOOL,
     "order_png": BOOL,
     "truth": BOOL,
-    "max_pixels": _int(1),
     "progress": BOOL,
     "svg": BOOL,
     "precision": _choice(*STYLIZE_PRECISIONS),
-    "order.seed": _int(0),
+    **{limit.key: limit.rule for limit in LIMITS.values()},
 }
 EVALUATE_RULES: dict[str, Rule] = {
     "metrics.style.patch": _int(1),
@@ -242,13 +149,8 @@ def check_config(cfg: DictConfig, extra: dict[str, Rule] | None = None) -> None:
     rules = {**RULES.get(str(task), TRAIN_RULES), **(extra or {})}
     for key, rule in rules.items():
         value = _select(cfg, key)
-        if value is _MISSING:
-            continue
-        if not rule.accepts(value):
-            shown = "null" if value is None else value
-            if isinstance(value, bool):
-                shown = str(value).lower()
-            raise ConfigError(f"{key}={shown}: {rule.describe()}")
+        if value is not _MISSING:
+            rule.check(key, value)
     _check_relations(cfg)
 
 
@@ -291,10 +193,14 @@ def _check_device(cfg: DictConfig) -> None:
 
 
 def _check_relations(cfg: DictConfig) -> None:
-    """Checks between keys: ink_min below ink_max, overlap below the patch size, what
+    """Checks between keys: ink_min below ink_max, stride at most the patch size, strip at
+    most the overlap (:func:`sketchpatch.inference.limits.check_relations`), what
     ``backend=onnx`` and ``device=gpu`` need."""
     _check_onnx_backend(cfg)
     _check_device(cfg)
+    if _select(cfg, "task") == "stylize":
+        values = {name: _select(cfg, limit.key) for name, limit in LIMITS.items()}
+        check_relations({k: v for k, v in values.items() if v is not _MISSING}, keys=True)
     ink_min, ink_max = _select(cfg, "data.mining.ink_min"), _select(cfg, "data.mining.ink_max")
     if _MISSING not in (ink_min, ink_max) and ink_min >= ink_max:
         raise ConfigError(

@@ -176,6 +176,10 @@ def st(
         device, precision: the run's (``backend=auto`` chooses by them; the run sets the
             device and autocast of torch backends).
         patches: the run's estimated patch count (``backend=auto``'s choice).
+
+    Raises:
+        ConfigError: a setting outside its limit, or ``grid.overlap`` above half the model's
+            patch size.
     """
     ckpt = _require_ckpt(shipped_or_given(ckpt, style), "st")
     if not isinstance(settings, QuiltSettings):
@@ -188,6 +192,7 @@ def st(
         patches=patches,
         run_precision=str(precision),
     )
+    settings.check_patch(stylizer.patch_size, keys=True)
     meta = stylizer.meta
     onnx = stylizer.onnx_model is not None
 

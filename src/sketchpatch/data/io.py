@@ -133,7 +133,12 @@ def _too_large(name: str, size: str, pixels: int, max_pixels: int) -> InputError
     )
 
 
-def _check_pixels(name: str, width: int, height: int, max_pixels: int) -> None:
+def check_pixels(name: str, width: int, height: int, max_pixels: int) -> None:
+    """Refuse an image ``name`` of ``width x height`` px above ``max_pixels``.
+
+    Raises:
+        InputError: the image is too large (the message names the limit that would fit it).
+    """
     if width * height > max_pixels:
         raise _too_large(name, f"{width}x{height} = ", width * height, max_pixels)
 
@@ -162,7 +167,7 @@ def _open_image(source: Path | bytes, name: str, max_pixels: int) -> Image.Image
     except Exception as err:  # noqa: BLE001 - OSError, SyntaxError, ValueError, a plugin's own
         raise InputError(f"{name}: cannot read image file ({_one_line(err)})") from err
     try:
-        _check_pixels(name, im.width, im.height, max_pixels)
+        check_pixels(name, im.width, im.height, max_pixels)
         im.load()
     except InputError:
         im.close()
@@ -467,7 +472,7 @@ def read_sketch(
         raise InputError(f"{name}: cannot read SVG file ({_one_line(err)})") from err
     size = svg_pixel_size(text)
     if size is not None:
-        _check_pixels(name, size[0], size[1], max_pixels)
+        check_pixels(name, size[0], size[1], max_pixels)
     try:
         png = render_svg(text, path.parent if svg_files else None, max_pixels)
     except SVGReferenceError as err:

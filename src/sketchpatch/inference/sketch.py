@@ -8,11 +8,13 @@ Pure orchestration over :mod:`sketchpatch.quilting` (numpy); the translator come
 from __future__ import annotations
 
 import logging
+import numbers
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
+from sketchpatch.imaging.ink import ink_bbox
 from sketchpatch.imaging.strokes import (
     adjust_stroke_weight,
     estimate_stroke_width,
@@ -21,6 +23,7 @@ from sketchpatch.imaging.strokes import (
     resample,
     resize_to,
 )
+from sketchpatch.inference.limits import LIMITS, STROKE_MODES, check_options, check_relations
 from sketchpatch.quilting.cleanup import (
     CLEAN_PAPER,
     SCIPY_MODULES,
@@ -84,6 +87,10 @@ class QuiltSettings:
         crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.
         crop_margin: see ``crop`` (reference: 4).
         record_frames: keep the canvas after each wavefront / patch (for the GIF).
+
+    Raises:
+        ConfigError: a value outside its limit (:data:`sketchpatch.inference.limits.LIMITS`),
+            ``FIELD=VALUE: must be ...``, the same check as the command line's.
     """
 
     order: str = "bfs"
@@ -105,14 +112,27 @@ class QuiltSettings:
     record_frames: bool = False
 
     def __post_init__(self) -> None:
-        # values from a config: "auto" or a number (clear error otherwise)
-        object.__setattr__(self, "clean_detached", _reach_setting(self.clean_detached))
-        adjust = self.stroke_adjust
-        if adjust not in STROKE_MODES:
-            adjust = int(adjust)
-        object.__setattr__(self, "stroke_adjust", adjust)
-        if self.strip is not None:
-            object.__setattr__(self, "strip", int(self.strip))
+        """Check every field against its limit (:data:`sketchpatch.inference.limits.LIMITS`),
+        then store numbers as plain ``int`` / ``float``.
+
+        Raises:
+            ConfigError: the first bad value, ``FIELD=VALUE: must be ...``.
+        """
+        check_options({f.name: getattr(self, f.name) for f in fields(self)})
+        for f in fields(self):  # numpy numbers too
+            value = getattr(self, f.name)
+            if isinstance(value, numbers.Real) and not isinstance(value, bool):
+                whole = LIMITS[f.name].rule.kind == "int"
+                object.__setattr__(self, f.name, int(value) if whole else float(value))
+
+    def check_patch(self, patch_size: int, keys: bool = False) -> None:
+        """Refuse an ``overlap`` above half the model's ``patch_size`` (``keys``: named by its
+        ``stylize.yaml`` key).
+
+        Raises:
+            ConfigError: ``overlap=N: must be at most half the model's patch size P``.
+        """
+        check_relations({"overlap": self.overlap}, patch_size, keys)
 
 
 @dataclass
@@ -148,8 +168,6 @@ def detached_reach(setting: float | str, exemplar_width: float) -> float:
     return float(setting)
 
 
-# stroke_adjust words; anything else is an int of iterations
-STROKE_MODES = ("auto", "scale", "morphology")
 # stroke_adjust=scale leaves a sketch as it is when the widths differ by less than this factor
 SCALE_TOLERANCE = 1.05
 
@@ -168,7 +186,7 @@ def stroke_match(
         Dilation (> 0) / erosion (< 0) iterations, the resampling factor (1.0: none) and the
         widths measured (``{"sketch", "exemplar"}``, empty when none were).
     """
-    if adjust in ("auto", "scale", "morphology") and exemplar_width > 0:
+    if adjust in STROKE_MODES and exemplar_width > 0:
         try:
             width = estimate_stroke_width(sketch)
         except ValueError:  # no ink
@@ -244,6 +262,7 @@ def stylize_array(
         ``styled_at_scale`` are at the resampled size and ``styled`` is brought back to the
         input's size.
     """
+    settings.check_patch(patch_size)
     n_iter, scale, widths = stroke_match(sketch, settings.stroke_adjust, exemplar_width)
     if scale != 1.0:
         result = stylize_array(
@@ -265,12 +284,11 @@ def stylize_array(
         result.stroke_scale, result.widths = scale, widths
         return result
     plain = adjust_stroke_weight(sketch, n_iter) if n_iter else sketch
-    try:
-        canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
-    except ValueError:  # no ink: nothing to translate
+    if ink_bbox(plain) is None:  # no ink: nothing to translate
         return StylizeResult(
             styled=sketch.copy(), stroke_iterations=n_iter, widths=widths, empty=True
         )
+    canvas, grid = build_canvas(plain, patch_size, settings.overlap, settings.pad)
     traversal = make_traversal(settings.order, canvas, grid, settings.seed)
     reach = detached_reach(settings.clean_detached, exemplar_width)
     if reach > 0 or settings.margins:  # drop_detached, drop_islands
@@ -311,13 +329,3 @@ def stylize_array(
         stroke_iterations=n_iter,
         widths=widths,
     )
-
-
-def _reach_setting(value: object) -> float | str:
-    """``clean_detached`` from a config: ``"auto"`` or a number of px (clear error otherwise)."""
-    if str(value) == "auto":
-        return "auto"
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"clean_detached must be auto or a number of px, got {value!r}") from None

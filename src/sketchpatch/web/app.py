@@ -10,9 +10,11 @@ Routes:
   orders, sample sketch names, whether SVG output is available;
 * ``GET /api/sample?name=NAME``: a built-in sample sketch as a PNG;
 * ``POST /api/stylize``: JSON ``{"image": data URL, "model": id, "ckpt": path, "order",
-  "stroke_adjust", "seed"}`` -> JSON ``{"png", "gif", "order_png": data URLs, "svg": text or
-  null, "info": {...}}`` or ``{"error": message}`` (status 400 for a malformed request, 403,
-  411, 413, 408, or 503 when ``Demo.max_jobs`` jobs are already in hand).
+  "stroke_adjust", "seed", ...}`` (any option of :data:`WEB_OPTIONS`, checked against the
+  limits the command line and the API check, :mod:`sketchpatch.inference.limits`) -> JSON
+  ``{"png", "gif", "order_png": data URLs, "svg": text or null, "info": {...}}`` or
+  ``{"error": message}`` (status 400 for a malformed request, 403, 411, 413, 408, or 503
+  when ``Demo.max_jobs`` jobs are already in hand).
 
 Stylization is the library's: an ST checkpoint (loaded once, kept) through
 :func:`sketchpatch.inference.translator.torch_translator` and
@@ -56,24 +58,30 @@ from PIL import Image
 from sketchpatch.assets import CHECKPOINT_DIR, shipped_styles
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
+from sketchpatch.inference.limits import LIMITS, check_option
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
 from sketchpatch.inference.svg import SVGUnavailable, ink_to_svg, require_vtracer
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator
 from sketchpatch.quilting.orders import ORDERS
 from sketchpatch.quilting.render import order_image, save_gif
+from sketchpatch.runtime.config_utils import ConfigError, Rule
 
 logger = logging.getLogger(__name__)
 
 PAGE = Path(__file__).resolve().parent / "page.html"
 DEFAULT_PORT = 7860
 MAX_UPLOAD_BYTES = 32 * 1024 * 1024  # a request body larger than this is refused
-MAX_PIXELS = 4_000_000  # largest sketch the demo stylizes (width x height)
+MAX_PIXELS = 4_000_000  # largest sketch the demo stylizes by default (width x height)
 REQUEST_TIMEOUT = 10.0  # seconds a socket read or write may wait
 BODY_SECONDS = 60.0  # the whole request body must arrive within this
 MAX_CONNECTIONS = 32  # connections served at once; more are answered 503
 MAX_JOBS = 2  # stylize requests in hand at once (one running, one waiting); more: 503
-MAX_SEED = 2**32 - 1
+# a form's text of an integer / a decimal number (bounded: no huge conversions)
+FORM_INTEGER = r"[+-]?[0-9]{1,20}"
+FORM_NUMBER = r"[+-]?(?:[0-9]{1,20}(?:\.[0-9]{0,20})?|\.[0-9]{1,20})"
+# the quilting options a request may set: all but the server's (memory, the GIF it records)
+WEB_OPTIONS = tuple(n for n in LIMITS if n not in ("max_batch", "record_frames", "max_pixels"))
 REFUSED_CHECKPOINT = "cannot load that checkpoint"  # one message, whatever the reason
 WILDCARD_HOSTS = ("", "0.0.0.0", "::")
 # data URL media types the page may send, and the file suffix the reader needs
@@ -115,18 +123,25 @@ class Demo:
         allow_paths: let the page name any checkpoint file on this machine (the path box).
         device: torch device to stylize on.
         max_jobs: stylize requests in hand at once; one more is refused (503).
+        max_pixels: largest sketch stylized (``width * height``, the command line's
+            ``max_pixels``).
+
+    Raises:
+        ConfigError: ``max_pixels`` outside its limit (:mod:`sketchpatch.inference.limits`).
     """
 
     checkpoints: dict[str, Path] = field(default_factory=dict)
     allow_paths: bool = True
     device: str = "cpu"
     max_jobs: int = MAX_JOBS
+    max_pixels: int = MAX_PIXELS
     _named: dict[str, tuple[str, Path]] = field(init=False)
     _models: dict[str, LoadedModel] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _jobs: threading.BoundedSemaphore = field(init=False)
 
     def __post_init__(self) -> None:
+        check_option("max_pixels", self.max_pixels)
         self._named = {
             f"style:{s}": (f"{s} (shipped)", CHECKPOINT_DIR / f"{s}.ckpt")
             for s in shipped_styles()
@@ -200,19 +215,12 @@ class Demo:
             self._jobs.release()
 
     def _stylize(self, request: dict[str, Any]) -> dict[str, Any]:
-        order = text_field(request, "order") or "bfs"
-        if order not in ORDERS:
-            raise DemoError(f"order must be one of {', '.join(ORDERS)}")
-        adjust = parse_adjust(request.get("stroke_adjust", 0))
-        seed = parse_int(request.get("seed"), "seed", 0, MAX_SEED)
+        settings = quilt_settings(request)
         path = self.checkpoint_path(text_field(request, "model"), text_field(request, "ckpt"))
         model = self.load(path)
         channels = int(model.meta["channels"])
         with tempfile.TemporaryDirectory(prefix="sketchpatch-web-") as tmp:
-            sketch = read_data_url(request.get("image"), Path(tmp), channels)
-            settings = QuiltSettings(
-                order=order, seed=seed, stroke_adjust=adjust, record_frames=True
-            )
+            sketch = read_data_url(request.get("image"), Path(tmp), channels, self.max_pixels)
             start = time.perf_counter()
             with self._lock, torch.inference_mode():
                 translate = torch_translator(model.generator, self.device)
@@ -271,34 +279,40 @@ def text_field(request: dict[str, Any], key: str) -> str:
     return value.strip()
 
 
-def parse_int(value: Any, what: str, low: int, high: int) -> int:
-    """An integer field (a JSON number or a string of digits; "" or null: 0) in low..high.
+def quilt_settings(request: dict[str, Any]) -> QuiltSettings:
+    """The settings of a request's :data:`WEB_OPTIONS` fields (absent, null or "": the
+    default; see :func:`form_value`), recording the GIF's frames.
 
     Raises:
-        DemoError: not an integer, or out of range.
+        DemoError: a value outside its limit, with the message of the command line's and
+            the API's check (``seed=-1: must be an integer in [0, 4294967295]``).
     """
-    if value is None or value == "":
-        value = 0
-    if isinstance(value, bool) or not isinstance(value, int | str):
-        raise DemoError(f"{what} must be an integer")
+    given = {k: request[k] for k in WEB_OPTIONS if request.get(k) not in (None, "")}
+    values = {k: form_value(v, LIMITS[k].rule) for k, v in given.items()}
     try:
-        n = int(value)
-    except ValueError:  # also digit strings too long to convert
-        raise DemoError(f"{what} must be an integer") from None
-    if not low <= n <= high:
-        raise DemoError(f"{what} must lie in {low}..{high}")
-    return n
+        return QuiltSettings(**values, record_frames=True)
+    except ConfigError as err:
+        raise DemoError(str(err)) from None
 
 
-def parse_adjust(value: Any) -> int | str:
-    """``stroke_adjust`` from the page: ``"auto"`` or an integer (dilate > 0, erode < 0)."""
-    if isinstance(value, str) and value.strip() == "auto":
-        return "auto"
-    return parse_int(value, "stroke adjust", -10, 10)
+def form_value(value: Any, rule: Rule) -> Any:
+    """A field as the page sends it, as the value it stands for: a form's string of a number
+    (``"3"``, ``"-0.5"``) as that number where ``rule`` wants one; anything else as it is."""
+    if not isinstance(value, str) or rule.kind not in ("int", "float"):
+        return value
+    text = value.strip()
+    if re.fullmatch(FORM_INTEGER, text):
+        return int(text)
+    if rule.kind == "float" and re.fullmatch(FORM_NUMBER, text):
+        return float(text)
+    return text
 
 
-def read_data_url(url: Any, folder: Path, channels: int = 1) -> np.ndarray:
-    """Decode an uploaded image (``data:<type>;base64,...``) with the sketch reader.
+def read_data_url(
+    url: Any, folder: Path, channels: int = 1, max_pixels: int = MAX_PIXELS
+) -> np.ndarray:
+    """Decode an uploaded image (``data:<type>;base64,...``) with the sketch reader (at most
+    ``max_pixels`` pixels).
 
     Returns:
         ``(channels, H, W)`` float32 ink (ink = 1; white-on-black is flipped).
@@ -318,7 +332,7 @@ def read_data_url(url: Any, folder: Path, channels: int = 1) -> np.ndarray:
     path = folder / f"sketch{MEDIA_SUFFIX[match.group(1)]}"
     path.write_bytes(raw)
     try:
-        return io.read_sketch(path, channels, MAX_PIXELS, svg_files=False)
+        return io.read_sketch(path, channels, max_pixels, svg_files=False)
     except io.InputError as err:
         raise DemoError(str(err).replace(str(path), "the image")) from None
 
