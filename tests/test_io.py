@@ -107,6 +107,16 @@ def test_non_image_bytes_with_png_suffix(tmp_path):
     assert _one_line(err) == f"{path}: not an image file (cannot identify image format)"
 
 
+def test_float_tiff_with_nan_pixels_is_refused(tmp_path):
+    """A mode-F TIFF may hold NaN: refused on reading, not later when the result is written."""
+    pixels = np.ones((8, 8), np.float32)
+    pixels[2:4, 1:7] = np.nan
+    path = tmp_path / "nan.tiff"
+    Image.fromarray(pixels, mode="F").save(path)
+    with pytest.raises(InputError, match=r"nan\.tiff: image holds NaN pixel values"):
+        read_sketch(path)
+
+
 def test_truncated_png(tmp_path):
     rng = np.random.default_rng(0)
     buf = io.BytesIO()

@@ -15,6 +15,7 @@ from PIL import Image
 from sketchpatch.data import io
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.data.svg_refs import confine_svg
+from sketchpatch.data.svg_size import svg_pixel_size
 from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.run import stylize_files
 from sketchpatch.inference.sketch import StylizeResult
@@ -167,3 +168,11 @@ def test_svg_keeps_references_within_the_document():
     svg = '<svg xmlns="http://www.w3.org/2000/svg"><rect id="r" fill="url(#g)"/><use href="#r"/>'
     kept = confine_svg(svg + "</svg>", None)
     assert 'fill="url(#g)"' in kept and 'href="#r"' in kept
+
+
+@pytest.mark.parametrize(
+    "root", ['width="40" height="1e400"', 'viewBox="0 0 1e999 5"', 'width="1e400" height="1"']
+)
+def test_svg_of_infinite_size_has_no_size(root):
+    """Lengths too large for a float are no size (they once raised OverflowError)."""
+    assert svg_pixel_size(f'<svg xmlns="http://www.w3.org/2000/svg" {root}></svg>') is None

@@ -242,6 +242,8 @@ def _looks_inverted(ink: np.ndarray) -> bool:
 
 
 def _finish(paper: np.ndarray, name: str, auto_invert: bool, require_ink: bool) -> np.ndarray:
+    if not np.isfinite(paper).all():  # a float image (TIFF mode F) with NaN pixels
+        raise InputError(f"{name}: image holds NaN pixel values")
     ink = 1.0 - paper
     if auto_invert and _looks_inverted(ink):
         logger.info("%s: looks like white strokes on black; inverting it", name)

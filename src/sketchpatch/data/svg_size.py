@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import xml.etree.ElementTree as ET
 
@@ -24,7 +25,8 @@ def _css_length(value: str | None) -> float | None:
     match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([a-zA-Z]*)\s*", value)
     if match is None or match.group(2).lower() not in CSS_UNITS:
         return None
-    return float(match.group(1)) * CSS_UNITS[match.group(2).lower()]
+    length = float(match.group(1)) * CSS_UNITS[match.group(2).lower()]
+    return length if math.isfinite(length) else None  # 1e400: no size
 
 
 def svg_pixel_size(text: str) -> tuple[int, int] | None:
@@ -49,7 +51,7 @@ def _root_pixel_size(attrib: dict[str, str]) -> tuple[int, int] | None:
         box = [float(v) for v in re.split(r"[\s,]+", attrib.get("viewBox", "").strip()) if v]
     except ValueError:
         box = []
-    if len(box) == 4 and box[2] > 0 and box[3] > 0:
+    if len(box) == 4 and all(math.isfinite(v) for v in box) and box[2] > 0 and box[3] > 0:
         if width is None and height is None:
             width, height = box[2], box[3]
         elif width is None:
