@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -38,3 +40,17 @@ def write_paper_png(path: Path, ink: np.ndarray) -> Path:
     """Write a ``(1, H, W)`` ink array (ink = 1) as a black-on-white PNG."""
     Image.fromarray((255 - np.rint(ink[0] * 255)).astype(np.uint8)).save(path)
     return path
+
+
+def run_main(command: str, args: list[str], monkeypatch, capsys) -> tuple[int, list[str], str]:
+    """``python -m sketchpatch.<command> *args`` in-process (``command``: ``stylize``,
+    ``train``, ``train_baseline`` or ``evaluate``, imported on first use): (exit code, error
+    lines, stderr)."""
+    monkeypatch.setattr(sys, "argv", [f"sketchpatch.{command}", *args])
+    try:
+        importlib.import_module(f"sketchpatch.{command}").main()
+        code = 0
+    except SystemExit as exit_:
+        code = exit_.code if isinstance(exit_.code, int) else 1
+    err = capsys.readouterr().err
+    return code, [ln for ln in err.splitlines() if ln.startswith("error: ")], err

@@ -19,7 +19,6 @@ import time
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
@@ -27,20 +26,10 @@ import torch
 from PIL import Image
 
 import sketchpatch
-from helpers import compose_cfg, write_paper_png
-from sketchpatch import evaluate as evaluate_cli
-from sketchpatch import stylize as stylize_cli
-from sketchpatch import train as train_cli
-from sketchpatch import train_baseline as train_baseline_cli
+from helpers import compose_cfg, run_main, write_paper_png
 from sketchpatch.models.checkpoint import export_inference_checkpoint
 from sketchpatch.train import train
 
-COMMANDS: dict[str, ModuleType] = {
-    "stylize": stylize_cli,
-    "train": train_cli,
-    "train_baseline": train_baseline_cli,
-    "evaluate": evaluate_cli,
-}
 SRC = str(Path(sketchpatch.__file__).resolve().parents[1])  # this checkout, for subprocesses
 HYDRA_RUN = {".hydra", ".hydra/config.yaml", ".hydra/hydra.yaml", ".hydra/overrides.yaml"}
 
@@ -131,18 +120,6 @@ def work(tmp_path, paired_images, monkeypatch) -> Path:
 def snapshot(root: Path) -> set[str]:
     """Every path under ``root``, relative, folders included."""
     return {p.relative_to(root).as_posix() for p in root.rglob("*")}
-
-
-def run_main(command: str, args: list[str], monkeypatch, capsys) -> tuple[int, list[str], str]:
-    """``python -m sketchpatch.<command> *args`` in-process: (exit code, error lines, stderr)."""
-    monkeypatch.setattr(sys, "argv", [f"sketchpatch.{command}", *args])
-    try:
-        COMMANDS[command].main()
-        code = 0
-    except SystemExit as exit_:
-        code = exit_.code if isinstance(exit_.code, int) else 1
-    err = capsys.readouterr().err
-    return code, [ln for ln in err.splitlines() if ln.startswith("error: ")], err
 
 
 @dataclass(frozen=True)
