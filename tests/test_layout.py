@@ -232,3 +232,17 @@ def test_stylize_help_lists_only_stylization_groups():
     names = ("method", "order")
     expected = {g: ", ".join(sorted(p.stem for p in (CONF / g).glob("*.yaml"))) for g in names}
     assert listed == expected
+
+
+def test_hydra_is_used_through_its_public_api_only():
+    """No module imports Hydra's private ``hydra._internal`` (an upgrade may change it)."""
+    private = []
+    for path in sorted((SRC / "sketchpatch").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            private += [f"{path.name}: {n}" for n in names if n.startswith("hydra._internal")]
+    assert not private, private

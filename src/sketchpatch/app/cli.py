@@ -34,6 +34,7 @@ import os
 import shutil
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -364,20 +365,58 @@ def _compose_or_exit(
     return True
 
 
+class JobCallbacks:
+    """The ``hydra.callbacks`` of a composed config, instantiated and told of one run's
+    events in Hydra's order (start hooks in config order, end hooks reversed; an exception
+    in a hook is a warning, as in Hydra), through Hydra's public API only."""
+
+    def __init__(self, cfg: DictConfig) -> None:
+        from hydra.utils import instantiate
+        from omegaconf import OmegaConf
+
+        found = OmegaConf.select(cfg, "hydra.callbacks") or {}
+        self.callbacks = [instantiate(params) for params in found.values()]
+
+    def _notify(self, hook: str, reverse: bool = False, **kwargs: Any) -> None:
+        for callback in reversed(self.callbacks) if reverse else self.callbacks:
+            method = getattr(callback, hook, None)
+            if method is None:
+                continue
+            try:
+                method(**kwargs)
+            except Exception as err:  # noqa: BLE001 - Hydra's rule: a hook never stops a run
+                warnings.warn(
+                    f"Callback {type(callback).__name__}.{hook} raised "
+                    f"{type(err).__name__}: {err}",
+                    stacklevel=2,
+                )
+
+    def on_run_start(self, **kwargs: Any) -> None:
+        self._notify("on_run_start", **kwargs)
+
+    def on_run_end(self, **kwargs: Any) -> None:
+        self._notify("on_run_end", reverse=True, **kwargs)
+
+    def on_job_start(self, **kwargs: Any) -> None:
+        self._notify("on_job_start", **kwargs)
+
+    def on_job_end(self, **kwargs: Any) -> None:
+        self._notify("on_job_end", reverse=True, **kwargs)
+
+
 def _run_job(task: Callable[[DictConfig], Any], cfg: DictConfig) -> None:
     """What ``@hydra.main`` does for a single run, on a composed config (with its ``hydra``
     node): the :class:`Preflight` checks, then Hydra's job runner (run folder,
     ``.hydra/config.yaml``, ``hydra.yaml``, ``overrides.yaml``, the job log, callbacks)."""
-    from hydra._internal.callbacks import Callbacks
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.utils import run_job
     from hydra.types import HydraContext
 
     name = cfg.hydra.job.config_name
-    callbacks = Callbacks(cfg)  # hydra.callbacks: Preflight checks here, exit 2 on an error
+    callbacks = JobCallbacks(cfg)  # hydra.callbacks: Preflight checks here, exit 2 on an error
     callbacks.on_run_start(config=cfg, config_name=name)
     loader = GlobalHydra.instance().config_loader()
-    context = HydraContext(config_loader=loader, callbacks=callbacks)
+    context = HydraContext(config_loader=loader, callbacks=callbacks)  # type: ignore[arg-type]
     ret = run_job(task, cfg, "hydra.run.dir", None, hydra_context=context)
     callbacks.on_run_end(config=cfg, config_name=name, job_return=ret)
     _ = ret.return_value  # re-raises what the task raised
