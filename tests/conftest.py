@@ -73,3 +73,23 @@ def cache_dir(tmp_path, monkeypatch):
     path = tmp_path / "cache"
     monkeypatch.setenv("SKETCHPATCH_CACHE", str(path))
     return path
+
+
+@pytest.fixture(autouse=True)
+def _slow_work_is_marked(request, monkeypatch):
+    """A test that starts a process or trains a network must carry ``@pytest.mark.slow``, so
+    that ``pytest -m "not slow"`` is the fast part (``make test`` runs both)."""
+    if request.node.get_closest_marker("slow"):
+        return
+    import subprocess
+    import sys
+
+    def refuse(*args, **kwargs):
+        raise AssertionError(
+            f"{request.node.nodeid} starts a process or trains: mark it @pytest.mark.slow"
+        )
+
+    monkeypatch.setattr(subprocess.Popen, "_execute_child", refuse)
+    trainer = sys.modules.get("lightning.pytorch.trainer.trainer")
+    if trainer is not None:
+        monkeypatch.setattr(trainer.Trainer, "fit", refuse)

@@ -172,6 +172,7 @@ def test_bad_settings_models_and_backends_raise(tmp_path, tiny_ckpt, sketch_u8):
         stylizer.stylize_ink(np.zeros((3, 8, 8), np.float32), QuiltSettings())
 
 
+@pytest.mark.slow
 def test_import_sketchpatch_stays_light():
     code = (
         "import sys, sketchpatch; assert 'torch' not in sys.modules; "

@@ -122,6 +122,7 @@ def test_gpu_bench_script_runs_on_cpu_quick(tmp_path):
     assert [r["precision"] for r in report["train"]] == ["32-true", "bf16-mixed"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bad", ["wavefront", "raster:fp32", "wavefront:fp16:fast"])
 def test_bench_stylize_refuses_bad_modes(bad):
     proc = subprocess.run(

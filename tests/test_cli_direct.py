@@ -87,6 +87,7 @@ def test_flags_go_through_hydra(tmp_path, monkeypatch, capsys, direct_calls):
     assert not (tmp_path / "cfg" / "stylized").exists()
 
 
+@pytest.mark.slow
 def test_stdout_lists_the_written_files_and_a_closed_reader_is_no_error(tmp_path):
     for name in ("a", "b"):
         ink = np.full((80, 100), 255, np.uint8)

@@ -67,6 +67,7 @@ def _patches(path, value_seed):
     return str(path)
 
 
+@pytest.mark.slow
 def test_training_steps_both_sides_and_checkpoint_loads_each_generator(tmp_path):
     torch.manual_seed(0)
     model = PatchCycleGAN(**TINY, exemplar_stroke_width=7.5, style="test")

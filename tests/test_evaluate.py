@@ -222,6 +222,7 @@ def test_main_exits_2_without_traceback(tmp_path, monkeypatch, capsys):
     assert len(err.splitlines()) == 1 and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_cli_subprocess(run_dir, tmp_path):
     small = tmp_path / "run"
     small.mkdir()

@@ -354,6 +354,7 @@ stylize.main()
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_signal_writes_the_manifest_of_what_finished(work, sig, code):
     args = ["style=double", "backend=onnx", "input=in", "output=out", "progress=false"]
@@ -380,6 +381,7 @@ def test_signal_writes_the_manifest_of_what_finished(work, sig, code):
     assert not (work / "out" / "b.png").exists()
 
 
+@pytest.mark.slow
 def test_shell_exit_code_and_one_line(ckpts, work):
     proc = subprocess.run(
         [sys.executable, "-m", "sketchpatch.stylize", f"ckpt={ckpts['ckpt']}", "input=in",

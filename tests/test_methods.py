@@ -336,6 +336,7 @@ def test_nst_method_with_vgg19_weights(sketch_dir, tmp_path):
 
 
 # -- training entry of the baselines --------------------------------------------------
+@pytest.mark.slow
 def test_train_fscg_writes_a_loadable_checkpoint(tmp_path):
     from sketchpatch.train_baseline import train_baseline
 
@@ -390,6 +391,7 @@ def test_cli_nst_unavailable_exits_2_with_one_line(sketch_dir, tmp_path):
     assert proc.stderr.strip().splitlines()[-1].startswith("error: method nst is unavailable")
 
 
+@pytest.mark.slow
 def test_train_pbcg_on_a_paired_style_gives_a_cyclegan_checkpoint(tmp_path):
     from sketchpatch.train_baseline import train_baseline
 

@@ -250,6 +250,7 @@ def run_cli(args: list[str], cwd: Path, env: dict[str, str] | None = None):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["onnx", "auto"])
 def test_stylize_with_a_shipped_model_never_imports_torch(tmp_path, backend):
     ink = np.zeros((1, 120, 150), np.float32)
@@ -265,6 +266,7 @@ def test_stylize_with_a_shipped_model_never_imports_torch(tmp_path, backend):
     assert "double.onnx" in log  # the shipped file, no export
 
 
+@pytest.mark.slow
 def test_backend_onnx_without_onnxruntime_is_one_line_exit_2(tmp_path):
     Image.new("L", (64, 64), 255).save(tmp_path / "s.png")
     block = tmp_path / "block"

@@ -185,6 +185,7 @@ def _one_stroke(path) -> None:
         ([], {"SKETCHPATCH_CPU_INT8": "1"}, "backend=auto -> onnx (int8)"),
     ],
 )
+@pytest.mark.slow
 def test_stylize_int8_with_a_shipped_model_never_imports_torch(tmp_path, args, env, shown):
     _one_stroke(tmp_path / "s.png")
     base = ["style=double", "input=s.png", "output=out", "progress=false", "device=cpu"]

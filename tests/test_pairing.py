@@ -67,6 +67,7 @@ def test_body_width_sees_through_decoration():
         styled_stroke_width([styled], "bogus")
 
 
+@pytest.mark.slow
 def test_unpaired_style_runs_every_stage_then_reuses_them(tmp_path, styled_png, caplog):
     cache = tmp_path / "cache"
     caplog.set_level(logging.INFO)
@@ -93,6 +94,7 @@ def test_unpaired_style_runs_every_stage_then_reuses_them(tmp_path, styled_png, 
     assert "reusing finished CycleGAN stage" not in caplog.text
 
 
+@pytest.mark.slow
 def test_interrupted_cyclegan_resumes(tmp_path, styled_png, caplog, monkeypatch):
     cache = tmp_path / "cache"
     original = PatchCycleGAN.training_step
@@ -117,6 +119,7 @@ def test_interrupted_cyclegan_resumes(tmp_path, styled_png, caplog, monkeypatch)
     assert done["global_step"] == 12  # 2 epochs x 3 batches x (G, D): nothing repeated
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not (DEJAVU / "DejaVuSans.ttf").exists(), reason="no DejaVu fonts here")
 def test_typeface_against_plain_typeface(tmp_path):
     cfg = compose_cfg(
@@ -156,6 +159,7 @@ def test_named_typeface_without_font_is_one_actionable_error(tmp_path, monkeypat
     assert "style.font=PATH" in errors[0]
 
 
+@pytest.mark.slow
 def test_centerline_pairing_trains_without_cyclegan_and_reuses_its_stages(tmp_path, caplog):
     overrides = [
         "style=akronim",

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from sketchpatch.runtime.preload import preload
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -25,6 +27,7 @@ def test_preload_imports_in_a_thread_and_skips_what_is_there(tmp_path, monkeypat
     assert preload(["preload_probe_module", "json"]) is None  # all there: no thread
 
 
+@pytest.mark.slow
 def test_no_scipy_or_skimage_before_translation():
     # the CLI's modules, the canvas and the BFS traversal of a sketch: what runs before the
     # first patch is translated (scipy.ndimage is then preloaded beside the translation)

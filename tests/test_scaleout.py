@@ -248,6 +248,7 @@ def test_sbatch_script_under_fake_srun_trains_two_gloo_ranks(tmp_path):
     assert [p.suffix for p in (tmp_path / "cache").iterdir()] == [".npy"]
 
 
+@pytest.mark.slow
 @needs_submitit
 def test_paper_styles_script_composes_one_job_per_style(tmp_path):
     shim = tmp_path / "python"

@@ -29,6 +29,7 @@ def _paired(files):
     return ["style=paired", f"style.styled={files[0]}", f"style.plain={files[1]}"]
 
 
+@pytest.mark.slow
 def test_paired_smoke_run_writes_checkpoint_and_images(tmp_path, exemplar_files):
     cfg = compose_cfg(
         "train",
@@ -80,6 +81,7 @@ def test_compiled_training_traces_every_network(tmp_path, exemplar_files, monkey
     torch._dynamo.reset()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("loss", ["recon", "recon_blur"])
 def test_loss_sets_without_discriminator_build_none(tmp_path, exemplar_files, loss):
     cfg = compose_cfg(
@@ -95,6 +97,7 @@ def test_loss_sets_without_discriminator_build_none(tmp_path, exemplar_files, lo
     assert ckpt["global_step"] == 6
 
 
+@pytest.mark.slow
 def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files):
     common = [*_paired(exemplar_files), "loss=full", *SMOKE]
     first = compose_cfg(

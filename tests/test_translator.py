@@ -39,6 +39,7 @@ def test_split_into_buckets_prefers_a_small_extra_call_to_heavy_padding() -> Non
     assert all(p in buckets for p in split_into_buckets(13, buckets, call_cost=0.0))
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not have_cpp_compiler(), reason="torch.compile needs a C++ compiler")
 def test_compiled_translator_matches_eager() -> None:
     torch.manual_seed(0)

@@ -369,6 +369,7 @@ def _peak_rss_mib(pid: int) -> float | None:
     return int(re.search(r"VmHWM:\s*(\d+) kB", status).group(1)) / 1024
 
 
+@pytest.mark.slow
 def test_load_four_clients(tiny_ckpt, tmp_path):
     """4 clients POST a tiny sketch for ~3 s to the demo started as from the command line,
     on loopback: no errors (a 503 when both job slots are taken is expected)."""
