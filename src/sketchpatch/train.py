@@ -8,7 +8,6 @@ stages are cached under a key of their inputs and settings and reused on a rerun
 from __future__ import annotations
 
 import logging
-from pathlib import Path
 from typing import Any
 
 import hydra
@@ -20,7 +19,6 @@ from sketchpatch.app.cli import command, exit_on_user_error
 from sketchpatch.app.methods import st
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, pick_seed_patch
-from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.models.schedule import schedule_warning
 from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
@@ -30,6 +28,7 @@ from sketchpatch.training.trainer import (
     build_trainer,
     check_resume,
     fit_augmentation_to_style,
+    prepare_run,
     preview_precision,
 )
 
@@ -45,12 +44,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     """
     ckpt_path = check_resume(cfg.get("ckpt_path"), "st", cfg.model)
     L.seed_everything(int(cfg.seed), workers=True)
-    output_dir = Path(cfg.paths.output_dir)
-    output_dir.mkdir(parents=True, exist_ok=True)
-    exemplars = load_exemplars(
-        to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
-    )
-    fit_augmentation_to_style(cfg, exemplars)
+    output_dir, exemplars = prepare_run(cfg)
     if exemplars.paired:
         mining = MiningConfig(**to_container(cfg.data.mining))
         pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)

@@ -18,12 +18,12 @@ from omegaconf import DictConfig, OmegaConf
 from sketchpatch.baselines.fscg import rotated_stack_cached
 from sketchpatch.data.datamodule import UnpairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig
-from sketchpatch.data.style_source import load_exemplars, whole_images
+from sketchpatch.data.style_source import whole_images
 from sketchpatch.runtime.config_utils import file_tag, to_container
 from sketchpatch.stages.cyclegan import CycleGANStage, train_cyclegan
 from sketchpatch.stages.mining import mine_domain, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
-from sketchpatch.training.trainer import build_trainer, check_resume, fit_augmentation_to_style
+from sketchpatch.training.trainer import build_trainer, check_resume, prepare_run
 
 logger = logging.getLogger(__name__)
 
@@ -84,12 +84,7 @@ def train_pbcg(cfg: DictConfig) -> dict[str, Any]:
     Returns:
         ``{"checkpoint", "output_dir"}``.
     """
-    output_dir = Path(cfg.paths.output_dir)
-    output_dir.mkdir(parents=True, exist_ok=True)
-    exemplars = load_exemplars(
-        to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
-    )
-    fit_augmentation_to_style(cfg, exemplars)
+    output_dir, exemplars = prepare_run(cfg)
     if exemplars.paired:
         assert exemplars.plain is not None
         mining = MiningConfig(**to_container(cfg.data.mining))

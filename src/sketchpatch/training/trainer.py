@@ -4,14 +4,16 @@ a Trainer from its config node, with the run's logger, callbacks and resolved pr
 from __future__ import annotations
 
 import logging
+from pathlib import Path
 from typing import Any
 
 import hydra
 import lightning as L
 from omegaconf import DictConfig, open_dict
 
-from sketchpatch.data.style_source import StyleSource
+from sketchpatch.data.style_source import StyleSource, load_exemplars
 from sketchpatch.models.checkpoint import CheckpointError, read_checkpoint
+from sketchpatch.runtime.config_utils import to_container
 from sketchpatch.runtime.precision import trainer_precision
 from sketchpatch.training.orientation import augmentation_for, measured_orientation
 
@@ -145,3 +147,16 @@ def fit_augmentation_to_style(
         with open_dict(cfg):
             cfg.data.mining.rotation_step = step
             cfg.data.hybrid.flip = flip
+
+
+def prepare_run(cfg: DictConfig) -> tuple[Path, StyleSource]:
+    """The run folder ``cfg.paths.output_dir`` (made) and the exemplars of ``cfg.style``
+    (read at ``data.channels``, refused above ``data.max_pixels``), with the rotation and
+    flip augmentation fitted to the style (:func:`fit_augmentation_to_style`, in place)."""
+    output_dir = Path(cfg.paths.output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    exemplars = load_exemplars(
+        to_container(cfg.style), int(cfg.data.channels), int(cfg.data.max_pixels)
+    )
+    fit_augmentation_to_style(cfg, exemplars)
+    return output_dir, exemplars
