@@ -193,6 +193,7 @@ def test_sample_sketch_route(server):
         urllib.request.urlopen(server + "api/sample?name=dog")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     find_chromium() is None,
     reason="no system Chromium (/usr/bin/chromium): apt-get install chromium for the browser test",
@@ -210,6 +211,7 @@ def test_page_in_headless_chromium(server, house, tmp_path):
     assert w == 1280 and h > 600
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(find_chromium() is None, reason="no system Chromium (/usr/bin/chromium)")
 def test_drawing_in_headless_chromium(server, tmp_path):
     """Draw a zigzag with the mouse on the blank canvas and stylize it."""
