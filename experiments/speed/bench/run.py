@@ -46,7 +46,7 @@ QUICK_MODEL = {
 # --quick times both layouts of both precisions, eager only: a compiled training step takes
 # Inductor over a minute to build on a cold cache (tests/test_train.py traces one with a
 # cheaper backend), longer still in bf16 on CPUs without native bf16
-QUICK_TRAIN_CONFIGS = [c for c in bench_train.CONFIGS if not (c[2:3] and c[2])]
+QUICK_TRAIN_CONFIGS = [c for c in bench_train.CONFIGS if len(c) < 3 or not c[2]]  # uncompiled
 QUICK = {
     "train": {
         "steps": 2,
