@@ -1,16 +1,24 @@
-"""Procedural plain drawings and the built-in paired styles."""
+"""Procedural plain drawings, the built-in paired styles and the validation-only ones."""
 
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 from scipy import ndimage as ndi
 from skimage.morphology import disk, skeletonize
 
+from helpers import compose_cfg
+from sketchpatch.app.config_check import check_config
+from sketchpatch.app.methods import _style_info
+from sketchpatch.assets import shipped_styles
 from sketchpatch.data.procedural import (
+    ALL_STYLE_NAMES,
     STYLE_NAMES,
+    VALIDATION_STYLE_NAMES,
     apply_style,
     glyph_sheet,
     paired_exemplar,
@@ -18,6 +26,10 @@ from sketchpatch.data.procedural import (
     sample_sketches,
     stroke_library,
 )
+from sketchpatch.data.procedural.centerline import centreline
+from sketchpatch.data.procedural.positions import resample
+from sketchpatch.data.procedural.render import distance_field, polyline_segments
+from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.imaging.strokes import estimate_stroke_width
 
 W = 6
@@ -30,7 +42,7 @@ def plain() -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def styled(plain: np.ndarray) -> dict[str, np.ndarray]:
-    return {s: apply_style(plain, s, stroke_width=W) for s in STYLE_NAMES}
+    return {s: apply_style(plain, s, stroke_width=W) for s in ALL_STYLE_NAMES}
 
 
 def _line_image(length: int = 300, width: float = W) -> np.ndarray:
@@ -105,16 +117,16 @@ def test_glyph_sheet_draws_monoline_text() -> None:
 
 
 def test_apply_style_is_deterministic(plain: np.ndarray, styled: dict) -> None:
-    for style in STYLE_NAMES:
+    for style in ALL_STYLE_NAMES:
         _is_ink_image(styled[style])
         assert styled[style].shape == plain.shape
         np.testing.assert_array_equal(styled[style], apply_style(plain, style, stroke_width=W))
 
 
 def test_styles_differ_from_plain_and_from_each_other(plain: np.ndarray, styled: dict) -> None:
-    for style in STYLE_NAMES:
+    for style in ALL_STYLE_NAMES:
         assert np.abs(styled[style] - plain).mean() > 0.02, style
-    for a, b in itertools.combinations(STYLE_NAMES, 2):
+    for a, b in itertools.combinations(ALL_STYLE_NAMES, 2):
         assert np.abs(styled[a] - styled[b]).mean() > 0.02, (a, b)
 
 
@@ -124,7 +136,7 @@ def test_styled_ink_stays_near_and_follows_the_plain_stroke(
     plain_mask = plain[0] > 0.5
     to_plain = ndi.distance_transform_edt(~plain_mask)
     skel = skeletonize(plain_mask)
-    for style in STYLE_NAMES:
+    for style in ALL_STYLE_NAMES:
         mask = styled[style][0] > 0.1
         assert to_plain[mask].max() <= 2 * W, style  # within a band around the stroke
         to_styled = ndi.distance_transform_edt(~mask)
@@ -190,7 +202,7 @@ def test_barbed_keeps_the_stroke_and_adds_regular_barbs() -> None:
 
 
 def test_unknown_style_lists_the_names(plain: np.ndarray) -> None:
-    with pytest.raises(ValueError, match="hatched.*beads.*double.*barbed"):
+    with pytest.raises(ValueError, match="hatched, beads, double, barbed, ticks, rope"):
         apply_style(plain, "sparkly")
 
 
@@ -222,3 +234,157 @@ def test_sample_sketches_are_varied_plain_drawings() -> None:
     assert len(shapes) >= 3
     assert several_components >= 1
     assert sample_sketches(300, 4)["spiral"].shape == (1, 300, 300)
+
+
+# -- the validation-only styles (ticks, rope) --------------------------------------------------
+
+
+def _line_at(
+    degrees: float, length: float = 300, size: int = 400
+) -> tuple[np.ndarray, np.ndarray]:
+    """A round-capped line of width W through the canvas centre at ``degrees`` (counter-
+    clockwise from the x axis): its ``(1, H, W)`` ink and the exact distance to its centre
+    line."""
+    t = math.radians(degrees)
+    d = np.array([-math.sin(t), math.cos(t)])  # (y, x), y down
+    a = np.array([size / 2 + 0.3, size / 2 - 0.2]) - d * length / 2
+    yy, xx = np.mgrid[:size, :size].astype(float)
+    py, px = yy - a[0], xx - a[1]
+    along = np.clip(py * d[0] + px * d[1], 0.0, length)
+    dist = np.hypot(py - along * d[0], px - along * d[1])
+    return np.clip(W / 2 + 0.5 - dist, 0, 1).astype(np.float32)[None], dist
+
+
+def _ring(radius: float = 60.0, size: int = 160) -> np.ndarray:
+    yy, xx = np.mgrid[:size, :size].astype(float)
+    dist = np.abs(np.hypot(yy - size / 2 + 0.3, xx - size / 2 - 0.2) - radius)
+    return np.clip(W / 2 + 0.5 - dist, 0, 1).astype(np.float32)[None]
+
+
+def _orientation(ink: np.ndarray, mask: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """Principal direction of the ink under ``mask`` (degrees in [0, 180), counter-clockwise
+    from the x axis), its extent along that direction (px) and its centroid ``(y, x)``."""
+    ys, xs = np.nonzero(mask)
+    wt = ink[ys, xs]
+    my, mx = np.average(ys, weights=wt), np.average(xs, weights=wt)
+    cyy = np.average((ys - my) ** 2, weights=wt)
+    cxx = np.average((xs - mx) ** 2, weights=wt)
+    cxy = np.average((ys - my) * (xs - mx), weights=wt)
+    ang = 0.5 * math.atan2(-2 * cxy, cxx - cyy)
+    proj = (xs - mx) * math.cos(ang) - (ys - my) * math.sin(ang)
+    return math.degrees(ang) % 180, float(proj.max() - proj.min() + 1), np.array([my, mx])
+
+
+def _relative(angle: float, line: float) -> float:
+    """Angle between two undirected directions, degrees in [0, 180)."""
+    return (angle - line) % 180
+
+
+def test_validation_styles_are_kept_apart_from_the_shipped_ones() -> None:
+    assert STYLE_NAMES == ("hatched", "beads", "double", "barbed")  # what is trained, shipped
+    assert VALIDATION_STYLE_NAMES == ("ticks", "rope")
+    assert ALL_STYLE_NAMES == STYLE_NAMES + VALIDATION_STYLE_NAMES
+    for style in VALIDATION_STYLE_NAMES:
+        styled, plain = paired_exemplar(style, size=192, stroke_width=W, seed=1)
+        _is_ink_image(styled)
+        np.testing.assert_array_equal(styled, apply_style(plain, style, W, seed=1))
+
+
+@pytest.mark.parametrize("style", VALIDATION_STYLE_NAMES)
+def test_validation_style_is_a_procedural_config_but_no_shipped_model(style, tmp_path) -> None:
+    """``style=ticks`` composes, passes the config check and loads its exemplar pair like a
+    built-in style (ground truth included), but no model is shipped for it."""
+    cfg = compose_cfg("train", [f"style={style}"], tmp_path / "out", tmp_path / "cache")
+    check_config(cfg)
+    assert (cfg.style.kind, cfg.style.pattern, cfg.style.name) == ("procedural", style, style)
+    source = load_exemplars(OmegaConf.to_container(cfg.style), channels=1)
+    assert source.style_info == {"kind": "procedural", "pattern": style}
+    styled, plain = paired_exemplar(style, size=512, stroke_width=6, seed=0)
+    np.testing.assert_array_equal(source.styled[0], styled)
+    np.testing.assert_array_equal(source.plain[0], plain)
+    # a CycleGAN checkpoint records only the style's name: still a procedural ground truth
+    assert _style_info({"style": style}) == {"kind": "procedural", "pattern": style}
+    assert style not in shipped_styles()
+
+
+@pytest.mark.parametrize("style", VALIDATION_STYLE_NAMES)
+def test_validation_style_is_deterministic_and_changes_with_the_seed(style: str) -> None:
+    ring = _ring()
+    a = apply_style(ring, style, stroke_width=W, seed=0)
+    _is_ink_image(a)
+    np.testing.assert_array_equal(a, apply_style(ring, style, stroke_width=W, seed=0))
+    # the seed's phase moves the marks along closed loops (as for beads and barbs)
+    assert np.abs(a - apply_style(ring, style, stroke_width=W, seed=5)).mean() > 0.01
+
+
+@pytest.mark.parametrize("style", VALIDATION_STYLE_NAMES)
+def test_validation_style_ink_stays_within_1_9_w_of_the_centre_line(style: str) -> None:
+    for degrees in (0, 30, -70):
+        line, dist = _line_at(degrees)
+        out = apply_style(line, style, stroke_width=W)[0]
+        assert dist[out > 0.05].max() <= 1.9 * W, degrees
+    for name, sketch in sample_sketches().items():  # against the smoothed centre line used
+        p0, p1 = polyline_segments(resample(centreline(sketch[0], W), 3.0))
+        dist = distance_field(sketch.shape[1:], p0, p1, 3 * W)
+        out = apply_style(sketch, style, stroke_width=W)[0]
+        assert dist[out > 0.05].max() <= 1.9 * W, name
+
+
+@pytest.mark.parametrize("degrees", [0, 30, -70])
+def test_ticks_are_regular_discrete_and_perpendicular(degrees: float) -> None:
+    length, spacing = 300, 2.6 * W
+    line, dist = _line_at(degrees, length)
+    out = apply_style(line, "ticks", stroke_width=W)[0]
+    assert (out >= line[0] - 1e-6).all()  # the stroke itself is kept
+    plain_mask = line[0] > 0.5
+    # what sticks out of the stroke: two tips per tick, one on each side
+    tips = (out > 0.5) & (ndi.distance_transform_edt(~plain_mask) > 0.6 * W)
+    labels, n = ndi.label(tips)
+    centres = np.array(ndi.center_of_mass(tips, labels, range(1, n + 1)))
+    t = math.radians(degrees)
+    along_dir, normal = np.array([-math.sin(t), math.cos(t)]), np.array([math.cos(t), math.sin(t)])
+    rel = centres - np.array(line.shape[1:]) / 2
+    side = rel @ normal > 0
+    for half in (side, ~side):
+        assert half.sum() == pytest.approx(length / spacing, rel=0.15)
+        gaps = np.diff(np.sort(rel[half] @ along_dir))
+        assert gaps.std() < 0.1 * gaps.mean()  # evenly spaced
+        assert gaps.mean() == pytest.approx(spacing, rel=0.1)
+    # each tip on one side has its partner straight across the stroke: ticks at 90 degrees
+    a, b = centres[side], centres[~side]
+    for c in a:
+        partner = b[np.argmin(np.hypot(*(b - c).T))]
+        v = partner - c
+        angle = math.degrees(math.atan2(-v[0], v[1])) % 180
+        assert abs(_relative(angle, degrees) - 90) < 4
+        assert np.hypot(*v) < 3.2 * W  # (and not the next tick's: 2.6 w along)
+    assert dist[out > 0.5].max() == pytest.approx(1.6 * W + max(1.0, 0.35 * W) / 2, abs=1.0)
+
+
+@pytest.mark.parametrize("degrees", [0, 30, -70])
+def test_rope_is_slanted_strokes_across_the_line_without_a_centre_stroke(degrees: float) -> None:
+    length, spacing = 300, 1.3 * W
+    line, dist = _line_at(degrees, length)
+    out = apply_style(line, "rope", stroke_width=W)[0]
+    on_centre = (out > 0.5)[dist < 0.5]
+    assert 0.15 < on_centre.mean() < 0.6  # crossed by the strokes, not drawn along
+    # the strokes are separate: about length / spacing of them, all at 45 degrees (one
+    # handedness) to the line, 2.8 w long (plus their round caps)
+    labels, n = ndi.label(out > 0.5)
+    assert n == pytest.approx(length / spacing, rel=0.15)
+    slants, extents = [], []
+    for i in range(1, n + 1):
+        angle, extent, _ = _orientation(out, labels == i)
+        slants.append(_relative(angle, degrees))
+        extents.append(extent)
+    assert np.ptp(slants) < 10
+    assert min(abs(np.median(slants) - 45), abs(np.median(slants) - 135)) < 3
+    assert np.median(extents) == pytest.approx(2.8 * W + max(1.2, 0.3 * W), abs=2.0)
+    # ink on both sides of the line, all along it
+    t = math.radians(degrees)
+    normal = np.array([math.cos(t), math.sin(t)])
+    yy, xx = np.mgrid[: out.shape[0], : out.shape[1]].astype(float)
+    offset = (yy - out.shape[0] / 2) * normal[0] + (xx - out.shape[1] / 2) * normal[1]
+    ink = out > 0.5
+    for half in (offset > 0.5 * W, offset < -0.5 * W):
+        assert (ink & half).sum() > 0.25 * (ink.sum() / 2)

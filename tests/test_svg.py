@@ -13,7 +13,7 @@ import pytest
 from PIL import Image
 
 from sketchpatch.data import io
-from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
+from sketchpatch.data.procedural import ALL_STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.data.svg_refs import confine_svg
 from sketchpatch.data.svg_size import svg_pixel_size
 from sketchpatch.inference.predict import StylizeMethod
@@ -42,7 +42,7 @@ def procedural_method(style: str) -> StylizeMethod:
     return StylizeMethod("procedural", apply, manifest={"method": "procedural"})
 
 
-@pytest.mark.parametrize("style", STYLE_NAMES)
+@pytest.mark.parametrize("style", ALL_STYLE_NAMES)  # validation-only styles too
 def test_round_trip_within_tolerance(style):
     for name, sketch in sample_sketches().items():
         styled = apply_style(sketch[:1], style)

@@ -31,7 +31,7 @@ from omegaconf import DictConfig
 from sketchpatch.api import Stylizer
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data.io import InputError
-from sketchpatch.data.procedural import STYLE_NAMES
+from sketchpatch.data.procedural import ALL_STYLE_NAMES
 from sketchpatch.imaging.ink import ink_mask
 from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult
@@ -110,9 +110,10 @@ def fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
 
 
 def _style_info(meta: Mapping[str, Any]) -> dict[str, Any]:
-    """A checkpoint's style info; a CycleGAN's records only the style name."""
+    """A checkpoint's style info; a CycleGAN's records only the style name (any procedural
+    style, validation-only ones included, has a ground truth)."""
     info = dict(meta.get("style_info") or {})
-    if not info and meta.get("style") in STYLE_NAMES:
+    if not info and meta.get("style") in ALL_STYLE_NAMES:
         info = {"kind": "procedural", "pattern": meta["style"]}
     return info
 

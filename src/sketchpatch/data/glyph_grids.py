@@ -31,7 +31,7 @@ def procedural_glyphs(
     """Aligned (styled, plain) glyphs of a built-in procedural style.
 
     Args:
-        pattern: a style of :data:`sketchpatch.data.procedural.STYLE_NAMES`.
+        pattern: a style of :data:`sketchpatch.data.procedural.ALL_STYLE_NAMES`.
         stroke_width: plain stroke width in px.
         charset: the characters, one image each.
         canvas: side of each square image; default ``GLYPH_CANVAS_WIDTHS * stroke_width``.

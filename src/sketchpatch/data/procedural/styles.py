@@ -21,6 +21,12 @@ from sketchpatch.data.procedural.render import (
 from sketchpatch.imaging.strokes import estimate_stroke_width
 
 STYLE_NAMES = ("hatched", "beads", "double", "barbed")
+"""The built-in styles that models are trained on and shipped for."""
+VALIDATION_STYLE_NAMES = ("ticks", "rope")
+"""Styles drawn like the built-ins but for validation only: never trained into a shipped model
+(held-out styles to test methods on)."""
+ALL_STYLE_NAMES = STYLE_NAMES + VALIDATION_STYLE_NAMES
+"""Every style :func:`apply_style` draws."""
 
 
 def _centre_distance(shape: tuple[int, int], cl: Centreline, reach: float) -> np.ndarray:
@@ -56,19 +62,50 @@ def _style_double(plain, cl, w, phase):
     return band(dist, radius, t / 2)
 
 
-def _style_barbed(plain, cl, w, phase):
-    """The stroke itself plus X-shaped barbs (+-60 degrees to the stroke) every ~3.5 w."""
-    spacing, half, t = 3.5 * w, 1.6 * w, max(1.0, 0.35 * w)
+def _crossing_segments(
+    shape: tuple[int, int],
+    cl: Centreline,
+    phase: float,
+    spacing: float,
+    half: float,
+    angles: tuple[float, ...],
+    thickness: float,
+) -> np.ndarray:
+    """Ink of straight segments crossing the centre line: at marks every ``spacing`` px or a
+    little more (:func:`spread`, between junctions; marks closer than 0.7 ``spacing`` dropped),
+    one segment per angle in ``angles`` (degrees from the local stroke direction), each
+    centred on its mark, ``half`` px long on either side and ``thickness`` px thick."""
     pos, tan = spread(cl, spacing, phase, at_nodes=False, min_dist=0.7 * spacing)
     segs0, segs1 = [], []
-    for ang in (math.radians(60), math.radians(-60)):
-        c, s = math.cos(ang), math.sin(ang)
+    for ang in angles:
+        c, s = math.cos(math.radians(ang)), math.sin(math.radians(ang))
         v = np.stack([tan[:, 0] * c + tan[:, 1] * s, -tan[:, 0] * s + tan[:, 1] * c], axis=1)
         segs0.append(pos - half * v)
         segs1.append(pos + half * v)
     p0, p1 = np.concatenate(segs0), np.concatenate(segs1)
-    barbs = ramp(distance_field(plain.shape, p0, p1, t / 2 + 1.0), t / 2)
+    return ramp(distance_field(shape, p0, p1, thickness / 2 + 1.0), thickness / 2)
+
+
+def _style_barbed(plain, cl, w, phase):
+    """The stroke itself plus X-shaped barbs (+-60 degrees to the stroke) every ~3.5 w."""
+    spacing, half, t = 3.5 * w, 1.6 * w, max(1.0, 0.35 * w)
+    barbs = _crossing_segments(plain.shape, cl, phase, spacing, half, (60.0, -60.0), t)
     return np.maximum(plain, barbs)
+
+
+def _style_ticks(plain, cl, w, phase):
+    """Validation only: the stroke itself plus straight ticks across it at 90 degrees to the
+    stroke, 3.2 w long, every ~2.6 w."""
+    spacing, half, t = 2.6 * w, 1.6 * w, max(1.0, 0.35 * w)
+    ticks = _crossing_segments(plain.shape, cl, phase, spacing, half, (90.0,), t)
+    return np.maximum(plain, ticks)
+
+
+def _style_rope(plain, cl, w, phase):
+    """Validation only: dense strokes slanted at 45 degrees to the stroke, 2.8 w long and
+    centred on the centre line, every ~1.3 w, no centre stroke (a twisted rope)."""
+    spacing, half, t = 1.3 * w, 1.4 * w, max(1.2, 0.3 * w)
+    return _crossing_segments(plain.shape, cl, phase, spacing, half, (45.0,), t)
 
 
 _STYLES = {
@@ -76,6 +113,8 @@ _STYLES = {
     "beads": _style_beads,
     "double": _style_double,
     "barbed": _style_barbed,
+    "ticks": _style_ticks,
+    "rope": _style_rope,
 }
 
 
@@ -96,15 +135,27 @@ def apply_style(
     * ``barbed``: the stroke itself with X-shaped barbs crossing it at +-60 degrees every
       3.5 w or a little more (barbed wire).
 
-    All ink stays within about 1.75 w of the centre line. The result depends only on the
+    and, for validation only (:data:`VALIDATION_STYLE_NAMES`, never trained into a shipped
+    model):
+
+    * ``ticks``: the stroke itself with short straight ticks across it at 90 degrees to the
+      local stroke direction, 3.2 w long (1.6 w each side), every 2.6 w or a little more.
+    * ``rope``: no centre stroke, but dense strokes slanted at 45 degrees to the local stroke
+      direction, 2.8 w long and centred on the centre line, every 1.3 w or a little more (a
+      twisted rope).
+
+    All ink stays within about 1.75 w of the centre line (``ticks``: 1.6 w plus half a tick's
+    thickness). The result depends only on the
     drawing, ``stroke_width`` and ``seed``.
 
     Args:
         plain: ``(1, H, W)`` (or ``(C, H, W)``, channel maximum used) float ink in [0, 1],
             ink = 1; strokes of roughly uniform width.
-        style: one of :data:`STYLE_NAMES`.
+        style: one of :data:`ALL_STYLE_NAMES` (the built-ins :data:`STYLE_NAMES` and the
+            validation-only :data:`VALIDATION_STYLE_NAMES`).
         stroke_width: the plain stroke width w in px; estimated from ``plain`` if None.
-        seed: picks the phase of periodic patterns (hatching offset, bead start on loops).
+        seed: picks the phase of periodic patterns (hatching offset, the start of beads,
+            barbs, ticks and rope strokes on closed loops).
 
     Returns:
         ``(1, H, W)`` float32 ink in [0, 1], ink = 1, aligned with ``plain``; all paper when
@@ -114,7 +165,8 @@ def apply_style(
         ValueError: for an unknown style or a non-positive stroke width.
     """
     if style not in _STYLES:
-        raise ValueError(f"unknown style {style!r}: choose one of {', '.join(STYLE_NAMES)}")
+        choices = ", ".join(ALL_STYLE_NAMES)
+        raise ValueError(f"unknown style {style!r}: choose one of {choices}")
     arr = np.asarray(plain, dtype=np.float32)
     if arr.ndim == 3:
         arr = arr.max(axis=0)
@@ -134,10 +186,10 @@ def apply_style(
 def paired_exemplar(
     style: str, size: int = 512, stroke_width: float = 6, seed: int = 0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Aligned (styled, plain) exemplar pair of a built-in style.
+    """Aligned (styled, plain) exemplar pair of a built-in (or validation-only) style.
 
     Args:
-        style: one of :data:`STYLE_NAMES`.
+        style: one of :data:`ALL_STYLE_NAMES`.
         size: width and height in px.
         stroke_width: plain stroke width in px.
         seed: random seed of the plain stroke library (and the style's phase).
