@@ -28,6 +28,7 @@ from skimage.feature import structure_tensor
 from skimage.metrics import structural_similarity
 from skimage.morphology import skeletonize
 
+from sketchpatch.evaluation.defects import score_defects
 from sketchpatch.evaluation.grey import to_grey
 from sketchpatch.evaluation.seams import (
     STRIDE,
@@ -266,7 +267,8 @@ def score_all(
     ``content_coverage``, ``content_spurious``, ``content_score``,
     ``orientation_consistency`` (relative to the strokes), ``orientation_global`` (the same
     in image axes, ``relative=False``); with an exemplar ``style_distance``; with a ground truth
-    ``gt_blur_l1``, ``gt_ssim`` and ``seam_excess`` (:func:`seam_excess`). ``output``,
+    ``gt_blur_l1``, ``gt_ssim``, ``seam_excess`` (:func:`seam_excess`) and the defect measures
+    of :func:`sketchpatch.evaluation.defects.score_defects`. ``output``,
     ``sketch`` and ``truth`` must share a size.
 
     Args:
@@ -292,4 +294,5 @@ def score_all(
         gt = ground_truth_similarity(output, truth, sigma)
         scores.update({f"gt_{k}": v for k, v in gt.items()})
         scores["seam_excess"] = seam_excess(profile, seam_profile(truth, stride, origin))
+        scores.update(score_defects(output, truth, sketch, stride, origin))
     return scores
