@@ -9,7 +9,7 @@ CKPT ?=
 # pytest-xdist workers: one per CPU (the 2-core machines run two, each one thread)
 TEST_WORKERS ?= auto
 
-.PHONY: help install test lint format demo web bench clean
+.PHONY: help install test lint format demo web bench figures clean
 
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-10s %s\n", $$1, $$2}'
@@ -42,6 +42,9 @@ web: install  ## local web demo on http://127.0.0.1:7860/ (PORT=..., CKPT=a chec
 
 bench: install  ## training and stylization speed benchmarks -> experiments/speed/bench/bench.{json,md}
 	$(BIN)/python -m experiments.speed.bench.run
+
+figures: install  ## rebuild every figure and table that recorded runs allow, stamped (experiments/figures.py)
+	$(BIN)/python -m experiments.figures
 
 clean:  ## remove build products and caches (keeps .venv)
 	rm -rf build dist *.egg-info .pytest_cache .ruff_cache outputs multirun

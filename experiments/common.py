@@ -1,5 +1,6 @@
 """Helpers shared by the experiment scripts: where the repository is, which commit and
-machine a record comes from, numbers in Markdown tables.
+machine a record comes from, numbers in Markdown tables, the stamp of a figure (the commit
+and the command that made it, as PNG text chunks: :func:`stamp_png`, :func:`read_stamp`).
 
 Every experiment lives in ``experiments/<area>/<name>/`` with its ``run.py``, README and
 results, and runs from the repository root as a module, so that this file and the other
@@ -14,11 +15,15 @@ import datetime as dt
 import math
 import os
 import platform
+import shlex
 import subprocess
+import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import torch
+from PIL import Image, PngImagePlugin
 
 from sketchpatch.runtime.perf import cpu_flags, cpu_model, isa_class
 
@@ -52,6 +57,63 @@ def commit_line() -> str:
     if git["commit"] is None:
         return "unknown"
     return git["commit"] + (" (with uncommitted changes)" if git["dirty"] else "")
+
+
+def command_line(module: str, argv: list[str] | None = None) -> str:
+    """``python -m <module> <args>`` as one shell-quoted line (``argv``: the script's
+    arguments, default ``sys.argv[1:]``), for the stamp of a figure the script writes."""
+    return shlex.join(["python", "-m", module, *(sys.argv[1:] if argv is None else argv)])
+
+
+STAMP_COMMIT = "sketchpatch:commit"
+STAMP_COMMAND = "sketchpatch:command"
+
+
+def stamp_png(path: str | Path, command: str, commit: str | None = None) -> None:
+    """Rewrite the PNG at ``path`` in place with the text chunks ``sketchpatch:commit``
+    (default: ``$SKETCHPATCH_STAMP_COMMIT`` if set, which ``experiments.figures`` sets for its
+    steps, else :func:`commit_line` of HEAD) and ``sketchpatch:command``. Its other text
+    chunks, dpi and colour profile are kept, and so are its pixels: the rewrite is read back
+    and compared, and the file is left as it was if anything differs."""
+    path = Path(path)
+    if commit is None:
+        commit = os.environ.get("SKETCHPATCH_STAMP_COMMIT") or commit_line()
+    if not command or not commit:
+        raise ValueError(f"{path}: a stamp needs a command and a commit")
+    with Image.open(path) as im:
+        if im.format != "PNG":
+            raise ValueError(f"{path} is not a PNG ({im.format})")
+        im.load()
+        info = PngImagePlugin.PngInfo()
+        for key, value in im.text.items():
+            if key not in (STAMP_COMMIT, STAMP_COMMAND):
+                info.add_text(key, value)
+        info.add_text(STAMP_COMMIT, commit)
+        info.add_text(STAMP_COMMAND, command)
+        keep = {k: im.info[k] for k in ("dpi", "transparency", "icc_profile") if k in im.info}
+        before = (im.mode, im.size, im.tobytes(), im.getpalette())
+        fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
+        os.close(fd)
+        try:
+            im.save(tmp, format="PNG", pnginfo=info, **keep)
+            with Image.open(tmp) as again:
+                again.load()
+                after = (again.mode, again.size, again.tobytes(), again.getpalette())
+            if after != before:
+                raise RuntimeError(f"{path}: re-encoding changed the pixels; left as it was")
+            os.chmod(tmp, path.stat().st_mode & 0o777)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+def read_stamp(path: str | Path) -> dict[str, str]:
+    """The ``sketchpatch:commit`` and ``sketchpatch:command`` text chunks of a PNG (by those
+    names; an empty dict for a file without them)."""
+    with Image.open(path) as im:
+        text = getattr(im, "text", {})
+        return {k: str(text[k]) for k in (STAMP_COMMIT, STAMP_COMMAND) if k in text}
 
 
 def machine_facts() -> dict[str, Any]:

@@ -1,5 +1,6 @@
 """Contact sheet of the validation-only procedural styles (``ticks``, ``rope``):
-``styles.png`` beside this script.
+``styles.png`` beside this script, stamped with the commit and the command
+(``experiments.common.stamp_png``).
 
 One row per bundled sketch: the plain sketch, then each validation-only style applied to it
 (its ground truth), at the sketches' stroke width. Black on white. These styles are never
@@ -15,6 +16,8 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+
+from experiments.common import command_line, stamp_png
 
 from sketchpatch.data.procedural import VALIDATION_STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.evaluation.contact_sheet import contact_sheet
@@ -43,13 +46,14 @@ def make_figure(
     contact_sheet(rows, labels, out, columns=columns, cell=cell, font_size=16)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "styles.png")
     parser.add_argument("--sketches", nargs="+", default=list(SKETCHES))
     parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     make_figure(args.out, tuple(args.sketches), args.seed)
+    stamp_png(args.out, command_line("experiments.heldout.styles_figure", argv))
     print(f"wrote {args.out}")
 
 

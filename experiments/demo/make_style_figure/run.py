@@ -3,7 +3,7 @@ script.
 
 One row per style: a 1:1 crop of the plain exemplar, the same crop of the styled exemplar,
 a bundled plain sketch and that sketch styled (its ground truth), shrunk to fit. Black on
-white.
+white. The PNG is stamped with the commit and the command (``experiments.common.stamp_png``).
 
 Usage::
 
@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments.common import command_line, stamp_png
 from PIL import Image, ImageDraw, ImageFont
 
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, paired_exemplar, sample_sketches
@@ -72,16 +73,17 @@ def make_figure(stroke_width: float = 6, size: int = 512, seed: int = 0) -> Imag
     return sheet
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     here = Path(__file__).resolve().parent
     parser.add_argument("--out", type=Path, default=here / "styles.png")
     parser.add_argument("--stroke-width", type=float, default=6.0)
     parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     sheet = make_figure(args.stroke_width, seed=args.seed)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     sheet.save(args.out)
+    stamp_png(args.out, command_line("experiments.demo.make_style_figure.run", argv))
     print(f"wrote {args.out} ({sheet.width} x {sheet.height})")
 
 

@@ -10,7 +10,11 @@ evaluator. Everything is an ordinary command (printed before it runs).
         --sizes small medium --budgets 250 1000 2000 4000 --threads 1
 
 Writes ``<out>/<style>/<size>/`` (checkpoints, stylized folders) and, next to this script,
-``results.json``, ``results.md`` and ``curve_<style>.png``.
+``results.json``, ``results.md`` and ``curve_<style>.png`` (stamped with the commit and this
+command, ``experiments.common.stamp_png``). ``--replot`` trains and scores nothing: it redraws
+every ``curve_<style>.png`` and ``results.md`` from the recorded ``results.json`` alone::
+
+    python -m experiments.quality.learning_curve.run --replot
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments.common import command_line, stamp_png
 
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
@@ -34,6 +39,7 @@ from sketchpatch.evaluation.report import load_run, score_run
 from sketchpatch.runtime.perf import cpu_model, isa_class
 
 HERE = Path(__file__).resolve().parent
+MODULE = "experiments.quality.learning_curve.run"
 # generator ngf x residual blocks, discriminator ndf (paper: 64 x 9, 64)
 SIZES = {"small": (16, 3, 16), "medium": (32, 6, 32), "paper": (64, 9, 64)}
 METRICS = ("seam_visibility", "gt_ssim", "style_distance", "content_spurious", "content_coverage")
@@ -163,36 +169,128 @@ def row_key(row: dict) -> tuple[str, str, str, int]:
     return row["style"], row["size"], row.get("variant", ""), row["batches"]
 
 
+# y-axis label of each plotted metric (what it measures, which way is better)
+AXIS_LABELS = {
+    "seam_visibility": "seam visibility at the ref. cut (1 = none)",
+    "gt_ssim": "GT SSIM (higher is better)",
+    "style_distance": "style distance (lower is better)",
+    "content_spurious": "spurious ink (lower is better)",
+    "content_coverage": "stroke coverage (1 = all)",
+    "seam_excess": "seam excess over the truth (0 = none)",
+}
+GT_SSIM_TARGET = 0.95  # the bar of "ground-truth level" (README)
+BATCH_TICKS = (250, 500, 1000, 2000, 4000)
+
+
+def log_ticks(low: float, high: float) -> list[float]:
+    """Tick values for a log axis over ``[low, high]``: the coarsest of 1 / 1-2-5 /
+    1-1.5-2-3-5-7 per decade that puts at least three ticks in the range."""
+    decades = range(int(np.floor(np.log10(low))), int(np.ceil(np.log10(high))) + 1)
+    for steps in ((1,), (1, 2, 5), (1, 1.5, 2, 3, 5, 7)):
+        ticks = [m * 10.0**d for d in decades for m in steps if low <= m * 10.0**d <= high]
+        if len(ticks) >= 3:
+            break
+    return [int(t) if float(t).is_integer() else t for t in ticks]
+
+
+def plotted_metrics(rows: list[dict]) -> list[str]:
+    """:data:`METRICS`, and ``seam_excess`` (cut-independent knots) when every row has it."""
+    extra = ["seam_excess"] if rows and all("seam_excess" in r["mean"] for r in rows) else []
+    return [*METRICS, *extra]
+
+
+def series(rows: list[dict]) -> dict[str, list[dict]]:
+    """The rows of each network size / variant, by batches; a ``decay`` variant (a run
+    resumed from its base run's last checkpoint) starts at that base row, so its line
+    continues the base run's."""
+    runs = sorted({row_key(r)[1:3] for r in rows}, key=lambda k: (list(SIZES).index(k[0]), k[1]))
+    out = {}
+    for size, variant in runs:
+        sel = sorted((r for r in rows if row_key(r)[1:3] == (size, variant)), key=row_key)
+        if variant == "decay" or variant.endswith("-decay"):
+            base = variant.removesuffix("decay").removesuffix("-")
+            before = [r for r in rows if row_key(r)[1:3] == (size, base)]
+            before = [r for r in before if r["batches"] < sel[0]["batches"]]
+            if before:
+                sel.insert(0, max(before, key=lambda r: r["batches"]))
+        out[f"{size} ({variant})" if variant else size] = sel
+    return out
+
+
 def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
+    """``curve_<style>.png``: every metric against training batches (top half) and against
+    training CPU-minutes (bottom half), one line per network size / variant."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator, ScalarFormatter
 
-    fig, axes = plt.subplots(2, len(METRICS), figsize=(4 * len(METRICS), 7))
-    runs = sorted({row_key(r)[1:3] for r in rows}, key=lambda k: (list(SIZES).index(k[0]), k[1]))
-    for size, variant in runs:
-        sel = sorted(
-            (r for r in rows if row_key(r)[1:3] == (size, variant)), key=lambda r: r["batches"]
-        )
-        label = f"{size} ({variant})" if variant else size
-        for j, metric in enumerate(METRICS):
-            ys = [r["mean"].get(metric) for r in sel]
-            axes[0, j].plot([r["batches"] for r in sel], ys, "o-", label=label)
-            axes[1, j].plot([r["cpu_s"] / 60 for r in sel], ys, "o-", label=label)
-    for j, metric in enumerate(METRICS):
-        axes[0, j].set_title(metric)
-        axes[0, j].set_xscale("log")
-        axes[0, j].set_xlabel("batches")
-        axes[1, j].set_xlabel("CPU-minutes (training)")
-        axes[1, j].set_xscale("log")
-        if metric == "seam_visibility" and rows:
-            ref = float(np.mean([r["truth_seams"] for r in rows]))
-            for ax in axes[:, j]:
-                ax.axhline(ref, color="k", ls="--", lw=0.8, label="ground truth")
-    axes[0, 0].legend()
-    fig.suptitle(f"{style}: ST quality vs budget ({machine})")
-    fig.tight_layout()
+    metrics = plotted_metrics(rows)
+    ncols = 3
+    nrows = -(-len(metrics) // ncols)
+    fig = plt.figure(figsize=(13, 5.6 * nrows + 1.2), layout="constrained")
+    halves = fig.subfigures(2, 1)
+    batches = [r["batches"] for r in rows]
+    minutes = [r["cpu_s"] / 60 for r in rows]
+    x_axes = (
+        (
+            "against training batches",
+            "batches of 32 (log scale)",
+            BATCH_TICKS,
+            (min(batches) / 1.2, max(batches) * 1.2),
+        ),
+        (
+            "against training CPU time",
+            "training CPU-minutes (log scale)",
+            log_ticks(min(minutes) / 1.2, max(minutes) * 1.2),
+            (min(minutes) / 1.2, max(minutes) * 1.2),
+        ),
+    )
+    runs = series(rows)
+    for half, (title, xlabel, ticks, xlim) in zip(halves, x_axes, strict=True):
+        half.suptitle(title, fontsize=12, fontweight="bold")
+        axes = half.subplots(nrows, ncols, squeeze=False).ravel()
+        for ax in axes[len(metrics) :]:
+            ax.set_visible(False)
+        for ax, metric in zip(axes, metrics, strict=False):
+            for label, sel in runs.items():
+                xs = [r["batches"] if ticks is BATCH_TICKS else r["cpu_s"] / 60 for r in sel]
+                ys = [r["mean"].get(metric, np.nan) for r in sel]
+                ax.plot(xs, ys, "o-", ms=4, label=label)
+            ax.set_title(metric, fontsize=11)
+            ax.set_xscale("log")
+            ax.set_xlim(*xlim)
+            ax.xaxis.set_major_locator(FixedLocator(ticks))
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+            ax.xaxis.set_minor_locator(NullLocator())
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(AXIS_LABELS.get(metric, metric))
+            ax.ticklabel_format(axis="y", useOffset=False)
+            ax.grid(alpha=0.3)
+            values = [r["mean"][metric] for r in rows if metric in r["mean"]]
+            if metric == "content_coverage":  # 1.000 everywhere: no magnified noise
+                ax.set_ylim(min(0.99, *values) - 0.001, 1.001)
+            if metric == "seam_visibility" and rows:
+                ref = float(np.mean([r["truth_seams"] for r in rows]))
+                ax.axhline(ref, color="k", ls="--", lw=0.9, label="ground truth's own seams")
+            if metric == "gt_ssim":
+                ax.axhline(GT_SSIM_TARGET, color="tab:red", ls=":", lw=1.4)
+                ax.annotate(
+                    f"target {GT_SSIM_TARGET:g}",
+                    (0.02, GT_SSIM_TARGET),
+                    xycoords=("axes fraction", "data"),
+                    xytext=(0, -12),
+                    textcoords="offset points",
+                    color="tab:red",
+                )
+                ax.set_ylim(top=max(GT_SSIM_TARGET, *values) + 0.01)
+            if metric == "seam_excess":
+                ax.set_ylim(bottom=0)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, frameon=False)
+    fig.suptitle(f"{style}: ST quality vs training budget\n({machine})", fontsize=13)
     fig.savefig(path, dpi=80)
     plt.close(fig)
 
@@ -217,7 +315,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--overrides", nargs="*", default=[], help="more training key=value")
     p.add_argument("--out", default="outputs/learning_curve")
     p.add_argument("--results", default=str(HERE / "results.json"))
+    p.add_argument(
+        "--replot",
+        action="store_true",
+        help="only redraw curve_<style>.png and results.md from --results (no training)",
+    )
     a = p.parse_args(argv)
+    command = command_line(MODULE, argv)
+    if a.replot:
+        replot(Path(a.results), command)
+        return
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
     per_size = {
         k: [int(b) for b in v.split(",")] for k, v in (s.split("=") for s in a.size_budgets)
@@ -246,13 +353,32 @@ def main(argv: list[str] | None = None) -> None:
                 key = (style, size, a.variant, rec["batches"])
                 results["rows"] = [r for r in results["rows"] if row_key(r) != key] + [row]
                 results_path.write_text(json.dumps(results, indent=1, default=float))
+            curve = results_path.with_name(f"curve_{style}.png")
             plot(
                 style,
                 [r for r in results["rows"] if r["style"] == style],
-                results_path.with_name(f"curve_{style}.png"),
+                curve,
                 results["machine"],
             )
+            stamp_png(curve, command)
     write_markdown(results, results_path.with_suffix(".md"))
+
+
+def replot(results_path: Path, command: str) -> list[Path]:
+    """Redraw every style's ``curve_<style>.png`` and ``results.md`` beside ``results_path``
+    from its recorded rows alone, and stamp the curves with ``command``."""
+    results = json.loads(results_path.read_text())
+    written = []
+    for style in sorted({r["style"] for r in results["rows"]}):
+        curve = results_path.with_name(f"curve_{style}.png")
+        plot(style, [r for r in results["rows"] if r["style"] == style], curve, results["machine"])
+        stamp_png(curve, command)
+        written.append(curve)
+    write_markdown(results, results_path.with_suffix(".md"))
+    written.append(results_path.with_suffix(".md"))
+    for path in written:
+        print(f"wrote {path}")
+    return written
 
 
 def write_markdown(results: dict, path: Path) -> None:

@@ -1,0 +1,125 @@
+"""Rebuild every figure and table that can be rebuilt from recorded runs (``make figures``).
+
+Each step of :data:`FIGURES` is one command of an experiment script that redraws from what
+is committed (recorded results, procedural styles) and trains nothing; the script stamps
+its PNGs with the commit and its command (``experiments.common.stamp_png``). The steps run
+in order, each as its own process from the repository root; a step that fails is reported
+and the others still run, and the exit status is 1 if any failed.
+
+    .venv/bin/python -m experiments.figures [--list] [--only NAME ...]
+
+Adding a step is one entry in :data:`FIGURES`: its name, its command (the arguments after
+``python``) and the files it writes, relative to the repository root. Every step stamps
+with the commit of the tree as the run started (``SKETCHPATCH_STAMP_COMMIT``), so that
+one step's rewritten outputs do not mark the next step's as made from a changed tree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from experiments.common import ROOT, commit_line
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One rebuild step: ``python <*command>`` from the repository root writes ``outputs``."""
+
+    name: str
+    command: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+
+FIGURES: list[Figure] = [
+    Figure(
+        "learning-curves",
+        ("-m", "experiments.quality.learning_curve.run", "--replot"),
+        (
+            "experiments/quality/learning_curve/curve_barbed.png",
+            "experiments/quality/learning_curve/curve_double.png",
+            "experiments/quality/learning_curve/curve_hatched.png",
+            "experiments/quality/learning_curve/results.md",
+        ),
+    ),
+    Figure(
+        "heldout-styles",
+        ("-m", "experiments.heldout.styles_figure"),
+        ("experiments/heldout/styles.png",),
+    ),
+    Figure(
+        "builtin-styles",
+        ("-m", "experiments.demo.make_style_figure.run"),
+        ("experiments/demo/make_style_figure/styles.png",),
+    ),
+]
+
+
+def command_text(step: Figure) -> str:
+    """The step's command as one would type it."""
+    return shlex.join(["python", *step.command])
+
+
+def run_step(step: Figure, commit: str, root: Path = ROOT) -> tuple[bool, float, str]:
+    """Run one step, its stamps naming ``commit``; ``(ok, seconds, what went wrong)``. A step
+    that exits 0 but leaves an output unwritten fails too."""
+    start = time.time()
+    print(f"== {step.name}: {command_text(step)}", flush=True)
+    env = {**os.environ, "SKETCHPATCH_STAMP_COMMIT": commit}
+    try:
+        code = subprocess.run([sys.executable, *step.command], cwd=root, env=env).returncode
+    except OSError as err:
+        return False, time.time() - start, str(err)
+    seconds = time.time() - start
+    if code != 0:
+        return False, seconds, f"exit status {code}"
+    stale = [o for o in step.outputs if not (root / o).exists()]
+    stale += [o for o in step.outputs if o not in stale and (root / o).stat().st_mtime < start - 1]
+    if stale:
+        return False, seconds, "did not write " + ", ".join(stale)
+    return True, seconds, ""
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--list", action="store_true", help="list the steps and their outputs")
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these steps")
+    args = parser.parse_args(argv)
+    names = [s.name for s in FIGURES]
+    unknown = sorted(set(args.only or ()) - set(names))
+    if unknown:
+        parser.error(f"unknown step(s) {', '.join(unknown)}; the steps: {', '.join(names)}")
+    steps = [s for s in FIGURES if not args.only or s.name in args.only]
+    if args.list:
+        for step in steps:
+            print(f"{step.name}: {command_text(step)}")
+            for output in step.outputs:
+                print(f"    {output}")
+        return 0
+    commit = os.environ.get("SKETCHPATCH_STAMP_COMMIT") or commit_line()
+    print(f"commit: {commit}")
+    report = []
+    for step in steps:
+        ok, seconds, why = run_step(step, commit)
+        report.append((step, ok, seconds, why))
+    print("\nfigures:")
+    for step, ok, seconds, why in report:
+        status = "rebuilt" if ok else f"FAILED ({why})"
+        print(f"  {step.name:18s} {status} in {seconds:.1f} s")
+        if ok:
+            for output in step.outputs:
+                print(f"      {output}")
+    failed = [step.name for step, ok, _, _ in report if not ok]
+    if failed:
+        print(f"{len(failed)} of {len(report)} step(s) failed: {', '.join(failed)}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,360 @@
+"""Stamp the committed figures of recorded runs with the command and commit that made them.
+
+Most committed PNGs come from long runs (trainings, comparisons) that cannot be redone in a
+``make figures``; :data:`RECORDED` holds, for each, the command its README (or its script,
+or the results file written beside it) gives, and the commit: the one its README or record
+names where it names one, else the commit that recorded the file, marked as such. A figure
+whose producing command is not recorded anywhere gets what its README says about how it was
+made, quoted (:data:`UNCLEAR` lists them). The PNGs that ``experiments.figures`` rebuilds are
+stamped by their own scripts and are not in the table.
+
+    .venv/bin/python -m experiments.stamp_recorded [--check] [--force] [--deferred]
+
+Stamps every table entry that carries no stamp yet (``--force``: every one whose stamp
+differs from the table), pixels unchanged. ``--check`` writes nothing and exits 1 if a
+tracked figure (a PNG outside the package's data, :data:`NOT_FIGURES`) carries no stamp or
+is neither in the table nor rebuilt by a figure step.
+:data:`DEFERRED` folders are being re-recorded by others: stamped only with ``--deferred``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from dataclasses import dataclass
+
+from experiments.common import ROOT, read_stamp, stamp_png
+from experiments.figures import FIGURES
+
+RECORDED_NOTE = "recorded; made by the run its README describes"
+DEFERRED = ("experiments/quality/compare/",)
+# tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures
+NOT_FIGURES = ("src/", "tests/")
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """The stamp of one recorded figure."""
+
+    command: str
+    commit: str
+    unclear: bool = False  # no producing command recorded: ``command`` quotes the README
+
+
+def recorded(commit: str) -> str:
+    """A commit that recorded the file, not one its README names as the producing one."""
+    return f"{commit} ({RECORDED_NOTE})"
+
+
+def readme_says(quote: str) -> str:
+    """The stamp command of a figure whose command is not recorded: its README, quoted."""
+    return f'not recorded; its README says: "{quote}"'
+
+
+# --- commands, as their READMEs give them -----------------------------------------------
+KNOTS = "python -m experiments.quality.knots.run"  # ckpt, tag and variants: results_*.json
+KNOTS_4000 = "reference mincut keep_025 overlap_24_strip_16 mincut_overlap_24_strip_16"
+KNOTS_4000 += " no_margins no_cleanup"
+PAPER_TABLE = "nice -n 10 .venv/bin/python -m experiments.quality.paper_table.run --steps 250"
+PAPER_TABLE_1000 = (
+    "nice -n 19 env OMP_NUM_THREADS=1 python -m experiments.quality.paper_table.run"
+    " --styles double --steps 1000 --no-timing --out outputs/paper_table_1000"
+    "   # copied to double_1000/"
+)
+CYCLEGAN_DOUBLE = (
+    ".venv/bin/python -m experiments.typefaces.cyclegan_double.run"
+    " --overrides plain.cap_height=150 pairing.infer.bf16=true"
+)
+TYPEFACE = (
+    "OMP_NUM_THREADS=1 python -m experiments.typefaces.unpaired_typeface.run --runs outputs/tf"
+    " --out outputs/tf_record --steps 3000"
+)
+FONTS = {  # as results.json records them
+    "akronim": "src/sketchpatch/assets/fonts/Akronim-Regular.ttf",
+    "monoton": "/work/fonts/Monoton-Regular.ttf",
+    "trainone": "/work/fonts/TrainOne-Regular.ttf",
+    "cabinsketch": "/work/fonts/CabinSketch-Bold.ttf",
+}
+
+
+def compare(style: str, nice: int, ckpt: str, cleanup: bool, extra: str = "") -> str:
+    """The command of ``experiments/quality/compare/<style>/`` (its README; ``cleanup``: the
+    ``cleanup_all/`` run, which its README gives as "the same with --cleanup all")."""
+    record = f"experiments/quality/compare/{style}" + ("/cleanup_all" if cleanup else "")
+    return (
+        f"nice -n {nice} env OMP_NUM_THREADS=1 SKETCHPATCH_BACKEND=eager python -m "
+        f"experiments.quality.compare.run --style {style} --samples flower house cat word "
+        f"--methods st pix2pix pbcg image_analogies gpdm --st-ckpt {ckpt} --steps 1000 "
+        f"--cg-steps 500{extra} --precision bf16-mixed --work outputs/compare/{style} "
+        f"--record {record} --reuse" + (" --cleanup all" if cleanup else "")
+    )
+
+
+def _compare_entries() -> dict[str, Recorded]:
+    runs = {  # style: (nice, ST checkpoint, extra flags, commit that recorded the files)
+        "barbed": (
+            10,
+            "outputs/learning_curve/barbed/medium-decay/ckpts/batch005000.ckpt",
+            "",
+            recorded("47efe7a0914cd84e4536a7ab956f86f32102f8a1"),
+        ),
+        "beads": (
+            5,
+            "outputs/learning_curve/beads/small/ckpts/batch001940.ckpt",
+            "",
+            recorded("0d9033d6822f87a0589d8a191c6da410a6b31379"),
+        ),
+        "double": (
+            5,
+            "outputs/learning_curve/double/medium-decay/ckpts/batch005000.ckpt",
+            "",
+            recorded("d1ba47e0bbe99c98895d3ad395a098918e7d2495"),
+        ),
+        "hatched": (
+            15,
+            "outputs/learning_curve/hatched/small-fixed/ckpts/batch004000.ckpt",
+            " --mining-stride 4",
+            "092999b3645b17fd4ace7f3f9f2b8d3b9c7a880a (its README: ST and scoring at 'this one';"
+            " the baselines at 7505f3e7169d56ee2f1fb6165ad342c66b16eef3)",
+        ),
+    }
+    entries = {}
+    for style, (nice, ckpt, extra, commit) in runs.items():
+        for cleanup in (False, True):
+            folder = f"experiments/quality/compare/{style}" + ("/cleanup_all" if cleanup else "")
+            for name in ("grid.png", "detail_house.png"):
+                entries[f"{folder}/{name}"] = Recorded(
+                    compare(style, nice, ckpt, cleanup, extra), commit
+                )
+    first = Recorded(
+        "nice -n 10 .venv/bin/python -m experiments.quality.compare.run --style double"
+        " --samples flower house cat word --steps 800 --cg-steps 400 --fscg-steps 400"
+        " --work outputs/compare/double --record experiments/quality/compare",
+        "6ca9ccbb3f4321ba61ff2b849ccba30da3cad8ea (with uncommitted changes; its README: the"
+        " run started here and ended on d76f8620bb250d342edbeec04de389e8e9d28f29)",
+    )
+    entries["experiments/quality/compare/grid.png"] = first
+    entries["experiments/quality/compare/detail_house.png"] = first
+    return entries
+
+
+RECORDED: dict[str, Recorded] = {
+    # demo
+    "experiments/demo/demo/demo_double.png": Recorded(
+        readme_says(
+            "`demo_double.png` (input | BFS | raster | ground truth) is the figure of the"
+            " top-level README."
+        )
+        + " (pictures of `make demo`: .venv/bin/python -m experiments.demo.demo.run)",
+        recorded("d76f8620bb250d342edbeec04de389e8e9d28f29"),
+        unclear=True,
+    ),
+    "experiments/demo/image_analogies_demo/image_analogies_demo.png": Recorded(
+        ".venv/bin/python -m experiments.demo.image_analogies_demo.run",
+        recorded("50edf185a82bcd58880377b1a0c1e538b3cafdc5"),
+    ),
+    "experiments/demo/web/screenshot.png": Recorded(
+        "python -m experiments.demo.web.run --ckpt"
+        " outputs/learning_curve/double/small/ckpts/batch001000.ckpt --sample house --order bfs",
+        "72900157b31b4e8193500ffd6d71b7527242ea99 (its run.json names it)",
+    ),
+    # quality/knots: the README's command with the checkpoint, tag and variants that each
+    # results_<style>_<tag>.json records
+    "experiments/quality/knots/detail_double_4000.png": Recorded(
+        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch004000.ckpt"
+        f" --style double --tag 4000 --variants {KNOTS_4000}",
+        recorded("146168620eca0ecf840ce86846248b79397865a5"),
+    ),
+    "experiments/quality/knots/profile_double_4000.png": Recorded(
+        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch004000.ckpt"
+        f" --style double --tag 4000 --variants {KNOTS_4000}",
+        recorded("146168620eca0ecf840ce86846248b79397865a5"),
+    ),
+    "experiments/quality/knots/detail_hatched_4000.png": Recorded(
+        f"{KNOTS} --ckpt outputs/learning_curve/hatched/small/ckpts/batch004000.ckpt"
+        f" --style hatched --tag 4000 --variants {KNOTS_4000}",
+        recorded("146168620eca0ecf840ce86846248b79397865a5"),
+    ),
+    "experiments/quality/knots/profile_hatched_4000.png": Recorded(
+        f"{KNOTS} --ckpt outputs/learning_curve/hatched/small/ckpts/batch004000.ckpt"
+        f" --style hatched --tag 4000 --variants {KNOTS_4000}",
+        recorded("146168620eca0ecf840ce86846248b79397865a5"),
+    ),
+    "experiments/quality/knots/profile_double_1000.png": Recorded(
+        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch001000.ckpt"
+        " --style double --tag 1000 --variants reference overlap_24_strip_16"
+        " overlap_32_strip_16 overlap_32_strip_24 overlap_24_strip_12 mincut_overlap_24_strip_16",
+        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
+    ),
+    "experiments/quality/knots/lines_double_1000_phases.png": Recorded(
+        readme_says(
+            "At 1000 batches (`double`), a zoom of a long horizontal double line with the"
+            " phases drawn (`lines_double_1000_phases.png`: red = phase 0, blue = 8, the"
+            " reference cut, green = 16)"
+        ),
+        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
+        unclear=True,
+    ),
+    "experiments/quality/knots/house_double_2000_cleanup.png": Recorded(
+        readme_says(
+            "The breaks that the diagonal roof lines show at 2000 batches"
+            " (`house_double_2000_*.png`) are drawn by the network in every stitching variant."
+        ),
+        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
+        unclear=True,
+    ),
+    "experiments/quality/knots/house_double_2000_variants.png": Recorded(
+        readme_says(
+            "The breaks that the diagonal roof lines show at 2000 batches"
+            " (`house_double_2000_*.png`) are drawn by the network in every stitching variant."
+        ),
+        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
+        unclear=True,
+    ),
+    # quality/paper_table
+    **{
+        f"experiments/quality/paper_table/contact_{style}_{group}.png": Recorded(
+            PAPER_TABLE,
+            "db639990f8db6ca29cb2abf9381a1d8a46d0d362 (its README names it: run from a clean"
+            " export of it)",
+        )
+        for style in ("double", "hatched")
+        for group in ("hybrids", "loss", "order", "zoom")
+    },
+    **{
+        f"experiments/quality/paper_table/double_1000/contact_double_{group}.png": Recorded(
+            PAPER_TABLE_1000,
+            "65b069f7a08fb7c287a00fe76081f6535c57792d (its results.json names it; the run"
+            " ended on e929296cbb51e2ab8290fe7e4700d85bf86fa453)",
+        )
+        for group in ("hybrids", "loss", "order", "zoom")
+    },
+    "experiments/quality/pretrained/house_shipped_vs_truth.png": Recorded(
+        "python -m experiments.quality.pretrained.run --figure",
+        recorded("0ebcfa4938ecade1ac6f79c8687c1299a3cd27e3"),
+    ),
+    # speed
+    "experiments/speed/bf16_vs_fp32/curves.png": Recorded(
+        ".venv/bin/python -m experiments.speed.bf16_vs_fp32.run --out outputs/bf16_vs_fp32",
+        "229e1c94e5a7f6066a0228cc57e94c91a952653f (its README names it)",
+    ),
+    "experiments/speed/inference_precision/compare.png": Recorded(
+        ".venv/bin/python -m experiments.speed.inference_precision.run"
+        " --ckpt outputs/demo/train/checkpoints/last.ckpt",
+        recorded("e47883843e84c6abc2e703faee0da67fbb00d4bd"),
+    ),
+    "experiments/speed/int8_onnx/house.png": Recorded(
+        "OMP_NUM_THREADS=1 .venv/bin/python -m experiments.speed.int8_onnx.run",
+        "a2880c6148b7a5dcb11b473b50548486288d4c13 (its README and results.json name it)",
+    ),
+    # typefaces
+    **{
+        f"experiments/typefaces/cyclegan_double/{name}.png": Recorded(
+            CYCLEGAN_DOUBLE,
+            "c69dcf48d08557952ee1350e1be824b99b65739d (with uncommitted changes; its README"
+            " names it)",
+        )
+        for name in ("figure", "pairs", "plain_grid", "styled_grid")
+    },
+    **{
+        f"experiments/typefaces/unpaired_typeface/sheet_{name}.png": Recorded(
+            f"{TYPEFACE} --font {name}={font}   # writes outputs/tf_record/{name}/sheet.png",
+            recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
+        )
+        for name, font in FONTS.items()
+    },
+    "experiments/typefaces/unpaired_typeface/sheet_akronim_cyclegan.png": Recorded(
+        f"{TYPEFACE} --pairing cyclegan --font akronim={FONTS['akronim']}"
+        "   # writes outputs/tf_record/akronim_cyclegan/sheet.png",
+        recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
+    ),
+    "experiments/typefaces/unpaired_typeface/figure.png": Recorded(
+        readme_says("Pictures: glyphs, then input and the four outputs for three of the sketches")
+        + " (likely: python -m experiments.typefaces.unpaired_typeface.run --out"
+        " outputs/tf_record --figure akronim monoton trainone cabinsketch; the picture shows"
+        " all six sketches)",
+        recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
+        unclear=True,
+    ),
+    "experiments/typefaces/unpaired_typeface/threshold.png": Recorded(
+        "OMP_NUM_THREADS=1 .venv/bin/python -m experiments.typefaces.unpaired_typeface.run"
+        f" --font akronim={FONTS['akronim']} --threshold akronim"
+        "   # writes outputs/tf_record/threshold/akronim_morphology_vs_scale.png",
+        "2120e25c5c237f505eaf265e490d8519235d2e71 (its README names it)",
+    ),
+    **_compare_entries(),
+}
+UNCLEAR = sorted(path for path, entry in RECORDED.items() if entry.unclear)
+
+
+def tracked_figures() -> list[str] | None:
+    """The figures git tracks: ``git ls-files '*.png'`` but for :data:`NOT_FIGURES`; None
+    without git or outside a checkout."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files", "*.png"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=30,
+            check=True,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return sorted(p for p in out.stdout.split() if not p.startswith(NOT_FIGURES))
+
+
+def rebuilt() -> set[str]:
+    """The PNGs that ``experiments.figures`` steps rebuild and stamp themselves."""
+    return {o for step in FIGURES for o in step.outputs if o.endswith(".png")}
+
+
+def is_deferred(path: str) -> bool:
+    return path.startswith(DEFERRED)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="report only, write nothing")
+    parser.add_argument("--force", action="store_true", help="restamp where the stamp differs")
+    parser.add_argument("--deferred", action="store_true", help=f"also stamp {DEFERRED}")
+    args = parser.parse_args(argv)
+    problems = []
+    for path, entry in RECORDED.items():
+        file = ROOT / path
+        if not file.exists():
+            problems.append(f"{path}: in the table, not in the tree")
+            continue
+        stamp = read_stamp(file)
+        want = {"sketchpatch:commit": entry.commit, "sketchpatch:command": entry.command}
+        if stamp == want or (stamp and not args.force):
+            continue
+        if is_deferred(path) and not args.deferred and not stamp:
+            if args.check:
+                problems.append(f"{path}: no stamp (deferred: --deferred stamps it)")
+            else:
+                print(f"left {path} (deferred: --deferred stamps it)")
+            continue
+        if args.check:
+            if not stamp:
+                problems.append(f"{path}: no stamp")
+            continue
+        stamp_png(file, entry.command, entry.commit)
+        print(f"stamped {path}" + (" (command unclear)" if entry.unclear else ""))
+    tracked = tracked_figures()
+    if tracked is None:
+        print("git unavailable: the tracked PNGs were not checked")
+    else:
+        for path in sorted(set(tracked) - set(RECORDED)):
+            if path not in rebuilt():
+                problems.append(f"{path}: tracked, neither in the table nor rebuilt by a step")
+            elif not read_stamp(ROOT / path):
+                problems.append(f"{path}: no stamp (python -m experiments.figures rebuilds it)")
+    for line in problems:
+        print(line)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
