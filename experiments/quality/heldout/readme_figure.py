@@ -17,8 +17,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-
 from experiments.common import ROOT, stamp_png
+
 from sketchpatch.api import Stylizer
 from sketchpatch.baselines.image_analogies import image_analogies
 from sketchpatch.data.heldout import load_heldout

@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from experiments.common import ROOT, commit_line, machine_facts
+from experiments.common import ROOT, commit_line, machine_facts, stamp_png
 from experiments.quality.compare import run as compare
 from omegaconf import OmegaConf
 
@@ -212,12 +212,7 @@ def main(argv: list[str] | None = None) -> None:
     }
     write_json(record_json, record / "metrics.json")
     (record / "commands.sh").write_text("\n\n".join(run.commands) + "\n")
-    try:
-        from experiments.common import stamp_png
-    except ImportError:  # older tree: no figure stamps
-        pass
-    else:
-        stamp_png(figure, command)
+    stamp_png(figure, command)
     print(json.dumps({m: r["mean"].get("gt_ssim") for m, r in raw["methods"].items()}))
     print(f"record: {record}")
 
