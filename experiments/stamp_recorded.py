@@ -8,13 +8,12 @@ whose producing command is not recorded anywhere gets what its README says about
 made, quoted (:data:`UNCLEAR` lists them). The PNGs that ``experiments.figures`` rebuilds are
 stamped by their own scripts and are not in the table.
 
-    .venv/bin/python -m experiments.stamp_recorded [--check] [--force] [--deferred]
+    .venv/bin/python -m experiments.stamp_recorded [--check] [--force]
 
 Stamps every table entry that carries no stamp yet (``--force``: every one whose stamp
 differs from the table), pixels unchanged. ``--check`` writes nothing and exits 1 if a
 tracked figure (a PNG outside the package's data, :data:`NOT_FIGURES`) carries no stamp or
 is neither in the table nor rebuilt by a figure step.
-:data:`DEFERRED` folders are being re-recorded by others: stamped only with ``--deferred``.
 """
 
 from __future__ import annotations
@@ -28,7 +27,6 @@ from experiments.common import ROOT, read_stamp, stamp_png
 from experiments.figures import FIGURES
 
 RECORDED_NOTE = "recorded; made by the run its README describes"
-DEFERRED = ("experiments/quality/compare/",)
 # tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures
 NOT_FIGURES = ("src/", "tests/")
 
@@ -123,7 +121,8 @@ def _compare_entries() -> dict[str, Recorded]:
     for style, (nice, ckpt, extra, commit) in runs.items():
         for cleanup in (False, True):
             folder = f"experiments/quality/compare/{style}" + ("/cleanup_all" if cleanup else "")
-            for name in ("grid.png", "detail_house.png"):
+            # the cleaned runs' detail figure drew the raw outputs: removed, not recorded
+            for name in ("grid.png",) if cleanup else ("grid.png", "detail_house.png"):
                 entries[f"{folder}/{name}"] = Recorded(
                     compare(style, nice, ckpt, cleanup, extra), commit
                 )
@@ -310,15 +309,10 @@ def rebuilt() -> set[str]:
     return {o for step in FIGURES for o in step.outputs if o.endswith(".png")}
 
 
-def is_deferred(path: str) -> bool:
-    return path.startswith(DEFERRED)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="report only, write nothing")
     parser.add_argument("--force", action="store_true", help="restamp where the stamp differs")
-    parser.add_argument("--deferred", action="store_true", help=f"also stamp {DEFERRED}")
     args = parser.parse_args(argv)
     problems = []
     for path, entry in RECORDED.items():
@@ -329,12 +323,6 @@ def main(argv: list[str] | None = None) -> int:
         stamp = read_stamp(file)
         want = {"sketchpatch:commit": entry.commit, "sketchpatch:command": entry.command}
         if stamp == want or (stamp and not args.force):
-            continue
-        if is_deferred(path) and not args.deferred and not stamp:
-            if args.check:
-                problems.append(f"{path}: no stamp (deferred: --deferred stamps it)")
-            else:
-                print(f"left {path} (deferred: --deferred stamps it)")
             continue
         if args.check:
             if not stamp:

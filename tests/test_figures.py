@@ -20,8 +20,6 @@ ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("sketchpatch:commit", "sketchpatch:command")
 # tracked PNGs that are data, not figures (experiments/stamp_recorded.py: NOT_FIGURES)
 NOT_FIGURES = ("src/", "tests/")
-# re-recorded by others while the stamps came in (experiments/stamp_recorded.py: DEFERRED)
-DEFERRED = ("experiments/quality/compare/",)
 
 pytestmark = pytest.mark.slow
 
@@ -57,17 +55,8 @@ def unstamped(paths: list[str]) -> list[str]:
 def test_every_tracked_figure_carries_its_commit_and_command():
     figures = tracked_figures()
     assert len(figures) >= 40, figures  # the experiments' figures, not a partial listing
-    missing = unstamped([p for p in figures if not p.startswith(DEFERRED)])
+    missing = unstamped(figures)
     assert missing == [], "stamp them (python -m experiments.stamp_recorded / figures)"
-
-
-def test_deferred_figures_carry_their_commit_and_command():
-    missing = unstamped([p for p in tracked_figures() if p.startswith(DEFERRED)])
-    if missing:
-        pytest.xfail(
-            f"{len(missing)} figures of {DEFERRED} not stamped yet: "
-            "python -m experiments.stamp_recorded --deferred once their re-recording is in"
-        )
 
 
 def _pictures(folder: Path) -> dict[str, Path]:

@@ -434,15 +434,30 @@ def detail_figure(
     box: tuple[int, int, int, int] = (40, 150, 300, 370),
     methods: tuple[str, ...] = ("st", "pix2pix", "pbcg"),
     zoom: int = 2,
+    cleanup_reach: float | None = None,
 ) -> Path | None:
     """Side-by-side crops (``box`` = left, top, right, bottom px) of one sketch, enlarged, as
-    the paper's insets: patch seams show as breaks or knots every patch side."""
+    the paper's insets: patch seams show as breaks or knots every patch side.
+    ``cleanup_reach``: draw the outputs after the clean-up the scores saw (as :func:`score`)."""
     from PIL import Image, ImageDraw, ImageFont
+
+    from sketchpatch.data.io import read_ink
+    from sketchpatch.imaging.ink import to_uint8
 
     files = [stylized / m / f"{stem}.png" for m in methods]
     if not all(f.is_file() for f in files):
         return None
-    crops = [Image.open(f).convert("L").crop(box) for f in files]
+    sketch_file = stylized.parent / "sketches" / f"{stem}.png"
+    if cleanup_reach is not None and sketch_file.is_file():
+        sketch = read_ink(sketch_file)
+        inks = [read_ink(f, require_ink=False) for f in files]
+        inks = [
+            drop_detached(clean_paper(i, sketch, CLEAN_PAPER), sketch, cleanup_reach) for i in inks
+        ]
+        pages = [Image.fromarray(255 - to_uint8(i[0])) for i in inks]
+    else:
+        pages = [Image.open(f).convert("L") for f in files]
+    crops = [page.crop(box) for page in pages]
     crops = [c.resize((c.width * zoom, c.height * zoom), Image.Resampling.NEAREST) for c in crops]
     w, h = crops[0].size
     sheet = Image.new("L", (len(crops) * (w + 10) + 10, h + 30), 255)
@@ -496,7 +511,7 @@ def main(argv: list[str] | None = None) -> None:
     reach = detached_reach("auto", a.stroke_width) if a.cleanup == "all" else None
     scored = score(runs, ex_styled, truth, metrics_cfg, reach)
     grid = comparison_grid(scored["loaded"], [m for m in a.methods if m in runs], record)
-    detail_figure(work / "stylized", record)
+    detail_figure(work / "stylized", record, cleanup_reach=reach)
     about = {
         "style": a.style,
         "sketches": ", ".join(p.stem for p in sorted(sketches.glob("*.png"))),
