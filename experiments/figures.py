@@ -58,6 +58,16 @@ FIGURES: list[Figure] = [
         ("-m", "experiments.demo.make_style_figure.run"),
         ("experiments/demo/make_style_figure/styles.png",),
     ),
+    Figure(
+        "readme",
+        ("-m", "experiments.quality.heldout.readme_figure"),
+        ("experiments/quality/heldout/readme.png",),
+    ),
+    Figure(
+        "heldout-tables",
+        ("-m", "experiments.quality.heldout.summary"),
+        ("experiments/quality/heldout/summary.md",),
+    ),
 ]
 
 
