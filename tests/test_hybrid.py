@@ -58,3 +58,31 @@ def test_sampler_changes_across_epochs_not_runs():
     s1.set_epoch(1)
     assert list(s1) != first
     assert sorted(i for i, _ in first) == list(range(50))
+
+
+def test_self_strips_put_the_generators_own_output_in_the_styled_border():
+    import torch
+
+    from helpers import TINY
+    from sketchpatch.models.st_gan import SeamlessTranslationGAN
+
+    torch.manual_seed(0)
+    plain = torch.rand(6, 1, 64, 64) * 2 - 1
+    styled = torch.rand(6, 1, 64, 64) * 2 - 1
+    mask = torch.zeros(6, 1, 64, 64)
+    mask[:, :, :16] = 1.0  # the top strip is styled
+    hybrid = torch.where(mask > 0, styled, plain)
+    x = {"hybrid": hybrid, "plain": plain, "styled": styled, "mask": mask * 2 - 1}
+    off = SeamlessTranslationGAN(**TINY)
+    assert torch.equal(off.own_strip_hybrids(x), hybrid)  # default: the true style
+    model = SeamlessTranslationGAN(**TINY, self_strips=1.0)
+    mixed = model.own_strip_hybrids(x)
+    with torch.no_grad():
+        own = model.generator(plain)
+    assert torch.allclose(mixed[:, :, :16], own[:, :, :16])  # the border: G's own output
+    assert torch.equal(mixed[:, :, 16:], plain[:, :, 16:])  # the inside stays plain
+    half = SeamlessTranslationGAN(**TINY, self_strips=0.5)
+    big = {k: v.repeat(10, 1, 1, 1) for k, v in x.items()}  # 60 hybrids
+    mixed = half.own_strip_hybrids(big)
+    picked = [not torch.equal(a, b) for a, b in zip(mixed, big["hybrid"], strict=True)]
+    assert 15 <= sum(picked) <= 45

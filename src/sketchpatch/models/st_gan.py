@@ -43,6 +43,10 @@ class SeamlessTranslationGAN(PatchGANModule):
         channels_last: run convolutions in channels-last memory format (off by default:
             NCHW trains faster on CPU, see ``experiments/speed/bench_train``).
         compile: ``torch.compile`` the networks at fit start (see :class:`PatchGANModule`).
+        self_strips: share of the training hybrids whose styled border is the generator's
+            own output for the plain patch (detached) instead of the true style, as at
+            inference, where the strips are the network's earlier outputs (scheduled
+            sampling); 0 (default): always the true style.
     """
 
     def __init__(
@@ -60,6 +64,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         log_images_every_n_steps: int = 200,
         channels_last: bool = False,
         compile: bool = False,
+        self_strips: float = 0.0,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
@@ -95,6 +100,19 @@ class SeamlessTranslationGAN(PatchGANModule):
         fmt = torch.channels_last if self.hparams.channels_last else torch.contiguous_format
         return {k: to_net(v).contiguous(memory_format=fmt) for k, v in batch.items()}
 
+    def own_strip_hybrids(self, x: dict[str, torch.Tensor]) -> torch.Tensor:
+        """The batch's hybrids, a ``self_strips`` share of them with the generator's own
+        (detached) output for the plain patch in the styled border; ``(N, C, p, p)`` in
+        [-1, 1]. Which hybrids is drawn from torch's generator (seeded by the run's seed)."""
+        share = float(self.hparams.get("self_strips", 0.0))
+        hybrid = x["hybrid"]
+        if share <= 0.0:
+            return hybrid
+        with torch.no_grad():
+            own = self.generator(x["plain"]).to(hybrid.dtype)
+        pick = torch.rand(hybrid.shape[0], 1, 1, 1, device=hybrid.device) < share
+        return torch.where(pick & (x["mask"] > 0), own, hybrid)
+
     def generator_losses(
         self, fake: torch.Tensor, styled: torch.Tensor
     ) -> dict[str, torch.Tensor]:
@@ -122,7 +140,8 @@ class SeamlessTranslationGAN(PatchGANModule):
         opt_g = optimizers[0] if isinstance(optimizers, list) else optimizers
 
         with self.toggled_optimizer(opt_g):
-            fake = self.generator(x["hybrid"])
+            hybrid = self.own_strip_hybrids(x)
+            fake = self.generator(hybrid)
             terms = self.generator_losses(fake, x["styled"])
             loss_g = sum(terms.values())
             opt_g.zero_grad(set_to_none=True)
@@ -150,7 +169,7 @@ class SeamlessTranslationGAN(PatchGANModule):
             log_image_rows(
                 self,
                 "train/hybrid|generated|styled|mask",
-                [x["hybrid"], fake, x["styled"], x["mask"]],
+                [hybrid, fake, x["styled"], x["mask"]],
             )
 
     def configure_optimizers(self) -> Any:
