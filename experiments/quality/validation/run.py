@@ -1,0 +1,127 @@
+"""Score ST checkpoints on the held-out *validation* split of a style: the split every choice
+is made on (defaults, models, recipes), raw output, with the defect measures.
+
+    .venv/bin/python -m experiments.quality.validation.run --style double \\
+        --ckpt baseline=PATH --ckpt self_strips=PATH [--record experiments/quality/validation/NAME]
+
+Each checkpoint stylizes the 32 validation sketches (BFS, no clean-up: ``clean_paper=0``,
+``clean_detached=0``) in this process; every output is scored against
+``apply_style(sketch, style)`` with :func:`sketchpatch.evaluation.metrics.score_all`.
+Written to ``--record``: ``metrics.json`` (per sketch and mean per checkpoint), ``metrics.md``
+(the means, best of each row computed) and ``grid.png`` (every 8th sketch, 1:1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from experiments.common import commit_line, fmt, machine_facts, stamp_png
+from experiments.quality.heldout.summary import MEASURES, best_of
+
+from sketchpatch.api import Stylizer
+from sketchpatch.data.heldout import load_heldout
+from sketchpatch.data.procedural import ALL_STYLE_NAMES, apply_style, paired_exemplar
+from sketchpatch.evaluation.contact_sheet import contact_sheet
+from sketchpatch.evaluation.metrics import score_all
+from sketchpatch.evaluation.tables import write_json
+
+GRID_EVERY = 8
+
+
+def score_checkpoint(
+    ckpt: Path, style: str, sketches: dict[str, np.ndarray], truths: dict[str, np.ndarray]
+) -> tuple[dict[str, dict[str, float]], dict[str, np.ndarray], float]:
+    """Raw outputs of one checkpoint, their scores per sketch, and the stylize seconds."""
+    model = Stylizer.from_checkpoint(ckpt)
+    settings = model.settings(clean_paper=0, clean_detached=0)
+    exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
+    outputs, scores, seconds = {}, {}, 0.0
+    for name, ink in sketches.items():
+        start = time.perf_counter()
+        result = model.stylize_ink(ink, settings)
+        seconds += time.perf_counter() - start
+        outputs[name] = result.styled
+        grid = result.grid
+        scores[name] = score_all(
+            result.styled,
+            ink,
+            exemplar=exemplar,
+            truth=truths[name],
+            stride=grid.stride,
+            overlap=grid.overlap,
+            origin=grid.origin,
+        )
+    return scores, outputs, seconds
+
+
+def mean_scores(scores: dict[str, dict[str, float]]) -> dict[str, float]:
+    """Mean of each measure over the sketches (NaN entries left out)."""
+    keys = next(iter(scores.values())).keys()
+    out = {}
+    for key in keys:
+        vals = [s[key] for s in scores.values() if s[key] is not None and not np.isnan(s[key])]
+        out[key] = float(np.mean(vals)) if vals else float("nan")
+    return out
+
+
+def table(means: dict[str, dict[str, float]]) -> list[str]:
+    """Measures in rows, checkpoints in columns, the best of each row bold."""
+    names = list(means)
+    lines = ["| measure | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
+    for key, (label, higher) in MEASURES.items():
+        values = {n: means[n].get(key) for n in names}
+        best = best_of(values, higher)
+        cells = [f"**{fmt(values[n])}**" if n in best else fmt(values[n]) for n in names]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Score the checkpoints (see the module docstring)."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--style", required=True, choices=ALL_STYLE_NAMES)
+    p.add_argument("--ckpt", action="append", required=True, help="NAME=PATH, repeatable")
+    p.add_argument("--record", required=True)
+    a = p.parse_args(argv)
+    arms = dict(item.split("=", 1) for item in a.ckpt)
+    record = Path(a.record)
+    record.mkdir(parents=True, exist_ok=True)
+    sketches = load_heldout("validation")
+    truths = {n: apply_style(ink, a.style, 6.0, 0) for n, ink in sketches.items()}
+    results, means, outputs, seconds = {}, {}, {}, {}
+    for name, path in arms.items():
+        results[name], outputs[name], seconds[name] = score_checkpoint(
+            Path(path), a.style, sketches, truths
+        )
+        means[name] = mean_scores(results[name])
+        print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)
+    command = shlex.join(
+        ["python", "-m", "experiments.quality.validation.run", *(argv or sys.argv[1:])]
+    )
+    about = {
+        "style": a.style,
+        "split": "validation",
+        "command": command,
+        "git commit": commit_line(),
+        "machine": machine_facts(),
+        "checkpoints": arms,
+        "stylize seconds": seconds,
+    }
+    write_json({**about, "mean": means, "items": results}, record / "metrics.json")
+    lines = [f"# Validation split, `{a.style}`, raw output", "", f"Command: `{command}`", ""]
+    lines += [f"Commit `{about['git commit']}`.", ""] + table(means)
+    (record / "metrics.md").write_text("\n".join(lines) + "\n")
+    stems = sorted(sketches)[::GRID_EVERY]
+    rows = [[sketches[s], truths[s], *[outputs[n][s] for n in arms]] for s in stems]
+    contact_sheet(rows, stems, record / "grid.png", columns=["input", "truth", *arms], cell=384)
+    stamp_png(record / "grid.png", command)
+    print("\n".join(table(means)))
+
+
+if __name__ == "__main__":
+    main()
