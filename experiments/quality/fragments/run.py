@@ -1,0 +1,108 @@
+"""Where the raw output's stray ink comes from: the shipped models on the validation split
+under quilting variants that each switch one possible source off.
+
+    .venv/bin/python -m experiments.quality.fragments.run [--every 4] [--styles ...]
+
+Variants: ``reference`` (the shipped settings), ``strip_1px`` (hybrids keep 1 px of the
+finished neighbours instead of the overlap: no feedback of earlier outputs), ``no_margins``
+(empty patches that ornaments spilled into are not completed afterwards). Every output is
+raw (``clean_paper=0``, ``clean_detached=0``) and scored against the ground truth: fragments
+(:func:`sketchpatch.evaluation.defects.fragments`), ink precision at 2 px, and the share of
+the paper farther than 3 px from the truth's ink that holds faint ink (> 0.1). Writes
+``results.json`` and ``results.md`` beside this file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+from experiments.common import commit_line, fmt, machine_facts
+from scipy import ndimage
+
+from sketchpatch.api import Stylizer
+from sketchpatch.data.heldout import load_heldout
+from sketchpatch.data.procedural import STYLE_NAMES, apply_style
+from sketchpatch.evaluation.defects import fragments, ink_recall
+from sketchpatch.evaluation.tables import write_json
+
+HERE = Path(__file__).resolve().parent
+VARIANTS = {
+    "reference": {},
+    "strip_1px": {"strip": 1},
+    "no_margins": {"margins": False},
+}
+
+
+def faint_on_paper(output: np.ndarray, truth: np.ndarray, reach: float = 3.0) -> float:
+    """Share of the pixels farther than ``reach`` px from the truth's ink holding ink > 0.1."""
+    far = ndimage.distance_transform_edt(truth[0] <= 0.5) > reach
+    return float((output[0][far] > 0.1).mean())
+
+
+def measure(style: str, sketches: dict[str, np.ndarray]) -> dict[str, dict[str, float]]:
+    """Mean fragments, precision and faint paper ink of each variant for one style."""
+    model = Stylizer.from_pretrained(style)
+    rows = {}
+    for variant, extra in VARIANTS.items():
+        settings = model.settings(clean_paper=0, clean_detached=0, **extra)
+        frag, prec, faint = [], [], []
+        for ink in sketches.values():
+            truth = apply_style(ink, style, 6.0, 0)
+            out = model.stylize_ink(ink, settings).styled
+            frag.append(fragments(out, truth, 6.0)["count"])
+            prec.append(ink_recall(out, truth)["precision"])
+            faint.append(faint_on_paper(out, truth))
+        rows[variant] = {
+            "fragments": float(np.mean(frag)),
+            "precision_2px": float(np.mean(prec)),
+            "faint_paper": float(np.mean(faint)),
+        }
+        print(style, variant, rows[variant], flush=True)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Measure every style and variant (see the module docstring)."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--every", type=int, default=4, help="every N-th validation sketch")
+    p.add_argument("--styles", nargs="+", default=list(STYLE_NAMES), choices=STYLE_NAMES)
+    a = p.parse_args(argv)
+    every = load_heldout("validation")
+    sketches = {n: every[n] for n in sorted(every)[:: a.every]}
+    results = {style: measure(style, sketches) for style in a.styles}
+    command = shlex.join(
+        ["python", "-m", "experiments.quality.fragments.run", *(argv or sys.argv[1:])]
+    )
+    write_json(
+        {
+            "command": command,
+            "git commit": commit_line(),
+            "machine": machine_facts(),
+            "sketches": list(sketches),
+            "results": results,
+        },
+        HERE / "results.json",
+    )
+    lines = [
+        "| style | variant | fragments per sketch | ink precision @ 2 px | faint ink on paper |",
+        "|---|---|---:|---:|---:|",
+    ]
+    for style, rows in results.items():
+        for variant, r in rows.items():
+            lines.append(
+                f"| {style} | {variant} | {fmt(r['fragments'], 2)} | "
+                f"{fmt(r['precision_2px'], 4)} | {fmt(r['faint_paper'], 4)} |"
+            )
+    (HERE / "results.md").write_text(
+        f"Command: `{command}`; commit `{commit_line()}`; validation sketches: "
+        f"{', '.join(sketches)}.\n\n" + "\n".join(lines) + "\n"
+    )
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
