@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -25,7 +26,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from experiments.common import ROOT, commit_line
+from experiments.common import ROOT, commit_line, read_stamp
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,32 @@ FIGURES: list[Figure] = [
         ("experiments/quality/heldout/summary.md",),
     ),
 ]
+
+
+CAPTION = re.compile(r"<!-- figure-commit: (\S+) -->")
+
+
+def caption(path: str, root: Path = ROOT) -> str:
+    """The README line under a figure: the commit and command its stamp names."""
+    stamp = read_stamp(root / path)
+    commit = stamp.get("sketchpatch:commit", "unknown")
+    short = commit[:7] + (" with uncommitted changes" if "uncommitted" in commit else "")
+    command = stamp.get("sketchpatch:command", "unknown")
+    return f"*Made at commit `{short}` by `{command}`.* <!-- figure-commit: {path} -->"
+
+
+def update_captions(readme: Path, root: Path = ROOT) -> int:
+    """Rewrite every caption line of ``readme`` (marked ``<!-- figure-commit: PATH -->``) from
+    its figure's stamp; the number of captions."""
+    lines = readme.read_text().splitlines(keepends=True)
+    count = 0
+    for i, line in enumerate(lines):
+        match = CAPTION.search(line)
+        if match:
+            lines[i] = caption(match.group(1), root) + "\n"
+            count += 1
+    readme.write_text("".join(lines))
+    return count
 
 
 def command_text(step: Figure) -> str:
@@ -118,7 +145,9 @@ def main(argv: list[str] | None = None) -> int:
     for step in steps:
         ok, seconds, why = run_step(step, commit)
         report.append((step, ok, seconds, why))
-    print("\nfigures:")
+    captions = update_captions(ROOT / "README.md")
+    print(f"\nREADME: {captions} figure caption(s) rewritten from the stamps")
+    print("figures:")
     for step, ok, seconds, why in report:
         status = "rebuilt" if ok else f"FAILED ({why})"
         print(f"  {step.name:18s} {status} in {seconds:.1f} s")

@@ -144,3 +144,17 @@ def test_figures_list_names_every_step_and_its_outputs_exist():
     assert only.stdout.splitlines()[0].startswith("heldout-styles: python -m ")
     bad = run("-m", "experiments.figures", "--only", "no-such-step")
     assert bad.returncode == 2 and "no-such-step" in bad.stderr
+
+
+def test_readme_captions_name_the_commit_their_figures_carry():
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    captions = re.findall(r"\*Made at commit `([0-9a-f]{7})[^`]*` by `([^`]+)`\.\* "
+                          r"<!-- figure-commit: (\S+) -->", text)  # fmt: skip
+    images = re.findall(r"!\[[^\]]*\]\((experiments/[^)]+\.png)\)", text)
+    assert images and sorted(c[2] for c in captions) == sorted(images)  # one under each
+    for commit, command, path in captions:
+        stamp = stamp_of(ROOT / path)
+        assert stamp["sketchpatch:commit"].startswith(commit), (path, stamp)
+        assert stamp["sketchpatch:command"] == command

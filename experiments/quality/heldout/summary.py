@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from experiments.common import fmt
+from experiments.common import ROOT, fmt
 from experiments.quality.heldout.run import METHODS, TITLES
 
 # measure -> (label, True when higher is better)
@@ -102,10 +102,58 @@ def wins(records: dict[str, dict[str, Any]], method: str = "st") -> list[str]:
     return lines
 
 
+README_MEASURES = ("gt_ssim", "recall_2px", "fragments", "knot_peak", "element_error")
+README_METHODS = ("st", "st_recipe", "pix2pix", "pbcg", "image_analogies", "gpdm")
+START, END = "<!-- heldout-table:start -->", "<!-- heldout-table:end -->"
+
+
+def readme_block(records: dict[str, dict[str, Any]]) -> list[str]:
+    """The README's table: a few measures per style, the raw methods (best bold) and ST's
+    cleaned output, from the same records as ``summary.md``."""
+    heads = [TITLES[m] for m in README_METHODS] + ["SketchPatch (shipped), cleaned"]
+    lines = [
+        "| style | measure | " + " | ".join(heads) + " |",
+        "|---|---|" + "---:|" * len(heads),
+    ]
+    for style, record in records.items():
+        for key in README_MEASURES:
+            label, higher = MEASURES[key]
+            values = {m: _value(record, "raw", m, key) for m in METHODS}
+            best = best_of(values, higher)
+            cells = []
+            for m in README_METHODS:
+                if m not in record.get("raw", {}):
+                    cells.append("not run")
+                else:
+                    cells.append(f"**{fmt(values[m])}**" if m in best else fmt(values[m]))
+            cells.append(fmt(_value(record, "cleaned", "st", key)))
+            lines.append(f"| {style} | {label.split(' (')[0]} | " + " | ".join(cells) + " |")
+    commits = sorted({r["git commit"].split()[0][:7] for r in records.values()})
+    lines += [
+        "",
+        f"Test split, 32 sketches per style, means; records of commit(s) {', '.join(commits)}; "
+        "bold: best raw method of the row (computed over every method, including those left "
+        "out here: [summary](experiments/quality/heldout/summary.md)).",
+    ]
+    return lines
+
+
+def update_readme(readme: Path, block: list[str]) -> bool:
+    """Replace the text between the README's table markers; False when it has none."""
+    text = readme.read_text()
+    if START not in text or END not in text:
+        return False
+    head, rest = text.split(START, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(head + START + "\n" + "\n".join(block) + "\n" + END + tail)
+    return True
+
+
 def main(argv: list[str] | None = None) -> None:
     """Write ``summary.md`` from the recorded styles (see the module docstring)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--record", default="experiments/quality/heldout")
+    p.add_argument("--readme", default=str(ROOT / "README.md"), help="table markers to fill")
     a = p.parse_args(argv)
     root = Path(a.record)
     records = {
@@ -143,6 +191,8 @@ def main(argv: list[str] | None = None) -> None:
     ]
     (root / "summary.md").write_text("\n".join(out) + "\n")
     print(f"wrote {root / 'summary.md'}")
+    if update_readme(Path(a.readme), readme_block(records)):
+        print(f"updated the table in {a.readme}")
 
 
 if __name__ == "__main__":
