@@ -7,8 +7,9 @@ Variants: ``reference`` (the shipped settings), ``strip_1px`` (hybrids keep 1 px
 finished neighbours instead of the overlap: no feedback of earlier outputs), ``no_margins``
 (empty patches that ornaments spilled into are not completed afterwards). Every output is
 raw (``clean_paper=0``, ``clean_detached=0``) and scored against the ground truth: fragments
-(:func:`sketchpatch.evaluation.defects.fragments`), ink precision at 2 px, and the share of
-the paper farther than 3 px from the truth's ink that holds faint ink (> 0.1). Writes
+(:func:`sketchpatch.evaluation.defects.fragments`), ink precision and recall at 2 px, the
+share of the paper farther than 3 px from the truth's ink that holds faint ink (> 0.1), and
+GT SSIM. Writes
 ``results.json`` and ``results.md`` beside this file.
 """
 
@@ -27,6 +28,7 @@ from sketchpatch.api import Stylizer
 from sketchpatch.data.heldout import load_heldout
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style
 from sketchpatch.evaluation.defects import fragments, ink_recall
+from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.evaluation.tables import write_json
 
 HERE = Path(__file__).resolve().parent
@@ -49,17 +51,22 @@ def measure(style: str, sketches: dict[str, np.ndarray]) -> dict[str, dict[str, 
     rows = {}
     for variant, extra in VARIANTS.items():
         settings = model.settings(clean_paper=0, clean_detached=0, **extra)
-        frag, prec, faint = [], [], []
+        frag, prec, recall, faint, ssim = [], [], [], [], []
         for ink in sketches.values():
             truth = apply_style(ink, style, 6.0, 0)
             out = model.stylize_ink(ink, settings).styled
             frag.append(fragments(out, truth, 6.0)["count"])
-            prec.append(ink_recall(out, truth)["precision"])
+            near = ink_recall(out, truth)
+            prec.append(near["precision"])
+            recall.append(near["recall"])
             faint.append(faint_on_paper(out, truth))
+            ssim.append(ground_truth_similarity(out, truth)["ssim"])
         rows[variant] = {
             "fragments": float(np.mean(frag)),
             "precision_2px": float(np.mean(prec)),
+            "recall_2px": float(np.mean(recall)),
             "faint_paper": float(np.mean(faint)),
+            "gt_ssim": float(np.mean(ssim)),
         }
         print(style, variant, rows[variant], flush=True)
     return rows
@@ -88,14 +95,16 @@ def main(argv: list[str] | None = None) -> None:
         HERE / "results.json",
     )
     lines = [
-        "| style | variant | fragments per sketch | ink precision @ 2 px | faint ink on paper |",
-        "|---|---|---:|---:|---:|",
+        "| style | variant | fragments per sketch | ink precision @ 2 px | ink recall @ 2 px "
+        "| faint ink on paper | GT SSIM |",
+        "|---|---|---:|---:|---:|---:|---:|",
     ]
     for style, rows in results.items():
         for variant, r in rows.items():
             lines.append(
                 f"| {style} | {variant} | {fmt(r['fragments'], 2)} | "
-                f"{fmt(r['precision_2px'], 4)} | {fmt(r['faint_paper'], 4)} |"
+                f"{fmt(r['precision_2px'], 4)} | {fmt(r['recall_2px'], 4)} | "
+                f"{fmt(r['faint_paper'], 4)} | {fmt(r['gt_ssim'], 4)} |"
             )
     (HERE / "results.md").write_text(
         f"Command: `{command}`; commit `{commit_line()}`; validation sketches: "
