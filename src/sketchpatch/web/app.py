@@ -16,9 +16,10 @@ Routes:
   ``{"error": message}`` (status 400 for a malformed request, 403, 411, 413, 408, or 503
   when ``Demo.max_jobs`` jobs are already in hand).
 
-Stylization is the library's: an ST checkpoint (loaded once, kept) through
-:func:`sketchpatch.inference.translator.torch_translator` and
-:func:`sketchpatch.inference.sketch.stylize_array`; one at a time.
+Stylization is the library's: an ST checkpoint (loaded once, kept) as the
+:class:`sketchpatch.api.Stylizer` that the command line and the Python API run (the same
+backend choice, ``backend=auto``), its :meth:`~sketchpatch.api.Stylizer.stylize_ink`; one at
+a time.
 
 Hardening: a request must name the bound address in its ``Host`` header (a page elsewhere
 cannot reach the server by DNS rebinding), and a POST must come from the server's own page
@@ -52,17 +53,15 @@ from typing import Any
 from urllib.parse import parse_qs, urlparse
 
 import numpy as np
-import torch
 from PIL import Image
 
+from sketchpatch.api import Stylizer
 from sketchpatch.assets import CHECKPOINT_DIR, shipped_styles
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.inference.limits import LIMITS, check_option
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.inference.svg import SVGUnavailable, ink_to_svg, require_vtracer
-from sketchpatch.inference.translator import torch_translator
-from sketchpatch.models.checkpoint import load_st_generator
 from sketchpatch.quilting.orders import ORDERS
 from sketchpatch.quilting.render import order_image, save_gif
 from sketchpatch.runtime.config_utils import ConfigError, Rule
@@ -105,11 +104,10 @@ class DemoError(ValueError):
 
 @dataclass
 class LoadedModel:
-    """An ST checkpoint ready to quilt with (see :func:`load_st_generator`)."""
+    """An ST checkpoint ready to quilt with: the :class:`~sketchpatch.api.Stylizer` that the
+    library and the command line run, and the file's modification time."""
 
-    generator: torch.nn.Module
-    meta: dict[str, Any]
-    seed_patch: np.ndarray | None
+    stylizer: Stylizer
     mtime: float
 
 
@@ -192,8 +190,8 @@ class Demo:
             key, mtime = str(path), path.stat().st_mtime
             cached = self._models.get(key)
             if cached is None or cached.mtime != mtime:
-                generator, meta, seed = load_st_generator(path)
-                cached = LoadedModel(generator, meta, seed if seed.any() else None, mtime)
+                stylizer = Stylizer.from_checkpoint(path, device=self.device)
+                cached = LoadedModel(stylizer, mtime)
                 self._models[key] = cached
         except Exception as err:  # the reason goes to the log only
             logger.warning("checkpoint refused: %s", err)
@@ -217,21 +215,15 @@ class Demo:
     def _stylize(self, request: dict[str, Any]) -> dict[str, Any]:
         settings = quilt_settings(request)
         path = self.checkpoint_path(text_field(request, "model"), text_field(request, "ckpt"))
-        model = self.load(path)
-        channels = int(model.meta["channels"])
+        stylizer = self.load(path).stylizer
+        settings.check_patch(stylizer.patch_size)
         with tempfile.TemporaryDirectory(prefix="sketchpatch-web-") as tmp:
-            sketch = read_data_url(request.get("image"), Path(tmp), channels, self.max_pixels)
+            sketch = read_data_url(
+                request.get("image"), Path(tmp), stylizer.channels, self.max_pixels
+            )
             start = time.perf_counter()
-            with self._lock, torch.inference_mode():
-                translate = torch_translator(model.generator, self.device)
-                result = stylize_array(
-                    sketch,
-                    translate,
-                    settings,
-                    int(model.meta["patch_size"]),
-                    float(model.meta.get("exemplar_stroke_width", 0.0)),
-                    seed_patch=model.seed_patch,
-                )
+            with self._lock:
+                result = stylizer.stylize_ink(sketch, settings)
             seconds = time.perf_counter() - start
             out = Path(tmp)
             io.write_ink(out / "styled.png", result.styled)
@@ -259,7 +251,7 @@ class Demo:
             "patches": result.info.translated if result.info is not None else 0,
             "stroke_iterations": result.stroke_iterations,
             "seconds": round(seconds, 2),
-            "style": model.meta.get("style", ""),
+            "style": stylizer.meta.get("style", ""),
             "empty": result.empty,
         }
         return reply
