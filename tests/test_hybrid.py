@@ -72,17 +72,17 @@ def test_self_strips_put_the_generators_own_output_in_the_styled_border():
     mask = torch.zeros(6, 1, 64, 64)
     mask[:, :, :16] = 1.0  # the top strip is styled
     hybrid = torch.where(mask > 0, styled, plain)
-    x = {"hybrid": hybrid, "plain": plain, "styled": styled, "mask": mask * 2 - 1}
+    border = mask.to(torch.uint8) > 0  # the batch's mask as the dataset yields it (uint8 0/1)
     off = SeamlessTranslationGAN(**TINY)
-    assert torch.equal(off.own_strip_hybrids(x), hybrid)  # default: the true style
+    assert torch.equal(off.own_strip_hybrids(hybrid, plain, border), hybrid)  # the true style
     model = SeamlessTranslationGAN(**TINY, self_strips=1.0)
-    mixed = model.own_strip_hybrids(x)
+    mixed = model.own_strip_hybrids(hybrid, plain, border)
     with torch.no_grad():
         own = model.generator(plain)
     assert torch.allclose(mixed[:, :, :16], own[:, :, :16])  # the border: G's own output
     assert torch.equal(mixed[:, :, 16:], plain[:, :, 16:])  # the inside stays plain
     half = SeamlessTranslationGAN(**TINY, self_strips=0.5)
-    big = {k: v.repeat(10, 1, 1, 1) for k, v in x.items()}  # 60 hybrids
-    mixed = half.own_strip_hybrids(big)
-    picked = [not torch.equal(a, b) for a, b in zip(mixed, big["hybrid"], strict=True)]
+    big = [t.repeat(10, 1, 1, 1) for t in (hybrid, plain, border)]  # 60 hybrids
+    mixed = half.own_strip_hybrids(*big)
+    picked = [not torch.equal(a, b) for a, b in zip(mixed, big[0], strict=True)]
     assert 15 <= sum(picked) <= 45

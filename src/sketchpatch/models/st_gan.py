@@ -100,18 +100,20 @@ class SeamlessTranslationGAN(PatchGANModule):
         fmt = torch.channels_last if self.hparams.channels_last else torch.contiguous_format
         return {k: to_net(v).contiguous(memory_format=fmt) for k, v in batch.items()}
 
-    def own_strip_hybrids(self, x: dict[str, torch.Tensor]) -> torch.Tensor:
-        """The batch's hybrids, a ``self_strips`` share of them with the generator's own
-        (detached) output for the plain patch in the styled border; ``(N, C, p, p)`` in
-        [-1, 1]. Which hybrids is drawn from torch's generator (seeded by the run's seed)."""
+    def own_strip_hybrids(
+        self, hybrid: torch.Tensor, plain: torch.Tensor, border: torch.Tensor
+    ) -> torch.Tensor:
+        """The hybrids ``(N, C, p, p)`` in [-1, 1], a ``self_strips`` share of them with the
+        generator's own (detached) output for the ``plain`` patch where ``border`` (bool,
+        ``(N, 1, p, p)``: the styled border) is set. Which hybrids is drawn from torch's
+        generator (seeded by the run's seed)."""
         share = float(self.hparams.get("self_strips", 0.0))
-        hybrid = x["hybrid"]
         if share <= 0.0:
             return hybrid
         with torch.no_grad():
-            own = self.generator(x["plain"]).to(hybrid.dtype)
+            own = self.generator(plain).to(hybrid.dtype)
         pick = torch.rand(hybrid.shape[0], 1, 1, 1, device=hybrid.device) < share
-        return torch.where(pick & (x["mask"] > 0), own, hybrid)
+        return torch.where(pick & border, own, hybrid)
 
     def generator_losses(
         self, fake: torch.Tensor, styled: torch.Tensor
@@ -140,7 +142,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         opt_g = optimizers[0] if isinstance(optimizers, list) else optimizers
 
         with self.toggled_optimizer(opt_g):
-            hybrid = self.own_strip_hybrids(x)
+            hybrid = self.own_strip_hybrids(x["hybrid"], x["plain"], batch["mask"] > 0)
             fake = self.generator(hybrid)
             terms = self.generator_losses(fake, x["styled"])
             loss_g = sum(terms.values())
