@@ -1,10 +1,7 @@
 # Built-in paired style 'beads' (drawn by code, see sketchpatch.data.procedural).
-kind: procedural
+defaults:
+  - base/procedural@_here_
+  - _self_
+
 name: beads
 pattern: beads
-size: 512          # exemplar canvas (px)
-stroke_width: 6    # plain stroke width of the exemplar (px)
-seed: 0
-orientation: auto  # auto (measured on the exemplar pair) | relative: ornaments follow the
-                   # strokes (mining rotates the pairs) | fixed: fixed angles on the page
-                   # (e.g. hatching): no rotations but the half turn, no flips

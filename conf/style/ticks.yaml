@@ -1,11 +1,8 @@
 # Validation-only style 'ticks': never trained into a shipped model (drawn by code, see
 # sketchpatch.data.procedural; VALIDATION_STYLE_NAMES).
-kind: procedural
+defaults:
+  - base/procedural@_here_
+  - _self_
+
 name: ticks
 pattern: ticks
-size: 512          # exemplar canvas (px)
-stroke_width: 6    # plain stroke width of the exemplar (px)
-seed: 0
-orientation: auto  # auto (measured on the exemplar pair) | relative: ornaments follow the
-                   # strokes (mining rotates the pairs) | fixed: fixed angles on the page
-                   # (e.g. hatching): no rotations but the half turn, no flips
