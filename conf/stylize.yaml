@@ -43,7 +43,8 @@ grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 
 paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
 seam: mincut           # mincut (minimum-error cut per strip: no knots) | straight (cut at
                        # paste_keep, the reference)
-margins: true          # complete empty patches that ornaments spilled into
+margins: false         # true: complete empty patches that ornaments spilled into (off:
+                       # only stray ink on the validation split, experiments/quality/fragments)
 clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
 clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray
                        # fragments; auto = max(12, 2 x training stroke width); 0: off

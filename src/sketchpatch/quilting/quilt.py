@@ -48,8 +48,9 @@ MAX_BATCH = 64
 # is pasted only on root-patch pixels farther than this many px from the plain stroke.
 SEED_CLEARANCE = 8
 # Complete, after the traversal, the empty patches that ornaments spilled into (ink they draw
-# unconnected to the strokes is dropped): on in stylization, off only to test the traversal.
-MARGINS = True
+# unconnected to the strokes is dropped). Off by default: on the validation split it added no
+# recalled truth ink on any built-in style, only stray ink (experiments/quality/fragments).
+MARGINS = False
 
 
 @dataclass
