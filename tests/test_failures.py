@@ -347,6 +347,7 @@ write_batch = StylizedWriter.write_batch
 
 def write_then_wait(self, *args):
     write_batch(self, *args)
+    open("written.flag", "w").close()  # the batch is written and counted
     time.sleep(120)
 
 StylizedWriter.write_batch = write_then_wait
@@ -364,7 +365,9 @@ def test_signal_writes_the_manifest_of_what_finished(work, sig, code):
         cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     deadline = time.monotonic() + 120
-    while not (work / "out" / "a.png").exists() and proc.poll() is None:
+    # wait until the first batch is written and counted (a.png alone can exist a moment
+    # before the writer has counted it)
+    while not (work / "written.flag").exists() and proc.poll() is None:
         assert time.monotonic() < deadline, "no sketch written"
         time.sleep(0.05)
     proc.send_signal(sig)
