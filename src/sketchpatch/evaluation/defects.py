@@ -31,17 +31,19 @@ from skimage.morphology import skeletonize
 
 from sketchpatch.evaluation.grey import to_grey
 from sketchpatch.evaluation.seams import STRIDE
+from sketchpatch.imaging.ink import ink_mask
 from sketchpatch.imaging.strokes import estimate_stroke_width
 
 SOLID = 0.5  # an ink pixel, for every measure here
 _EIGHT = np.ones((3, 3), bool)  # 8-connected pieces
+MIN_ELEMENT_AREA = 3  # element pieces smaller than this (px) are specks
 
 
 def _mask(image: np.ndarray, what: str, like: np.ndarray | None = None) -> np.ndarray:
-    grey = to_grey(image)
-    if like is not None and grey.shape != like.shape:
-        raise ValueError(f"{what}: image sizes differ, {grey.shape} vs {like.shape}")
-    return grey > SOLID
+    mask = ink_mask(np.asarray(image), SOLID)
+    if like is not None and mask.shape != like.shape:
+        raise ValueError(f"{what}: image sizes differ, {mask.shape} vs {like.shape}")
+    return mask
 
 
 def _distance_to(mask: np.ndarray) -> np.ndarray:
@@ -207,7 +209,7 @@ def small_pieces(
 
 def _core(sketch: np.ndarray, width: float, core: float) -> np.ndarray:
     """Pixels within ``core * width`` of the sketch's skeleton."""
-    skeleton = skeletonize(to_grey(sketch) > SOLID)
+    skeleton = skeletonize(_mask(sketch, "element_stats"))
     return _distance_to(skeleton) <= core * width
 
 
@@ -215,7 +217,7 @@ def element_stats(
     image: np.ndarray,
     sketch: np.ndarray,
     core: float = 0.75,
-    min_area: int = 3,
+    min_area: int = MIN_ELEMENT_AREA,
     stroke_width: float | None = None,
 ) -> dict[str, float]:
     """The pieces of ink a style draws off the stroke's core.
@@ -236,7 +238,12 @@ def element_stats(
         ``count``, ``median_area`` (px) and ``area_cv`` (std / mean of the areas; 0 for none).
     """
     width = stroke_width or _width(sketch)
-    mask = _mask(image, "element_stats", to_grey(sketch)) & ~_core(sketch, width, core)
+    return _piece_stats(image, _core(sketch, width, core), min_area)
+
+
+def _piece_stats(image: np.ndarray, core: np.ndarray, min_area: int) -> dict[str, float]:
+    """:func:`element_stats` of ``image`` with the core mask ``core`` already drawn."""
+    mask = _mask(image, "element_stats", core) & ~core
     labels, n = ndimage.label(mask, structure=_EIGHT)
     sizes = np.bincount(labels.ravel(), minlength=n + 1)[1:]
     sizes = sizes[sizes >= min_area].astype(np.float64)
@@ -250,9 +257,14 @@ def element_stats(
 
 
 def element_agreement(
-    output: np.ndarray, truth: np.ndarray, sketch: np.ndarray, core: float = 0.75
+    output: np.ndarray,
+    truth: np.ndarray,
+    sketch: np.ndarray,
+    core: float = 0.75,
+    stroke_width: float | None = None,
 ) -> dict[str, float]:
-    """:func:`element_stats` of the output against the truth's.
+    """:func:`element_stats` of the output against the truth's (``stroke_width``: the
+    sketch's, estimated when None).
 
     Returns:
         ``count_ratio`` (output count / truth count; 1 = as many elements),
@@ -260,9 +272,9 @@ def element_agreement(
         ``cv_excess`` (output area spread minus the truth's); ``nan`` when the truth has no
         elements.
     """
-    width = _width(sketch)
-    got = element_stats(output, sketch, core, stroke_width=width)
-    want = element_stats(truth, sketch, core, stroke_width=width)
+    removed = _core(sketch, stroke_width or _width(sketch), core)
+    got = _piece_stats(output, removed, MIN_ELEMENT_AREA)
+    want = _piece_stats(truth, removed, MIN_ELEMENT_AREA)
     if want["count"] == 0:
         return dict.fromkeys(("count_ratio", "count_error", "size_ratio", "cv_excess"), math.nan)
     ratio = got["count"] / want["count"]
@@ -289,7 +301,7 @@ def joint_points(
     Returns:
         ``(H, W)`` bool mask.
     """
-    mask = to_grey(sketch) > SOLID
+    mask = _mask(sketch, "joint_points")
     skeleton = skeletonize(mask)
     if not skeleton.any():
         return skeleton
@@ -312,8 +324,10 @@ def joint_continuity(
     reach: float = 2.0,
     radius: float = 2.5,
     broken_below: float = 0.9,
+    stroke_width: float | None = None,
 ) -> dict[str, float]:
-    """Ink recall (:func:`ink_recall`) of the truth around the sketch's joints.
+    """Ink recall (:func:`ink_recall`) of the truth around the sketch's joints
+    (``stroke_width``: the sketch's, estimated when None).
 
     :func:`joint_points` within a stroke width of each other form one joint; the truth's ink
     within ``radius`` stroke widths of a joint is its window, and each window's recall is
@@ -325,7 +339,7 @@ def joint_continuity(
     """
     gt = _mask(truth, "joint_continuity")
     out = _mask(output, "joint_continuity", gt)
-    width = _width(sketch)
+    width = stroke_width or _width(sketch)
     points = joint_points(sketch, width)
     grown = ndimage.binary_dilation(points, structure=_EIGHT, iterations=max(1, round(width)))
     clusters, n = ndimage.label(grown, structure=_EIGHT)
@@ -368,8 +382,8 @@ def score_defects(
     near, strict = ink_recall(output, truth, 2.0), ink_recall(output, truth, 1.0)
     knots = periodic_error(output, truth, stride, origin)
     frag = fragments(output, truth, width)
-    elements = element_agreement(output, truth, sketch)
-    joints = joint_continuity(output, truth, sketch)
+    elements = element_agreement(output, truth, sketch, stroke_width=width)
+    joints = joint_continuity(output, truth, sketch, stroke_width=width)
     return {
         "recall_1px": strict["recall"],
         "recall_2px": near["recall"],
