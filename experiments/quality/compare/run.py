@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from experiments.common import ROOT, commit_line, fmt
 from omegaconf import OmegaConf
 
@@ -315,6 +316,12 @@ def stylize_command(
     return args
 
 
+def cleaned(output: np.ndarray, sketch: np.ndarray, reach: float) -> np.ndarray:
+    """ST's two clean-ups (faint ink on paper, ink farther than ``reach`` px from every
+    stroke), the same for every method's output."""
+    return drop_detached(clean_paper(output, sketch, CLEAN_PAPER), sketch, reach)
+
+
 def score(
     runs: dict[str, Path],
     exemplar: Path,
@@ -338,8 +345,7 @@ def score(
     for method, run in loaded.items():
         if cleanup_reach is not None:
             for item in run.items:
-                cleaned = clean_paper(item.output, item.sketch, CLEAN_PAPER)
-                item.output = drop_detached(cleaned, item.sketch, cleanup_reach)
+                item.output = cleaned(item.output, item.sketch, cleanup_reach)
         manifest = json.loads((runs[method] / "manifest.json").read_text())
         has_grid = {e["stem"]: bool(e.get("grid")) for e in manifest["items"]}
         for item in run.items:
@@ -451,9 +457,7 @@ def detail_figure(
     if cleanup_reach is not None and sketch_file.is_file():
         sketch = read_ink(sketch_file)
         inks = [read_ink(f, require_ink=False) for f in files]
-        inks = [
-            drop_detached(clean_paper(i, sketch, CLEAN_PAPER), sketch, cleanup_reach) for i in inks
-        ]
+        inks = [cleaned(i, sketch, cleanup_reach) for i in inks]
         pages = [Image.fromarray(255 - to_uint8(i[0])) for i in inks]
     else:
         pages = [Image.open(f).convert("L") for f in files]

@@ -28,6 +28,7 @@ from sketchpatch.data.heldout import load_heldout
 from sketchpatch.data.procedural import ALL_STYLE_NAMES, apply_style, paired_exemplar
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
+from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.evaluation.tables import write_json
 
 GRID_EVERY = 8
@@ -59,16 +60,6 @@ def score_checkpoint(
     return scores, outputs, seconds
 
 
-def mean_scores(scores: dict[str, dict[str, float]]) -> dict[str, float]:
-    """Mean of each measure over the sketches (NaN entries left out)."""
-    keys = next(iter(scores.values())).keys()
-    out = {}
-    for key in keys:
-        vals = [s[key] for s in scores.values() if s[key] is not None and not np.isnan(s[key])]
-        out[key] = float(np.mean(vals)) if vals else float("nan")
-    return out
-
-
 def table(means: dict[str, dict[str, float]]) -> list[str]:
     """Measures in rows, checkpoints in columns, the best of each row bold."""
     names = list(means)
@@ -98,7 +89,7 @@ def main(argv: list[str] | None = None) -> None:
         results[name], outputs[name], seconds[name] = score_checkpoint(
             Path(path), a.style, sketches, truths
         )
-        means[name] = mean_scores(results[name])
+        means[name] = mean_metrics(list(results[name].values()))
         print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)
     command = shlex.join(
         ["python", "-m", "experiments.quality.validation.run", *(argv or sys.argv[1:])]
