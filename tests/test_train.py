@@ -98,8 +98,9 @@ def test_loss_sets_without_discriminator_build_none(tmp_path, exemplar_files, lo
 
 
 @pytest.mark.slow
-def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files):
-    common = [*_paired(exemplar_files), "loss=full", *SMOKE]
+@pytest.mark.parametrize("ema", [0.0, 0.9])
+def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files, ema):
+    common = [*_paired(exemplar_files), "loss=full", f"model.ema={ema}", *SMOKE]
     first = compose_cfg(
         "train", [*common, "trainer.max_epochs=1"], tmp_path / "a", tmp_path / "cache"
     )
@@ -119,6 +120,8 @@ def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files):
     assert ckpt_b["global_step"] == 12 and ckpt_b["epoch"] == ckpt_a["epoch"] + 1
     # schedule n_constant=1, n_decay=1 (per epoch): after two epochs lr factor reaches 0
     assert ckpt_b["lr_schedulers"][0]["last_epoch"] == 2
+    has_raw = any(k.startswith("generator_raw.") for k in ckpt_b["state_dict"])
+    assert has_raw == (ema > 0)  # with an EMA: the average saved as the generator, once more
 
 
 def test_bad_exemplar_raises_input_error(tmp_path, exemplar_files):

@@ -19,6 +19,7 @@ from torch import nn
 from sketchpatch.imaging.ink import to_net
 from sketchpatch.models.base import PatchGANModule
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
+from sketchpatch.models.ema import ema_decay, ema_update, make_shadow
 from sketchpatch.models.logging_utils import log_image_rows
 from sketchpatch.models.optim import make_adam
 from sketchpatch.models.schedule import linear_decay_scheduler
@@ -47,6 +48,10 @@ class SeamlessTranslationGAN(PatchGANModule):
             own output for the plain patch (detached) instead of the true style, as at
             inference, where the strips are the network's earlier outputs (scheduled
             sampling); 0 (default): always the true style.
+        ema: decay of an exponential moving average of the generator's weights
+            (:mod:`sketchpatch.models.ema`), e.g. 0.999; 0 (default): none. With it, a saved
+            checkpoint holds the average under ``generator.`` (what stylization loads) and
+            the last iterate under ``generator_raw.``; resuming swaps them back.
     """
 
     def __init__(
@@ -65,6 +70,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         channels_last: bool = False,
         compile: bool = False,
         self_strips: float = 0.0,
+        ema: float = 0.0,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
@@ -77,6 +83,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         self.discriminator = (
             NLayerDiscriminator(in_channels=channels, **discriminator) if self.use_disc else None
         )
+        self.generator_ema = make_shadow(self.generator) if float(ema) > 0 else None
         self.gan_loss = GANLoss(loss.get("gan_mode", "lsgan"))
         self.blur = GaussianBlur(
             channels, int(loss.get("blur_kernel", 10)), float(loss.get("blur_sigma", 10.0))
@@ -149,6 +156,9 @@ class SeamlessTranslationGAN(PatchGANModule):
             opt_g.zero_grad(set_to_none=True)
             self.manual_backward(loss_g)
             opt_g.step()
+        if self.generator_ema is not None:
+            decay = ema_decay(self.global_step // (2 if self.use_disc else 1), self.hparams.ema)
+            ema_update(self.generator_ema, self.generator, decay)
         logs = {f"loss/g_{k}": v.detach() for k, v in terms.items()}
         logs["loss/g_total"] = loss_g.detach()
 
@@ -196,3 +206,29 @@ class SeamlessTranslationGAN(PatchGANModule):
             "style": str(self.hparams.style),
             "style_info": dict(self.hparams.style_info or {}),
         }
+        if self.generator_ema is not None:
+            checkpoint["sketchpatch"]["ema"] = float(self.hparams.ema)
+            swap_prefixes(
+                checkpoint["state_dict"], "generator_ema.", "generator.", "generator_raw."
+            )
+
+    def on_load_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        if checkpoint.get("sketchpatch", {}).get("ema"):  # as trained: raw back under generator.
+            swap_prefixes(
+                checkpoint["state_dict"], "generator_raw.", "generator.", "generator_ema."
+            )
+
+
+def swap_prefixes(state: dict[str, Any], incoming: str, slot: str, outgoing: str) -> None:
+    """In place: the weights under ``slot`` move to ``outgoing`` and those under ``incoming``
+    take their place under ``slot`` (e.g. the EMA generator becomes ``generator.``)."""
+    moved = {
+        outgoing + k[len(slot) :]: state.pop(k) for k in [k for k in state if k.startswith(slot)]
+    }
+    state.update(
+        {
+            slot + k[len(incoming) :]: state.pop(k)
+            for k in [k for k in state if k.startswith(incoming)]
+        }
+    )
+    state.update(moved)

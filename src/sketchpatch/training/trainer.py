@@ -101,8 +101,16 @@ def _check_same_network(ckpt_path: str, ckpt: dict[str, Any], model_cfg: DictCon
 
     with torch.device("meta"):
         module = hydra.utils.instantiate(model_cfg)
+    trained_ema = float(ckpt["sketchpatch"].get("ema", 0.0))
+    if (trained_ema > 0) != (float(model_cfg.get("ema", 0.0) or 0.0) > 0):
+        raise CheckpointError(
+            f"ckpt_path={ckpt_path}: trained with model.ema={trained_ema:g}; resume with the "
+            "same model.ema setting"
+        )
+    view = {**ckpt, "state_dict": dict(ckpt["state_dict"])}
+    module.on_load_checkpoint(view)  # e.g. the ST GAN's weight average back in its slot
     here = {k: list(v.shape) for k, v in module.state_dict().items()}
-    there = {k: list(v.shape) for k, v in ckpt["state_dict"].items()}
+    there = {k: list(v.shape) for k, v in view["state_dict"].items()}
     for key in [*here, *(k for k in there if k not in here)]:
         if here.get(key) == there.get(key):
             continue
