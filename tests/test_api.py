@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_dir
 from PIL import Image
 
 import sketchpatch.api
+import sketchpatch.inference.stylizer
 from helpers import CONF
 from sketchpatch.api import Stylizer, read_image
 from sketchpatch.app.methods import st
@@ -176,7 +177,7 @@ def test_bad_settings_models_and_backends_raise(tmp_path, tiny_ckpt, sketch_u8):
 def test_import_sketchpatch_stays_light():
     code = (
         "import sys, sketchpatch; assert 'torch' not in sys.modules; "
-        "assert sketchpatch.Stylizer.__module__ == 'sketchpatch.api'"
+        "assert sketchpatch.Stylizer.__module__ == 'sketchpatch.inference.stylizer'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -185,7 +186,7 @@ def test_auto_backend_compiles_only_large_generators(monkeypatch):
     monkeypatch.delenv(BACKEND_ENV, raising=False)
     small = ResnetGenerator(1, 1, ngf=4, n_blocks=1)
     assert Stylizer(small, {}).backend == "eager"  # the shipped size: no build to pay off
-    monkeypatch.setattr(sketchpatch.api, "AOT_MIN_PARAMETERS", 10)
+    monkeypatch.setattr(sketchpatch.inference.stylizer, "AOT_MIN_PARAMETERS", 10)
     assert Stylizer(small, {}, precision="32").backend == "aot"
     assert Stylizer(small, {}, precision="bf16").backend == "aot"  # convolutions in bf16
     with pytest.raises(ValueError, match="backend must be one of"):

@@ -46,14 +46,7 @@ ROOT_MODULES = {"__init__", "api", "train", "stylize", "evaluate", "train_baseli
 
 # The upward imports that stay, as (importing module, imported module). The test fails when
 # any other appears, and when one of these is gone (then delete it here).
-ALLOWED_UPWARD = {
-    # int8 calibration: the float32 ONNX model stylizes a procedural stroke sheet with the
-    # quilting engine itself and records the hybrids it translates (calibration_hybrids,
-    # imported inside it, run only when an int8 file is built). Giving the engine to the
-    # quantizer as an argument would thread it through every caller of onnx_backend's int8
-    # loading; the int8 files are a runtime cache, so the backend stays in runtime.
-    ("sketchpatch.runtime.onnx_int8", "sketchpatch.inference.sketch"),
-}
+ALLOWED_UPWARD: set[tuple[str, str]] = set()
 
 
 def _module_name(path: Path) -> str:

@@ -19,6 +19,7 @@ import torch
 from PIL import Image
 
 import sketchpatch
+import sketchpatch.inference.stylizer
 from sketchpatch.api import Stylizer
 from sketchpatch.app.config_check import ConfigError
 from sketchpatch.assets import shipped_checkpoint, shipped_styles
@@ -210,8 +211,9 @@ def test_auto_from_a_checkpoint(
     ckpt, cpu_bf16, monkeypatch, caplog, fast, patches, precision, expected, torch_imported
 ):
     cpu_bf16(fast)
-    monkeypatch.setattr(sketchpatch.api, "torch_is_imported", lambda: torch_imported)
-    monkeypatch.setattr(sketchpatch.api, "device_type", lambda device: "cpu")
+    engine = sketchpatch.inference.stylizer
+    monkeypatch.setattr(engine, "torch_is_imported", lambda: torch_imported)
+    monkeypatch.setattr(engine, "device_type", lambda device: "cpu")
     monkeypatch.setattr(backend_loading, "device_type", lambda device: "cpu")
     monkeypatch.setattr(backend_loading, "onnxruntime_available", lambda: True)
     with caplog.at_level(logging.INFO, logger="sketchpatch"):

@@ -21,6 +21,7 @@ from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.inference.backend_choice import choose_backend
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.stylizer import calibration_hybrids
 from sketchpatch.runtime import onnx_backend, onnx_int8
 from sketchpatch.runtime import precision as P
 from test_onnx_backend import run_cli, tiny_checkpoint
@@ -157,8 +158,10 @@ def test_full_range_weights_saturate_and_are_never_loaded(tmp_path, cache_dir):
     ckpt = tiny_checkpoint(tmp_path / "ckpts" / "tiny.ckpt")
     fp32 = onnx_backend.load_or_export(ckpt)
     hybrids = np.ones((4, 1, 64, 64), np.float32)  # full ink: every activation 255
-    full = onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes(), reduce_range=False)
-    reduced = onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes())
+    full = onnx_int8.quantize_bytes(
+        fp32, fp32.path.read_bytes(), calibration_hybrids(fp32), reduce_range=False
+    )
+    reduced = onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes(), calibration_hybrids(fp32))
     assert max(map(onnx_int8.worst_pair_sum, onnx_int8.conv_weights(full).values())) > 32767
     assert onnx_int8.first_conv_saturation(full, hybrids) > 0.0
     assert max(map(onnx_int8.worst_pair_sum, onnx_int8.conv_weights(reduced).values())) <= 32767
@@ -166,7 +169,7 @@ def test_full_range_weights_saturate_and_are_never_loaded(tmp_path, cache_dir):
     name = onnx_backend.onnx_file_name(ckpt, onnx_backend.checkpoint_digest(ckpt), "int8")
     (fp32.path.parent / name).write_bytes(full)
     assert onnx_backend.load_cached(ckpt, precision="int8") is None
-    again = onnx_backend.load_or_export(ckpt, precision="int8")
+    again = onnx_backend.load_or_export(ckpt, precision="int8", calibrate=calibration_hybrids)
     assert again.session.get_modelmeta().custom_metadata_map[onnx_int8.FORMAT_KEY] == "u8s7"
 
 

@@ -31,6 +31,7 @@ from sketchpatch.evaluation.metrics import (
     seam_visibility,
 )
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.stylizer import calibration_hybrids
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
 from sketchpatch.runtime.onnx_backend import beside_name, export_checkpoint_onnx, open_onnx
@@ -132,7 +133,9 @@ def main(argv: list[str] | None = None) -> None:
         info["overrides"] = training_overrides(src)
         onnx = Path(export_checkpoint_onnx(info["path"]))  # <style>.onnx beside it
         info["onnx"] = onnx.stat().st_size <= MAX_SHIPPED_BYTES
-        export_checkpoint_onnx(info["path"], precision="int8")  # <style>.int8.onnx
+        export_checkpoint_onnx(
+            info["path"], precision="int8", calibrate=calibration_hybrids
+        )  # <style>.int8.onnx
         if not info["onnx"]:  # its float32 graph is over budget: built on first use instead
             onnx.unlink()
         s = scores(Path(info["path"]), style)

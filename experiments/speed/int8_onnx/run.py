@@ -27,6 +27,7 @@ from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity, style_distance
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.stylizer import calibration_hybrids
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator
 from sketchpatch.runtime.onnx_backend import load_or_export
@@ -37,7 +38,10 @@ VARIANTS = ("onnx_fp32", "onnx_int8", "torch_bf16")
 
 def translators(path: Path) -> tuple[dict[str, Any], float, float]:
     """The three translators of a checkpoint, its GFLOP per patch and training stroke width."""
-    fp32, int8 = load_or_export(path), load_or_export(path, precision="int8")
+    fp32, int8 = (
+        load_or_export(path),
+        load_or_export(path, precision="int8", calibrate=calibration_hybrids),
+    )
     generator = load_st_generator(path)[0]
     bf16 = torch_translator(generator, autocast_dtype=torch.bfloat16, channels_last=True)
     found = {"onnx_fp32": fp32.translator(), "onnx_int8": int8.translator(), "torch_bf16": bf16}

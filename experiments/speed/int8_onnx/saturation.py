@@ -27,6 +27,7 @@ from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.stylizer import calibration_hybrids
 from sketchpatch.runtime import onnx_int8
 from sketchpatch.runtime.onnx_backend import load_or_export, open_onnx
 
@@ -37,10 +38,12 @@ STYLES = ("double", "hatched", "beads", "barbed")
 def measure(style: str) -> dict[str, Any]:
     """One style's row: per variant (fp32, int8 full-range, int8 7-bit) its scores."""
     fp32 = load_or_export(shipped_checkpoint(style))
-    hybrids = onnx_int8.calibration_hybrids(fp32)
+    hybrids = calibration_hybrids(fp32)
     files = {
-        "int8_full": onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes(), reduce_range=False),
-        "int8_7bit": onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes()),
+        "int8_full": onnx_int8.quantize_bytes(
+            fp32, fp32.path.read_bytes(), hybrids, reduce_range=False
+        ),
+        "int8_7bit": onnx_int8.quantize_bytes(fp32, fp32.path.read_bytes(), hybrids),
     }
     models = {"fp32": fp32, **{k: open_onnx(v) for k, v in files.items()}}
     sketch = sample_sketches()["house"]

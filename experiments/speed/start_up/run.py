@@ -113,6 +113,7 @@ def rates_child(ckpt: str) -> dict[str, Any]:
     import numpy as np
     import torch
 
+    from sketchpatch.inference.stylizer import calibration_hybrids
     from sketchpatch.inference.translator import torch_translator
     from sketchpatch.models.checkpoint import load_st_generator
     from sketchpatch.runtime.onnx_backend import load_or_export
@@ -122,7 +123,9 @@ def rates_child(ckpt: str) -> dict[str, Any]:
     x = np.random.default_rng(0).random((64, 1, 64, 64), dtype=np.float32)
     translators = {
         "onnx_fp32": model.translator(),
-        "onnx_int8": load_or_export(ckpt, precision="int8").translator(),
+        "onnx_int8": load_or_export(
+            ckpt, precision="int8", calibrate=calibration_hybrids
+        ).translator(),
         "torch_bf16": torch_translator(
             generator, autocast_dtype=torch.bfloat16, channels_last=True
         ),

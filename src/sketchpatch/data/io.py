@@ -487,3 +487,48 @@ def read_sketch(
     finally:
         im.close()
     return _finish(paper, name, auto_invert=True, require_ink=False)
+
+
+ImageInput = str | os.PathLike[str] | Image.Image | np.ndarray
+
+
+def read_image(
+    image: ImageInput, channels: int = 1, max_pixels: int = DEFAULT_MAX_PIXELS
+) -> np.ndarray:
+    """A black-on-white sketch (file, PIL image or array) as ``(channels, H, W)`` float32 ink.
+
+    Files are read by :func:`sketchpatch.data.read_sketch`, PIL images and uint8 arrays
+    through the same decoding (so an array and its PNG give the same ink); float arrays in
+    [0, 1] are taken as they are (paper = 1). White-on-black input is flipped. No image may
+    have more than ``max_pixels`` pixels.
+
+    Raises:
+        InputError: an unreadable file, or an image of an unusable type, shape, range or size.
+    """
+    if isinstance(image, str | os.PathLike):
+        return read_sketch(image, channels, max_pixels)
+    if isinstance(image, Image.Image):
+        check_pixels("image", image.width, image.height, max_pixels)
+        return ink_from_image(image, channels)
+    if not isinstance(image, np.ndarray):
+        raise InputError(
+            f"image must be a file path, a PIL image or a numpy array, not {type(image).__name__}"
+        )
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
+        raise InputError(f"image array must be (H, W), (H, W, 3) or (H, W, 4), not {image.shape}")
+    if min(image.shape[:2]) < 1:
+        raise InputError(f"image array is empty: {image.shape}")
+    check_pixels("image", image.shape[1], image.shape[0], max_pixels)
+    if image.dtype == np.uint8:
+        return ink_from_image(Image.fromarray(image), channels)
+    if image.dtype.kind != "f":
+        raise InputError(f"image array must be uint8 or float in [0, 1], not {image.dtype}")
+    if not np.isfinite(image).all() or image.min() < 0 or image.max() > 1:
+        raise InputError("a float image array must hold values in [0, 1] (white = 1)")
+    paper = image.astype(np.float32)
+    if paper.ndim == 3:
+        colour = np.moveaxis(paper[..., :3], -1, 0)
+        paper = colour * paper[..., 3] + (1 - paper[..., 3]) if paper.shape[2] == 4 else colour
+    else:
+        paper = paper[None]
+    return ink_from_paper(paper, channels)

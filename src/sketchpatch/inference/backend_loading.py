@@ -24,7 +24,7 @@ from sketchpatch.runtime.precision import inference_precision, onnx_precision
 if TYPE_CHECKING:
     import torch
 
-    from sketchpatch.runtime.onnx_backend import OnnxModel
+    from sketchpatch.runtime.onnx_backend import Calibrate, OnnxModel
 
 logger = logging.getLogger(__name__)
 
@@ -53,16 +53,19 @@ def requested_backend(backend: str | None) -> str:
 
 
 def load_onnx(
-    path: str | os.PathLike[str], loaded: Loaded | None = None, precision: str = "32"
+    path: str | os.PathLike[str],
+    loaded: Loaded | None = None,
+    precision: str = "32",
+    calibrate: Calibrate | None = None,
 ) -> OnnxModel | None:
     """The checkpoint's ONNX model in ``precision`` (``"32"`` or ``"int8"``; exported or
-    quantized first if missing); float32 where int8 fails, None where the export fails (the
-    caller runs torch), each with a warning."""
+    quantized first if missing, calibrated on ``calibrate(float32 model)``); float32 where
+    int8 fails, None where the export fails (the caller runs torch), each with a warning."""
     from sketchpatch.runtime.onnx_backend import OnnxExportError, load_or_export
 
     if precision == "int8":
         try:
-            return load_or_export(path, loaded=loaded, precision="int8")
+            return load_or_export(path, loaded=loaded, precision="int8", calibrate=calibrate)
         except OnnxExportError as err:
             logger.warning("precision int8: %s; running ONNX float32", err)
     try:
@@ -78,9 +81,11 @@ def auto_onnx(
     precision: str,
     patches: int | None,
     torch_imported: bool,
+    calibrate: Calibrate | None = None,
 ) -> tuple[OnnxModel | None, Loaded | None]:
     """``backend="auto"`` from a checkpoint: (the ONNX model where ONNX is chosen, else None;
-    the torch generator where it had to be read to count its FLOPs, else None)."""
+    the torch generator where it had to be read to count its FLOPs, else None).
+    ``calibrate``: as for :func:`load_onnx`."""
     from sketchpatch.runtime.onnx_backend import load_cached
 
     available, kind = onnxruntime_available(), device_type(device)
@@ -118,4 +123,4 @@ def auto_onnx(
         logger.info("backend=auto -> %s: %s", shown, choice.reason)
     if choice.backend != "onnx":
         return None, loaded
-    return (model or load_onnx(path, loaded, on_onnx)), loaded
+    return (model or load_onnx(path, loaded, on_onnx, calibrate)), loaded

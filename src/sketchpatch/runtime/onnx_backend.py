@@ -30,7 +30,7 @@ import logging
 import os
 import time
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -49,6 +49,9 @@ if TYPE_CHECKING:
     from sketchpatch.quilting.quilt import Translator
 
 logger = logging.getLogger(__name__)
+
+# the calibration hybrids of an opened float32 model: (N, C, p, p) float32 ink in [0, 1]
+Calibrate = Callable[["OnnxModel"], np.ndarray]
 
 # Bump when the export recipe changes: old files then stop matching.
 RECIPE_VERSION = 1
@@ -239,6 +242,7 @@ def load_or_export(
     checkpoint: str | os.PathLike[str],
     loaded: tuple[Any, dict[str, Any], Any] | None = None,
     precision: str = "32",
+    calibrate: Calibrate | None = None,
 ) -> OnnxModel:
     """The ONNX model of an ST checkpoint: its cached file (no torch), exported first if none
     matches (torch and ``onnx`` needed, once per checkpoint); ``precision="int8"``: the
@@ -248,10 +252,13 @@ def load_or_export(
         checkpoint: the ST checkpoint.
         loaded: its ``load_st_generator`` result where the caller has it already.
         precision: ``"32"`` or ``"int8"``.
+        calibrate: for an int8 file not yet cached, the calibration hybrids of the float32
+            model (:func:`sketchpatch.inference.stylizer.calibration_hybrids`).
 
     Raises:
         CheckpointError: missing, unreadable or not an ST checkpoint.
-        OnnxExportError: the export (or the int8 quantization) failed.
+        OnnxExportError: the export (or the int8 quantization) failed, or an int8 file is
+            to be built without ``calibrate``.
     """
     checkpoint = Path(checkpoint)
     digest = checkpoint_digest(checkpoint) if checkpoint.is_file() else ""
@@ -259,7 +266,7 @@ def load_or_export(
     if model is not None:
         return model
     if precision == "int8":
-        data = int8_bytes(load_or_export(checkpoint, loaded))
+        data = int8_bytes(load_or_export(checkpoint, loaded), calibrate)
     else:
         from sketchpatch.models.checkpoint import load_st_generator
 
@@ -277,18 +284,24 @@ def load_or_export(
     raise OnnxExportError(f"{checkpoint}: no writable folder for its ONNX file")
 
 
-def int8_bytes(model: OnnxModel) -> bytes:
-    """The serialized int8 model of an opened float32 one (:mod:`sketchpatch.runtime.onnx_int8`).
+def int8_bytes(model: OnnxModel, calibrate: Calibrate | None) -> bytes:
+    """The serialized int8 model of an opened float32 one (:mod:`sketchpatch.runtime.onnx_int8`),
+    calibrated on ``calibrate(model)``.
 
     Raises:
-        OnnxExportError: quantization failed, or ``model`` has no file to quantize.
+        OnnxExportError: quantization failed, no ``calibrate``, or ``model`` has no file.
     """
     from sketchpatch.runtime.onnx_int8 import QuantizeError, quantize_bytes
 
     if model.path is None:
         raise OnnxExportError("an in-memory ONNX model: quantize its bytes with quantize_bytes")
+    if calibrate is None:
+        raise OnnxExportError(
+            "building an int8 file needs calibration hybrids (calibrate=, e.g. "
+            "sketchpatch.inference.stylizer.calibration_hybrids)"
+        )
     try:
-        return quantize_bytes(model, model.path.read_bytes())
+        return quantize_bytes(model, model.path.read_bytes(), calibrate(model))
     except QuantizeError as err:
         raise OnnxExportError(str(err)) from None
 
@@ -436,11 +449,12 @@ def export_checkpoint_onnx(
     checkpoint: str | os.PathLike[str],
     dst: str | os.PathLike[str] | None = None,
     precision: str = "32",
+    calibrate: Calibrate | None = None,
 ) -> Path:
     """Export an ST checkpoint's generator to ``dst`` (default :func:`beside_name`, where
     :func:`load_cached` looks first): how the shipped models get their ONNX files.
     ``precision="int8"`` quantizes the checkpoint's float32 file (:func:`load_cached`;
-    exported beside it first where there is none).
+    exported beside it first where there is none), calibrated on ``calibrate(model)``.
 
     Raises:
         CheckpointError: not a readable ST checkpoint.
@@ -450,7 +464,7 @@ def export_checkpoint_onnx(
     target = beside_name(checkpoint, precision) if dst is None else Path(dst)
     if precision == "int8":  # from the float32 file of this checkpoint (exported if none)
         source = load_cached(checkpoint) or open_onnx(export_checkpoint_onnx(checkpoint))
-        return _write_atomic(target, int8_bytes(source))
+        return _write_atomic(target, int8_bytes(source, calibrate))
     from sketchpatch.models.checkpoint import load_st_generator
 
     generator, meta, seed = load_st_generator(checkpoint)

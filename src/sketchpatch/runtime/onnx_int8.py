@@ -37,9 +37,7 @@ import numpy as np
 
 logger = logging.getLogger(__name__)
 
-CALIBRATION_SIZE = 512  # px side of the calibration sheet
 CALIBRATION_BATCH = 32
-CALIBRATION_SEED = 0
 PRECISION_KEY = "sketchpatch.precision"  # "int8" in a quantized file's metadata
 FORMAT_KEY = "sketchpatch.int8_format"  # how the weights were quantized (see INT8_FORMAT)
 # uint8 activations x int8 weights limited to 7 bits (|w| <= 64): no int16 pair overflow
@@ -52,37 +50,13 @@ class QuantizeError(RuntimeError):
     """The int8 model could not be built (no quantization tools, a quantizer error)."""
 
 
-def calibration_hybrids(model: Any) -> np.ndarray:
-    """The hybrids ``model`` (an opened float32
-    :class:`~sketchpatch.runtime.onnx_backend.OnnxModel`) translates while stylizing the
-    calibration sheet (BFS, default settings): ``(N, C, p, p)`` float32 ink in [0, 1], N a
-    multiple of the calibration batch."""
-    from sketchpatch.data.procedural.library import plain_exemplar
-    from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-
-    channels, patch = int(model.meta["channels"]), int(model.meta["patch_size"])
-    width = float(model.meta.get("exemplar_stroke_width") or 6.0)
-    sheet = plain_exemplar(CALIBRATION_SIZE, width, CALIBRATION_SEED)
-    sheet = np.repeat(sheet, channels, axis=0)
-    seen: list[np.ndarray] = []
-    translate = model.translator()
-
-    def recording(hybrids: np.ndarray) -> np.ndarray:
-        seen.append(np.array(hybrids, np.float32))
-        return translate(hybrids)
-
-    seed = model.seed_patch if model.seed_patch.any() else None
-    stylize_array(sheet, recording, QuiltSettings(), patch, width, seed_patch=seed)
-    hybrids = np.concatenate(seen) if seen else np.zeros((0, channels, patch, patch), np.float32)
-    usable = len(hybrids) // CALIBRATION_BATCH * CALIBRATION_BATCH
-    if usable == 0:
-        raise QuantizeError("the calibration sheet gave too few patches")
-    return hybrids[:usable]
-
-
-def quantize_bytes(model: Any, source: bytes, reduce_range: bool = True) -> bytes:
+def quantize_bytes(
+    model: Any, source: bytes, hybrids: np.ndarray, reduce_range: bool = True
+) -> bytes:
     """The int8 model of a float32 export: ``source`` (the bytes of ``model``'s file),
-    quantized with ranges calibrated by :func:`calibration_hybrids`, with ``model``'s
+    quantized with ranges calibrated on ``hybrids`` (``(N, C, p, p)`` float32 ink in [0, 1],
+    N a multiple of :data:`CALIBRATION_BATCH`: what the model translates while stylizing,
+    :func:`sketchpatch.inference.stylizer.calibration_hybrids`), with ``model``'s
     metadata and ``sketchpatch.precision = int8``. ``reduce_range``: 7-bit weights
     (:data:`INT8_FORMAT`, right on every x86 CPU); False only to show what full-range
     weights do (such a file records no format and is never loaded as a cached int8 file).
@@ -105,7 +79,10 @@ def quantize_bytes(model: Any, source: bytes, reduce_range: bool = True) -> byte
             f"int8 models need onnx and onnxruntime.quantization ({err})"
         ) from None
     start = time.perf_counter()
-    hybrids = calibration_hybrids(model)
+    if len(hybrids) == 0 or len(hybrids) % CALIBRATION_BATCH:
+        raise QuantizeError(
+            f"calibration needs a multiple of {CALIBRATION_BATCH} hybrids, not {len(hybrids)}"
+        )
     name = model.session.get_inputs()[0].name
 
     class Batches(CalibrationDataReader):
@@ -201,7 +178,8 @@ def saturating_pair_dot(activations: np.ndarray, weights: np.ndarray) -> np.ndar
 
 def first_conv_saturation(model_bytes: bytes, hybrids: np.ndarray, pixels: int = 4096) -> float:
     """Share of the first convolution's outputs that the int16 pair saturation changes, on
-    ``hybrids`` (``(N, C, p, p)`` ink in [0, 1], e.g. :func:`calibration_hybrids`) quantized
+    ``hybrids`` (``(N, C, p, p)`` ink in [0, 1], e.g. the calibration hybrids of
+    :func:`sketchpatch.inference.stylizer.calibration_hybrids`) quantized
     as the file quantizes its input; the kernel window is read in (kh, kw, C) order, as ONNX
     Runtime's NHWC convolutions read it. ``pixels`` output positions are sampled (seed 0).
     0.0 for a file in :data:`INT8_FORMAT`; above 0 for full-range weights on inked patches."""
