@@ -32,7 +32,8 @@ from sketchpatch.evaluation.metrics import (
     seam_profile,
     seam_visibility,
 )
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
 
@@ -106,6 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     generator, meta = load_generator(a.ckpt)
     translate = torch_translator(generator, autocast_dtype=torch.bfloat16, channels_last=True)
+    engine = Stylizer(generator, meta, translator=translate)
     items = sketches()
     truths = {k: apply_style(v, a.style, 6.0, 0) for k, v in items.items()}
     results: dict = {"ckpt": a.ckpt, "style": a.style, "variants": {}}
@@ -115,9 +117,7 @@ def main(argv: list[str] | None = None) -> None:
         cut = round(settings.paste_keep * (settings.strip or settings.overlap))
         per_item = {}
         for stem, ink in items.items():
-            res = stylize_array(
-                ink, translate, settings, exemplar_width=meta.get("exemplar_stroke_width", 0.0)
-            )
+            res = engine.stylize_ink(ink, settings)
             per_item[stem] = score(res.styled, ink, truths[stem], res, cut)
             if stem == "lines":
                 pictures[name] = res.styled

@@ -62,7 +62,8 @@ from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.evaluation.tables import finite_or_none
 from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.quilting.grid import build_canvas
 from sketchpatch.quilting.quilt import Translator
@@ -304,7 +305,9 @@ def stylize_cell(
         )
         origin = list(result.grid.origin) if result.grid is not None else [0, 0]
         return result.styled, {"stride": patch, "overlap": 0, "origin": origin, "patches": None}
-    result = stylize_array(sketch, translate, settings, patch)
+    meta = {"channels": sketch.shape[0], "patch_size": patch}
+    engine = Stylizer(None, meta, translator=translate)
+    result = engine.stylize_ink(sketch, settings)
     grid = result.grid
     return result.styled, {
         "stride": grid.stride,
@@ -337,13 +340,15 @@ def time_wavefront(
     outputs: dict[str, np.ndarray] = {}
     for precision in ("fp32", "bf16"):
         translate, patch = load_translator(ckpt, bf16=precision == "bf16")
+        meta = {"channels": sketch.shape[0], "patch_size": patch}
+        engine = Stylizer(None, meta, translator=translate)
         for wavefront in (False, True):
             settings = quilt_settings("bfs", wavefront=wavefront)
-            stylize_array(sketch, translate, settings, patch)  # warm-up: kernel creation
+            engine.stylize_ink(sketch, settings)  # warm-up: kernel creation
             best, result = math.inf, None
             for _ in range(repeats):
                 t = time.perf_counter()
-                result = stylize_array(sketch, translate, settings, patch)
+                result = engine.stylize_ink(sketch, settings)
                 best = min(best, time.perf_counter() - t)
             key = f"{'wavefront' if wavefront else 'sequential'}_{precision}"
             outputs[key] = result.styled

@@ -30,9 +30,8 @@ from sketchpatch.evaluation.metrics import (
     ground_truth_similarity,
     seam_visibility,
 )
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-from sketchpatch.inference.stylizer import calibration_hybrids
-from sketchpatch.inference.translator import torch_translator
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer, calibration_hybrids
 from sketchpatch.models.checkpoint import export_inference_checkpoint, read_checkpoint
 from sketchpatch.runtime.onnx_backend import beside_name, export_checkpoint_onnx, open_onnx
 
@@ -43,14 +42,12 @@ def stylized_house(path: Path, onnx: Path | None = None) -> tuple[np.ndarray, An
     (e.g. the int8 one) instead."""
     if onnx is None:
         generator, meta, _ = load_st_generator(path)
-        translate = torch_translator(generator, "cpu")
+        engine = Stylizer(generator, meta, backend="eager", precision="32", device="cpu")
     else:
         model = open_onnx(onnx)
-        meta, translate = model.meta, model.translator()
+        engine = Stylizer(None, model.meta, backend="onnx", onnx_model=model)
     sketch = sample_sketches()["house"]
-    res = stylize_array(
-        sketch, translate, QuiltSettings(), exemplar_width=meta["exemplar_stroke_width"]
-    )
+    res = engine.stylize_ink(sketch, QuiltSettings())
     return sketch, res
 
 

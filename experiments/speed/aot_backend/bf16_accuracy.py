@@ -19,7 +19,8 @@ import torch
 
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator
 
@@ -49,9 +50,8 @@ def main(argv: list[str] | None = None) -> None:
         start = time.perf_counter()
         translate = torch_translator(generator, **kwargs)
         built = time.perf_counter()
-        res = stylize_array(
-            sketch, translate, QuiltSettings(), exemplar_width=meta["exemplar_stroke_width"]
-        )
+        engine = Stylizer(generator, meta, translator=translate)
+        res = engine.stylize_ink(sketch, QuiltSettings())
         done = time.perf_counter()
         out[name] = res.styled
         ssim = ground_truth_similarity(res.styled, truth)["ssim"]

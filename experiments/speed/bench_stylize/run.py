@@ -113,7 +113,8 @@ def measure(
     """
     import torch
 
-    from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+    from sketchpatch.inference.sketch import QuiltSettings
+    from sketchpatch.inference.stylizer import Stylizer
     from sketchpatch.inference.translator import torch_translator
     from sketchpatch.nn import ResnetGenerator
 
@@ -134,16 +135,17 @@ def measure(
         compile=compile,
         max_batch=settings.max_batch,
     )
+    engine = Stylizer(None, {"channels": sketch.shape[0]}, translator=translate)
     reset = _reset_peak_rss()
     warmup = 0.0
     if compile:
         t = time.perf_counter()
-        stylize_array(sketch, translate, settings)
+        engine.stylize_ink(sketch, settings)
         warmup = time.perf_counter() - t
     times, result = [], None
     for _ in range(repeats):
         t = time.perf_counter()
-        result = stylize_array(sketch, translate, settings)
+        result = engine.stylize_ink(sketch, settings)
         times.append(time.perf_counter() - t)
     best = min(times)
     return {

@@ -27,7 +27,8 @@ from sketchpatch.app.methods import load_st_generator
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer
 from sketchpatch.inference.translator import torch_translator
 
 WAYS = {
@@ -52,16 +53,20 @@ def main() -> None:
         way: torch_translator(generator, max_batch=settings.max_batch, **kw)
         for way, kw in WAYS.items()
     }
+    engines = {
+        way: Stylizer(generator, {**meta, "exemplar_stroke_width": 0.0}, translator=translate)
+        for way, translate in translators.items()
+    }
     results: dict[str, Any] = {"checkpoint": args.ckpt, "style": pattern, "sketches": {}}
     rows = []
     for name, sketch in sample_sketches().items():
         truth = apply_style(sketch[:1], pattern) if pattern else None
         outputs, entry = {}, {}
-        for way, translate in translators.items():
+        for way, engine in engines.items():
             if way == "bf16_compiled":  # untimed run: builds the graphs
-                stylize_array(sketch, translate, settings)
+                engine.stylize_ink(sketch, settings)
             start = time.perf_counter()
-            result = stylize_array(sketch, translate, settings)
+            result = engine.stylize_ink(sketch, settings)
             seconds = time.perf_counter() - start
             styled = outputs[way] = result.styled
             scores = score_all(styled, sketch, truth=truth, origin=result.grid.origin)

@@ -26,8 +26,8 @@ from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity, style_distance
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-from sketchpatch.inference.stylizer import calibration_hybrids
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer, calibration_hybrids
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_st_generator
 from sketchpatch.runtime.onnx_backend import load_or_export
@@ -68,12 +68,14 @@ def measure(style: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
     row: dict[str, Any] = {"gflop_per_patch": gflop}
     outputs: dict[str, dict[str, np.ndarray]] = {}
+    channels = next(iter(sketches.values())).shape[0]
     for name in VARIANTS:
         start = time.perf_counter()
+        meta = {"channels": channels, "exemplar_stroke_width": width}
+        engine = Stylizer(None, meta, translator=found[name])
         with torch.inference_mode():
             outputs[name] = {
-                k: stylize_array(v, found[name], QuiltSettings(), exemplar_width=width).styled
-                for k, v in sketches.items()
+                k: engine.stylize_ink(v, QuiltSettings()).styled for k, v in sketches.items()
             }
         seconds = time.perf_counter() - start
         gt, sd, agree = [], [], []

@@ -26,8 +26,8 @@ from experiments.common import git_commit, machine_facts, markdown_table
 from sketchpatch.assets import shipped_checkpoint
 from sketchpatch.data.procedural import apply_style, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-from sketchpatch.inference.stylizer import calibration_hybrids
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer, calibration_hybrids
 from sketchpatch.runtime import onnx_int8
 from sketchpatch.runtime.onnx_backend import load_or_export, open_onnx
 
@@ -53,9 +53,9 @@ def measure(style: str) -> dict[str, Any]:
     outs = {}
     for name, model in models.items():
         start = time.perf_counter()
-        outs[name] = stylize_array(
-            sketch, model.translator(), QuiltSettings(), exemplar_width=width
-        ).styled
+        meta = {**model.meta, "exemplar_stroke_width": width}
+        engine = Stylizer(None, meta, backend="onnx", onnx_model=model)
+        outs[name] = engine.stylize_ink(sketch, QuiltSettings()).styled
         entry = {
             "seconds": time.perf_counter() - start,
             "gt_ssim": ground_truth_similarity(outs[name], truth)["ssim"],

@@ -46,8 +46,8 @@ from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
 from sketchpatch.evaluation.metrics import score_all, style_distance
 from sketchpatch.imaging.strokes import estimate_stroke_width, resample
-from sketchpatch.inference.sketch import QuiltSettings, stylize_array
-from sketchpatch.inference.translator import torch_translator
+from sketchpatch.inference.sketch import QuiltSettings
+from sketchpatch.inference.stylizer import Stylizer
 
 KEYS = ("content_spurious", "style_ratio", "seam_visibility", "content_coverage")
 THRESHOLDS = {  # issue part 5
@@ -131,14 +131,10 @@ def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, floa
 SEAM = {"seam": "straight"}  # --seam
 
 
-def stylize_one(translate: Any, meta: dict, sketch: np.ndarray, adjust: str) -> tuple[Any, float]:
+def stylize_one(engine: Stylizer, sketch: np.ndarray, adjust: str) -> tuple[Any, float]:
     start = time.process_time()
-    result = stylize_array(
-        sketch,
-        translate,
-        QuiltSettings(order="bfs", stroke_adjust=adjust, seam=SEAM["seam"]),
-        patch_size=int(meta["patch_size"]),
-        exemplar_width=float(meta.get("exemplar_stroke_width", 0.0)),
+    result = engine.stylize_ink(
+        sketch, QuiltSettings(order="bfs", stroke_adjust=adjust, seam=SEAM["seam"])
     )
     return result, time.process_time() - start
 
@@ -150,14 +146,14 @@ def passes(mean: dict[str, float]) -> dict[str, bool]:
 def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> dict[str, Any]:
     """Stylize and score the sample sketches with one font's model."""
     generator, meta, _ = load_st_generator(run_dir / "checkpoints" / "last.ckpt")
-    translate = torch_translator(generator, autocast_dtype=torch.bfloat16)
+    engine = Stylizer(generator, meta, backend="eager", precision="bf16", device="cpu")
     glyphs = glyph_grid(render_glyphs(font, canvas=400, cap_height=200))
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
     write_ink(folder / "glyphs.png", glyphs)
     items, rows = {}, []
     for stem, sketch in sketches.items():
-        result, cpu_s = stylize_one(translate, meta, sketch, "auto")
+        result, cpu_s = stylize_one(engine, sketch, "auto")
         write_ink(folder / f"{stem}.png", result.styled)
         rows.append((sketch, result.styled))
         items[stem] = {**score(result, sketch, glyphs), "stylize_cpu_s": cpu_s}
@@ -193,7 +189,7 @@ def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> 
 def threshold_study(name: str, font: str, run_dir: Path, out: Path) -> dict[str, Any]:
     """Morphology vs scale at several sketch stroke widths (the flower sketch)."""
     generator, meta, _ = load_st_generator(run_dir / "checkpoints" / "last.ckpt")
-    translate = torch_translator(generator, autocast_dtype=torch.bfloat16)
+    engine = Stylizer(generator, meta, backend="eager", precision="bf16", device="cpu")
     glyphs = glyph_grid(render_glyphs(font, canvas=400, cap_height=200))
     target = float(meta["exemplar_stroke_width"])
     rows, record = [], {}
@@ -204,7 +200,7 @@ def threshold_study(name: str, font: str, run_dir: Path, out: Path) -> dict[str,
         for stem in ("flower",):
             sketch = sketches[stem]
             for mode in ("morphology", "scale"):
-                result, cpu_s = stylize_one(translate, meta, sketch, mode)
+                result, cpu_s = stylize_one(engine, sketch, mode)
                 metrics = {**score(result, sketch, glyphs), "stylize_cpu_s": cpu_s}
                 metrics["sketch_width"] = estimate_stroke_width(sketch)
                 record[f"{ratio}/{stem}/{mode}"] = metrics
