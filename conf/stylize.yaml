@@ -1,6 +1,10 @@
 # python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR [order=bfs|raster|bfs_mst]
 #   [method=st|pbcg|pix2pix|fscg|image_analogies|gpdm|nst]   (conf/method/: the paper's baselines)
 defaults:
+  # the stylization settings below (grid, paste_keep, seam, margins, clean_*, stroke, crop,
+  # batch, wavefront, gif, max_pixels) with the defaults of the code (QuiltSettings), stored
+  # by sketchpatch/app/configs.py; `--cfg job` or `--help` shows their values
+  - stylize_defaults
   - order: bfs
   # style=<hatched|beads|double|barbed>: with no ckpt=, ST uses the model shipped for it
   - style: null
@@ -17,7 +21,6 @@ device: auto           # auto | cpu | gpu
 precision: auto        # auto: bf16 where native (AMX / AVX-512 BF16 CPU, bf16 GPU), else 32;
                        # on ONNX Runtime int8 where the CPU has int8 dot products (VNNI / AMX)
                        # | bf16 | 32 | int8 (ST on ONNX Runtime, the model quantized once)
-batch: 64              # most patches per forward pass (wavefront batches are split)
 compile: false         # torch.compile the generator (frozen weights): ~2x faster bf16 on
                        # CPU at the paper's size after 30-50 s of one-off graph building per
                        # process (kernels cached on disk); pays off from a few hundred patches
@@ -33,35 +36,35 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
                        # paper's size, cached beside the checkpoint or in ~/.cache/sketchpatch),
                        # then loaded in < 1 s; 2-3x faster bf16 on an AMX CPU; eager where no
                        # C++ compiler is found. compile: true overrides it
-wavefront: true        # exact wavefront batching (false: one patch per forward pass)
-grid:                  # paper Sec. 3.3: overlap o = 16 (stride 48); reference: 40 px padding
-  overlap: 16          # 1..32 (at most half the patch); the limits of every option:
-                       # sketchpatch/inference/limits.py (the API and the web demo's too)
-  pad: 40              # 0..1024
-  strip: null          # px of a finished neighbour given to the hybrid, 1..overlap (null: the
-                       # overlap)
-paste_keep: 0.5        # reference: half of a finished neighbour's strip keeps its pixels
-seam: mincut           # mincut (minimum-error cut per strip: no knots) | straight (cut at
-                       # paste_keep, the reference)
-margins: false         # true: complete empty patches that ornaments spilled into (off:
-                       # only stray ink on the validation split, experiments/quality/fragments)
-clean_paper: 0.15      # ink fainter than this where the sketch is paper becomes paper (0: off)
-clean_detached: auto   # ink wholly farther than this (px) from every stroke is cleared: stray
-                       # fragments; auto = max(12, 2 x training stroke width); 0: off
-stroke:
-  adjust: 0            # auto (scale when the width ratio is outside [0.67, 1.5], morphology
-                       # inside) | scale (resample, stylize, resample back) | morphology |
-                       # N in -10..10 (N > 0 dilates, N < 0 erodes, binary morphology)
-seed_orientation: false  # paste an exemplar sub-patch into each root's empty area (Sec. 5)
-crop:
-  enabled: false       # false: the input's own canvas, pixel aligned
-  margin: 4
-gif: false             # <stem>.gif: the canvas after each wavefront
+# batch                 most patches per forward pass (wavefront batches are split)
+# wavefront             exact wavefront batching (false: one patch per forward pass)
+# grid.overlap          paper Sec. 3.3: overlap o = 16 (stride 48), 1..32 (at most half the
+#                       patch); the limits of every option: sketchpatch/inference/limits.py
+#                       (the API's and the web demo's too)
+# grid.pad              reference: 40 px of paper around the ink box, 0..1024
+# grid.strip            px of a finished neighbour given to the hybrid, 1..overlap (null:
+#                       the overlap)
+# paste_keep            reference 0.5: half of a finished neighbour's strip keeps its pixels
+# seam                  mincut (minimum-error cut per strip: no knots) | straight (cut at
+#                       paste_keep, the reference)
+# margins               true: complete empty patches that ornaments spilled into (off by
+#                       default: only stray ink on the validation split,
+#                       experiments/quality/fragments)
+# clean_paper           ink fainter than this where the sketch is paper becomes paper (0: off)
+# clean_detached        ink wholly farther than this (px) from every stroke is cleared: stray
+#                       fragments; auto = max(12, 2 x training stroke width); 0: off
+# stroke.adjust         auto (scale when the width ratio is outside [0.67, 1.5], morphology
+#                       inside) | scale (resample, stylize, resample back) | morphology |
+#                       N in -10..10 (N > 0 dilates, N < 0 erodes, binary morphology)
+# seed_orientation      paste an exemplar sub-patch into each root's empty area (Sec. 5)
+# crop.enabled, .margin false: the input's own canvas, pixel aligned; true: cropped to the
+#                       ink with this margin (px)
+# gif                   <stem>.gif: the canvas after each wavefront
+# max_pixels            the largest width x height of an input image
 order_png: false       # <stem>_order.png: traversal order, blue (first) to red (last)
 svg: false             # <stem>.svg beside <stem>.png: the result traced to vectors (extra
                        # svg-out); rendered back it matches the PNG (inference/svg.py)
 truth: false           # built-in procedural styles: also write <stem>_truth.png
-max_pixels: 40000000
 progress: true
 
 hydra:

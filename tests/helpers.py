@@ -11,6 +11,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 from PIL import Image
 
+from sketchpatch.app.configs import register_configs
+
 CONF = Path(__file__).resolve().parents[1] / "conf"
 # the smallest networks the training modules build: untrained checkpoints for plumbing tests
 TINY = {
@@ -25,6 +27,7 @@ TINY = {
 
 def compose_cfg(name: str, overrides: list[str], output_dir: Path, cache_dir: Path) -> DictConfig:
     """Compose ``conf/<name>.yaml`` with overrides, outputs and cache under tmp folders."""
+    register_configs()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         return compose(
             name,

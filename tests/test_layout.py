@@ -195,16 +195,31 @@ def test_no_test_imports_an_experiment_script():
                 assert node.attr != "spec_from_file_location", path
 
 
-def test_stylize_yaml_defaults_are_the_settings_defaults():
-    """conf/stylize.yaml writes the numbers of QuiltSettings (quilting constants) once more:
-    they must agree."""
-    cfg = OmegaConf.load(CONF / "stylize.yaml")
+def test_stylize_settings_have_one_home():
+    """conf/stylize.yaml writes none of the stylization settings: they come from the fields of
+    QuiltSettings (app/configs.py, through Hydra's ConfigStore), so a composed config holds
+    exactly the code's defaults and there is nothing to keep in sync."""
+    from hydra import compose, initialize_config_dir
+
+    from sketchpatch.app.configs import register_configs, stylize_defaults
+    from sketchpatch.data.io import DEFAULT_MAX_PIXELS
+    from sketchpatch.inference.limits import LIMITS
+
+    yaml = OmegaConf.load(CONF / "stylize.yaml")
+    written = [lim.key for lim in LIMITS.values() if OmegaConf.select(yaml, lim.key) is not None]
+    assert written == [], "stylize.yaml restates a setting of QuiltSettings"
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("stylize", overrides=["input=x", "grid.overlap=12"])
     d = QuiltSettings()
-    assert (cfg.grid.overlap, cfg.grid.pad) == (d.overlap, d.pad)
-    assert (cfg.paste_keep, cfg.margins, cfg.batch) == (d.paste_keep, d.margins, d.max_batch)
+    assert cfg.grid.overlap == 12  # overrides still apply
+    assert (cfg.grid.pad, cfg.grid.strip, cfg.paste_keep) == (d.pad, d.strip, d.paste_keep)
+    assert (cfg.margins, cfg.batch, cfg.seam) == (d.margins, d.max_batch, d.seam)
     assert (cfg.clean_paper, cfg.clean_detached) == (d.clean_paper, d.clean_detached)
     assert (cfg.crop.enabled, cfg.crop.margin) == (d.crop, d.crop_margin)
     assert (cfg.stroke.adjust, cfg.seed_orientation) == (d.stroke_adjust, d.seed_orientation)
+    assert (cfg.order.name, cfg.max_pixels) == (d.order, DEFAULT_MAX_PIXELS)
+    assert OmegaConf.to_container(cfg)["grid"].keys() == stylize_defaults()["grid"].keys()
 
 
 @pytest.mark.slow

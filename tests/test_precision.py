@@ -130,8 +130,10 @@ def test_gpu_with_bf16(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_every_recipe_defaults_to_auto() -> None:
     from hydra import compose, initialize_config_dir
 
+    from sketchpatch.app.configs import register_configs
     from sketchpatch.runtime.config_utils import CONFIG_DIR
 
+    register_configs()
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
         for overrides in ([], ["experiment=demo"], ["experiment=smoke"], ["trainer=gpu"]):
             cfg = compose("train", overrides=overrides)

@@ -45,6 +45,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from sketchpatch.app.config_check import ConfigError, check_config
+from sketchpatch.app.configs import register_configs
 from sketchpatch.data import io
 from sketchpatch.data.io import InputError, OutputError
 from sketchpatch.models.checkpoint import CheckpointError
@@ -441,6 +442,7 @@ def command(config_name: str, direct: bool = False) -> Callable[[F], F]:
         direct: run a plain single run (:func:`_plain_run`) on that one composition, without
             ``@hydra.main`` (the task is the function ``@hydra.main`` wraps).
     """
+    register_configs()  # the code's defaults as config nodes, before any composition
 
     def decorate(hydra_main: F) -> F:
         task = getattr(hydra_main, "__wrapped__", None) if direct else None
