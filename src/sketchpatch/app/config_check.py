@@ -12,7 +12,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from sketchpatch.inference.backend_choice import require_onnxruntime
+from sketchpatch.data.hybrid import HYBRID_RULES
+from sketchpatch.inference.backend_choice import BACKENDS, require_onnxruntime
 from sketchpatch.inference.limits import LIMITS, check_relations
 from sketchpatch.runtime.config_utils import BOOL, ConfigError, Rule
 from sketchpatch.runtime.config_utils import choice_rule as _choice
@@ -52,7 +53,7 @@ TRAIN_RULES: dict[str, Rule] = {
     "data.mining.ink_max": _float(0, 1),
     "data.mining.pad": _int(0, nullable=True),
     "data.mining.max_patches": _int(0),
-    "data.hybrid.rule": _choice("reference", "paper", "none"),
+    "data.hybrid.rule": _choice(*HYBRID_RULES),
     "data.hybrid.delta": _int(0),
     "data.hybrid.flip": BOOL,
     "style.orientation": _choice("auto", "relative", "fixed"),
@@ -92,7 +93,7 @@ TRAIN_RULES: dict[str, Rule] = {
 STYLIZE_RULES: dict[str, Rule] = {
     "device": _choice("auto", "cpu", "gpu", "cuda"),
     "compile": BOOL,
-    "backend": _choice("auto", "onnx", "eager", "compile", "aot"),
+    "backend": _choice(*BACKENDS),
     "order_png": BOOL,
     "truth": BOOL,
     "progress": BOOL,
