@@ -86,3 +86,64 @@ def test_self_strips_put_the_generators_own_output_in_the_styled_border():
     mixed = half.own_strip_hybrids(*big)
     picked = [not torch.equal(a, b) for a, b in zip(mixed, big[0], strict=True)]
     assert 15 <= sum(picked) <= 45
+
+
+def _stroke_pair(row: int, width: int = 6, gap: int = 3):
+    """A horizontal plain stroke centred at ``row`` and its double-line style: a line
+    ``gap`` px above and below it (a decoration that spills past the stroke)."""
+    plain = np.zeros((1, 64, 64), np.uint8)
+    styled = np.zeros((1, 64, 64), np.uint8)
+    top, bottom = row - width // 2, row + width // 2
+    plain[0, top:bottom, 4:60] = 255
+    styled[0, top - gap : top - gap + 2, 4:60] = 255
+    styled[0, bottom + gap - 2 : bottom + gap, 4:60] = 255
+    return styled, plain
+
+
+def test_spill_scores_find_the_edge_past_a_stroke_inside_the_strip():
+    from sketchpatch.data.hybrid import spill_scores
+
+    styled, plain = _stroke_pair(12)  # plain rows 9..14, lower line rows 16..17
+    scores = spill_scores(styled[0] > 0, plain[0] > 0, 4, 32)
+    best = 4 + int(np.argmax(scores))
+    assert 15 <= best <= 17 and scores.max() > 0  # the edge right past the plain stroke
+    assert scores[40 - 4 - 10 :].sum() == 0  # edges far below the stroke spill nothing
+    assert spill_scores(styled[0] > 0, np.zeros((64, 64), bool), 4, 32).sum() == 0  # no source
+
+
+def test_spill_extents_move_only_bordered_sides_to_spill_edges():
+    from sketchpatch.data.hybrid import spill_extents
+
+    styled, plain = _stroke_pair(12)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        t, b, left, r = spill_extents(rng, styled, plain, (30, 0, 8, 0))
+        assert 15 <= t <= 17  # moved to where the lower line leaves its plain source
+        assert (b, r) == (0, 0)  # no border stays no border
+        assert left == 8  # no spill along columns: the drawn extent stays
+
+
+def test_dataset_spill_share_changes_only_bordered_hybrids():
+    from sketchpatch.data.hybrid import spill_extents
+
+    styled, plain = _stroke_pair(12)
+    patches = np.stack([np.stack([styled, plain])] * 8)
+    spilled = HybridPatchDataset(patches, rule="reference", flip=False, spill=1.0)
+    drawn = HybridPatchDataset(patches, rule="reference", flip=False)
+    moved = 0
+    for seed in range(40):
+        a, b = spilled[(0, seed)], drawn[(0, seed)]
+        rng = np.random.default_rng(seed)
+        rng.integers(len(patches))  # the real patch's draw
+        extents = sample_extents(rng, 64, "reference", 8)
+        if not any(extents):  # a fully plain hybrid stays fully plain
+            assert not a["mask"].any() and not b["mask"].any()
+            continue
+        assert rng.random() < 1.0
+        expected = extents_mask(spill_extents(rng, styled, plain, extents), 64)
+        assert np.array_equal(a["mask"][0].numpy() > 0, expected)
+        assert np.array_equal(b["mask"][0].numpy() > 0, extents_mask(extents, 64))
+        moved += extents[0] > 0 and not np.array_equal(expected, extents_mask(extents, 64))
+    assert moved > 0  # top borders were moved to the spill edge
+    with pytest.raises(ValueError, match="spill"):
+        HybridPatchDataset(patches, spill=1.5)

@@ -13,5 +13,7 @@ hybrid:
   rule: reference        # reference | paper | none (no hybrids: patch pix2pix)
   delta: 8               # paper rule: extents in [0, p/2 - delta]
   flip: true
+  spill: 0.0             # share of bordered hybrids with the edge where decoration spills
+                         # past it (data/hybrid.py spill_extents; experiments/quality/lost_lines)
 batch_size: 64
 num_workers: auto

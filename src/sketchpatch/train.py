@@ -60,6 +60,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         hybrid_rule=cfg.data.hybrid.rule,
         delta=int(cfg.data.hybrid.delta),
         flip=bool(cfg.data.hybrid.flip),
+        spill=float(cfg.data.hybrid.get("spill", 0.0)),
         batch_size=int(cfg.data.batch_size),
         num_workers=cfg.data.num_workers,
         seed=int(cfg.seed),

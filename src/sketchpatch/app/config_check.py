@@ -56,6 +56,7 @@ TRAIN_RULES: dict[str, Rule] = {
     "data.hybrid.rule": _choice(*HYBRID_RULES),
     "data.hybrid.delta": _int(0),
     "data.hybrid.flip": BOOL,
+    "data.hybrid.spill": _float(0, 1),
     "style.orientation": _choice("auto", "relative", "fixed"),
     "trainer.max_epochs": _int(-1, nullable=True),
     "trainer.max_steps": _int(-1),

@@ -72,7 +72,7 @@ class PairedPatchDataModule(_PatchDataModule):
     Args:
         patches_path: ``.npy`` of ``(N, 2, C, p, p)`` uint8 (styled, plain), ink = 255, as
             written by :func:`sketchpatch.stages.mining.mine_cached` or by the pairing stage.
-        hybrid_rule, delta, flip: see :class:`HybridPatchDataset`.
+        hybrid_rule, delta, flip, spill: see :class:`HybridPatchDataset`.
         batch_size, num_workers, seed: loader settings.
     """
 
@@ -82,16 +82,19 @@ class PairedPatchDataModule(_PatchDataModule):
         hybrid_rule: str = "reference",
         delta: int = 8,
         flip: bool = True,
+        spill: float = 0.0,
         **kwargs: Any,
     ) -> None:
         super().__init__(**kwargs)
         self.patches_path = patches_path
-        self.hybrid_rule, self.delta, self.flip = hybrid_rule, delta, flip
+        self.hybrid_rule, self.delta, self.flip, self.spill = hybrid_rule, delta, flip, spill
 
     def setup(self, stage: str | None = None) -> None:
         if self.dataset is None:
             patches = load_patches(self.patches_path)
-            self.dataset = HybridPatchDataset(patches, self.hybrid_rule, self.delta, self.flip)
+            self.dataset = HybridPatchDataset(
+                patches, self.hybrid_rule, self.delta, self.flip, self.spill
+            )
             logger.info(
                 "training on %d paired patches (%s hybrids)", len(patches), self.hybrid_rule
             )

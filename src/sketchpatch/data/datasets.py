@@ -19,6 +19,7 @@ from sketchpatch.data.hybrid import (
     make_hybrid,
     random_flip,
     sample_extents,
+    spill_extents,
 )
 
 
@@ -64,6 +65,9 @@ class HybridPatchDataset(Dataset):
         rule: hybrid rule, see :mod:`sketchpatch.data.hybrid`.
         delta: paper rule parameter.
         flip: joint random flips of styled, plain and real.
+        spill: share of the hybrids with a styled border whose borders are moved to where a
+            stroke's decoration spills past the strip edge (:func:`~sketchpatch.data.hybrid.
+            spill_extents`); 0 (default): the rule's extents as drawn.
 
     Each item (indexed by ``(index, draw_seed)`` from :class:`SeededSampler`, or a plain int)
     is a dict of uint8 tensors ``(C, p, p)``, ink = 255: ``hybrid``, ``styled``, ``plain``,
@@ -72,11 +76,19 @@ class HybridPatchDataset(Dataset):
     """
 
     def __init__(
-        self, patches: np.ndarray, rule: str = "reference", delta: int = 8, flip: bool = True
+        self,
+        patches: np.ndarray,
+        rule: str = "reference",
+        delta: int = 8,
+        flip: bool = True,
+        spill: float = 0.0,
     ) -> None:
         if patches.ndim != 5 or patches.shape[1] != 2:
             raise ValueError(f"expected (N, 2, C, p, p) paired patches, got {patches.shape}")
+        if not 0.0 <= spill <= 1.0:
+            raise ValueError(f"spill must be a share in [0, 1], got {spill}")
         self.patches, self.rule, self.delta, self.flip = patches, rule, delta, flip
+        self.spill = float(spill)
         self.patch_size = patches.shape[-1]
 
     def __len__(self) -> int:
@@ -88,6 +100,8 @@ class HybridPatchDataset(Dataset):
         styled, plain = np.array(self.patches[index])
         real = np.array(self.patches[int(rng.integers(len(self.patches))), 0])
         extents = sample_extents(rng, self.patch_size, self.rule, self.delta)
+        if self.spill > 0 and any(extents) and rng.random() < self.spill:
+            extents = spill_extents(rng, styled, plain, extents)
         mask = extents_mask(extents, self.patch_size)
         hybrid = make_hybrid(styled, plain, mask)
         flip = random_flip(rng) if self.flip else "none"

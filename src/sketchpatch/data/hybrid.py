@@ -8,6 +8,13 @@ rows, left ``l`` and right ``r`` columns. Two sampling rules for ``(t, b, l, r)`
 * ``"reference"`` (the authors' code): with probability 0.5 the hybrid is fully plain;
   otherwise each side independently (probability 0.5) gets an extent uniform in
   ``[p/16, p/2]``.
+
+Spill borders (:func:`spill_extents`, ``data.hybrid.spill``): a border whose edge falls just
+past a stroke that lies inside the styled strip, where the stroke's decoration spills into
+the plain interior and the plain input there is empty. At inference this is how a stroke
+running along a patch row meets the next patch (its plain ink is under the finished
+neighbour's strip), and the networks drop that decoration (``experiments/quality/
+lost_lines``); uniform extents meet the case rarely, so a share of the borders is moved there.
 """
 
 from __future__ import annotations
@@ -52,6 +59,69 @@ def sample_extents(
         values = rng.integers(patch_size // 16, half + 1, size=4)
         return tuple(int(v) for v in np.where(sides, values, 0))  # type: ignore[return-value]
     raise ValueError(f"unknown hybrid rule {rule!r}: choose one of {HYBRID_RULES}")
+
+
+def spill_scores(
+    styled: np.ndarray, plain: np.ndarray, low: int, high: int, reach: int = 4
+) -> np.ndarray:
+    """How much decoration a top border of each extent ``e`` in ``[low, high]`` would leave
+    without its plain source: the styled ink in rows ``[e, e + reach)`` of columns whose plain
+    ink lies in rows ``[e - reach, e)`` (inside the strip) and not in ``[e, e + reach)``.
+
+    Args:
+        styled, plain: ``(p, p)`` bool ink masks of a paired patch.
+        low, high: the extents tried (px, ``1 <= low <= high < p``).
+        reach: how far decoration reaches from its stroke (px).
+
+    Returns:
+        ``(high - low + 1,)`` int pixel counts, 0 where the edge spills nothing.
+    """
+    p = plain.shape[0]
+    zero = np.zeros((1, plain.shape[1]), np.int32)
+    cp = np.concatenate([zero, np.cumsum(plain, axis=0, dtype=np.int32)])
+    cs = np.concatenate([zero, np.cumsum(styled, axis=0, dtype=np.int32)])
+    e = np.arange(low, high + 1)
+    inner = np.minimum(e + reach, p)
+    source = cp[e] - cp[np.maximum(e - reach, 0)] > 0
+    covered = cp[inner] - cp[e] > 0
+    return ((cs[inner] - cs[e]) * (source & ~covered)).sum(axis=1)
+
+
+def _side_views(ink: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(p, p)`` views with the top, bottom, left and right side as rows from 0."""
+    return ink, ink[::-1], ink.T, ink.T[::-1]
+
+
+def spill_extents(
+    rng: np.random.Generator,
+    styled: np.ndarray,
+    plain: np.ndarray,
+    extents: tuple[int, int, int, int],
+    reach: int = 4,
+) -> tuple[int, int, int, int]:
+    """Move each non-zero border of ``extents`` (top, bottom, left, right) to an extent whose
+    edge spills decoration (:func:`spill_scores`), drawn with probability proportional to
+    the spill, within ``[p/16, p/2]``; a side without such an extent keeps its own.
+
+    Args:
+        rng: random generator.
+        styled, plain: ``(C, p, p)`` arrays, ink high (uint8 0..255 or float in [0, 1]).
+        extents: the sampled borders (px).
+        reach: see :func:`spill_scores`.
+    """
+    p = plain.shape[-1]
+    scale = 255 if plain.dtype == np.uint8 else 1.0
+    s_ink, p_ink = styled.max(axis=0) > 0.5 * scale, plain.max(axis=0) > 0.5 * scale
+    low, high = max(1, p // 16), p // 2
+    out = list(extents)
+    views = zip(_side_views(s_ink), _side_views(p_ink), strict=True)
+    for side, (s_view, p_view) in enumerate(views):
+        if not extents[side]:
+            continue
+        scores = spill_scores(s_view, p_view, low, high, reach).astype(np.float64)
+        if scores.sum() > 0:
+            out[side] = int(low + rng.choice(len(scores), p=scores / scores.sum()))
+    return tuple(out)  # type: ignore[return-value]
 
 
 def extents_mask(extents: tuple[int, int, int, int], patch_size: int = 64) -> np.ndarray:
