@@ -44,6 +44,10 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 # grid.pad              reference: 40 px of paper around the ink box, 0..1024
 # grid.strip            px of a finished neighbour given to the hybrid, 1..overlap (null:
 #                       the overlap)
+# grid.strip_notch      px: a plain stroke ending this close inside a strip's inner edge
+#                       stays plain in the hybrid, so strokes along a patch row keep the
+#                       decoration they spill past it (0: whole strips, the paper;
+#                       experiments/quality/lost_lines)
 # paste_keep            reference 0.5: half of a finished neighbour's strip keeps its pixels
 # seam                  mincut (minimum-error cut per strip: no knots) | straight (cut at
 #                       paste_keep, the reference)

@@ -18,6 +18,7 @@ stylizer:
     paste_keep: ${paste_keep}
     seam: ${seam}
     strip: ${grid.strip}
+    strip_notch: ${grid.strip_notch}
     wavefront: ${wavefront}
     max_batch: ${batch}
     margins: ${margins}

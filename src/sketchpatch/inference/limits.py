@@ -65,6 +65,7 @@ LIMITS: dict[str, Limit] = {
         Limit("paste_keep", "paste_keep", float_rule(0, 1)),
         Limit("seam", "seam", choice_rule(*SEAMS)),
         Limit("strip", "grid.strip", int_rule(1, nullable=True)),  # and <= overlap
+        Limit("strip_notch", "grid.strip_notch", int_rule(0, PATCH_SIZE // 2)),
         Limit("wavefront", "wavefront", BOOL),
         Limit("max_batch", "batch", int_rule(1)),
         Limit("margins", "margins", BOOL),

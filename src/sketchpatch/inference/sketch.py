@@ -44,6 +44,7 @@ from sketchpatch.quilting.quilt import (
     MARGINS,
     MAX_BATCH,
     PASTE_KEEP,
+    STRIP_NOTCH,
     STYLIZE_SEAM,
     QuiltInfo,
     Translator,
@@ -69,6 +70,9 @@ class QuiltSettings:
         seam: ``"mincut"`` (default: a minimum-error cut through each finished strip,
             :mod:`sketchpatch.quilting.seams`) or ``"straight"`` (the reference cut).
         strip: px of a finished neighbour's pixels in the hybrid (``None``: the overlap).
+        strip_notch: px: a plain stroke ending this close inside a strip's inner edge stays
+            plain in the hybrid (:func:`sketchpatch.quilting.quilt.strip_mask`), so strokes
+            along a patch row keep the decoration they spill past it; 0: whole strips.
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -100,6 +104,7 @@ class QuiltSettings:
     paste_keep: float = PASTE_KEEP
     seam: str = STYLIZE_SEAM
     strip: int | None = None
+    strip_notch: int = STRIP_NOTCH
     wavefront: bool = True
     max_batch: int = MAX_BATCH
     margins: bool = MARGINS
@@ -309,6 +314,7 @@ def stylize_array(
         paste_keep=settings.paste_keep,
         seam=settings.seam,
         strip=settings.strip,
+        notch=settings.strip_notch,
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,

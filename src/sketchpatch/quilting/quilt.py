@@ -51,6 +51,13 @@ SEED_CLEARANCE = 8
 # unconnected to the strokes is dropped). Off by default: on the validation split it added no
 # recalled truth ink on any built-in style, only stray ink (experiments/quality/fragments).
 MARGINS = False
+# Stylization's default notch (px) of the styled strips (see :func:`strip_mask`): a plain
+# stroke that ends this close inside a strip's inner edge stays plain in the hybrid, so the
+# network sees the source of the decoration that spills past the edge. Without it, strokes
+# along a patch row lose that decoration (the lower line of a double stroke: 10x the missing
+# ink 2 px past the strip edge); 3 px chosen on the validation split
+# (experiments/quality/lost_lines).
+STRIP_NOTCH = 3
 
 
 @dataclass
@@ -101,6 +108,65 @@ def _strip(side: str, width: int, p: int) -> tuple[slice, slice]:
     return full, slice(p - width, p)
 
 
+def _side_view(mask: np.ndarray, side: str) -> np.ndarray:
+    """``mask`` turned so that ``side`` is row 0 (a view; its own inverse for top, bottom
+    and left; for right use :func:`_side_unview`)."""
+    if side == "top":
+        return mask
+    if side == "bottom":
+        return mask[::-1]
+    if side == "left":
+        return mask.T
+    return mask.T[::-1]
+
+
+def _side_unview(view: np.ndarray, side: str) -> np.ndarray:
+    """Undo :func:`_side_view`."""
+    if side == "right":
+        return view[::-1].T
+    return _side_view(view, side)
+
+
+def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> np.ndarray:
+    """The pixels of a patch that take a finished neighbour's styled strip along ``side``.
+
+    The ``width`` px band along ``side``, less a notch wherever a plain stroke *ends* within
+    ``notch`` px inside the band's inner edge (ink in the last ``notch`` rows of the band,
+    none in the first row past it): there the band stops short of that stroke's whole run,
+    so the hybrid shows the plain stroke and the network draws the decoration it spills past
+    the edge (the network sees no source for it under a styled strip). Strokes that cross
+    the edge keep the band: the interior shows their plain source anyway.
+
+    Args:
+        side: ``"top"``, ``"bottom"``, ``"left"`` or ``"right"``.
+        width: band width (px), at most half the patch.
+        plain_ink: ``(p, p)`` bool, the patch's plain ink.
+        notch: px; 0: the whole band (the paper).
+
+    Returns:
+        ``(p, p)`` bool mask.
+    """
+    ink = _side_view(plain_ink, side)
+    p = ink.shape[0]
+    band = np.zeros_like(ink)
+    band[:width] = True
+    if notch <= 0 or width >= p:
+        return _side_unview(band, side)
+    near = ink[max(0, width - notch) : width].any(axis=0) & ~ink[width]
+    if near.any():
+        # the top row of the ink run that holds each column's lowest ink row in the band
+        start = np.zeros(ink.shape, dtype=np.int64)
+        start[0] = 0
+        for y in range(1, width):
+            start[y] = np.where(ink[y - 1], start[y - 1], y)
+        rows = np.arange(width)[:, None]
+        lowest = np.where(ink[:width], rows, -1).max(axis=0)
+        top = start[np.maximum(lowest, 0), np.arange(p)]
+        cut = near[None, :] & (rows >= top[None, :])
+        band[:width] &= ~cut
+    return _side_unview(band, side)
+
+
 def seed_area(
     plain: np.ndarray,
     styled_strips: np.ndarray,
@@ -141,9 +207,11 @@ class _Quilter:
         on_step: StepCallback | None,
         seam: str = "straight",
         strip: int | None = None,
+        notch: int = 0,
     ) -> None:
         self.plain = plain
         self.seam = seam
+        self.notch = notch
         # px of a finished neighbour's pixels given to the hybrid (default: the whole overlap)
         self.strip = grid.overlap if strip is None else strip
         self.grid = grid
@@ -168,10 +236,15 @@ class _Quilter:
         out = self.plain[win].copy()
         styled = self.styled[win]
         strips = np.zeros((p, p), dtype=bool)
-        for side in self.finished_sides(rc):
-            sl = _strip(side, o, p)
-            out[(slice(None), *sl)] = styled[(slice(None), *sl)]
-            strips[sl] = True
+        sides = self.finished_sides(rc)
+        notched = sides and self.notch > 0
+        plain_ink = ink_mask(self.plain[win], self.threshold) if notched else None
+        for side in sides:
+            if plain_ink is None:
+                strips[_strip(side, o, p)] = True
+            else:
+                strips |= strip_mask(side, o, plain_ink, self.notch)
+        out[:, strips] = styled[:, strips]
         mask = None
         if seed:
             mask = seed_area(self.plain[win], strips, self.seed_clearance, self.threshold)
@@ -276,6 +349,7 @@ def quilt(
     on_step: StepCallback | None = None,
     seam: str = SEAM,
     strip: int | None = None,
+    notch: int = 0,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -329,6 +403,8 @@ def quilt(
             at most the overlap; ``None``: the whole overlap (the paper). A narrower strip
             leaves out the neighbour's outermost pixels, those it drew nearest its own border.
             ``paste_keep`` and the minimum-error cut then apply within this band.
+        notch: px: the styled strips leave plain a stroke that ends this close inside their
+            inner edge (:func:`strip_mask`); 0 (this function's default): whole bands.
 
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
@@ -341,6 +417,8 @@ def quilt(
         raise ValueError(f"paste_keep must be in [0, 1], got {paste_keep}")
     if strip is not None and not 1 <= strip <= grid.overlap:
         raise ValueError(f"strip must be in [1, overlap={grid.overlap}], got {strip}")
+    if notch < 0:
+        raise ValueError(f"notch must be >= 0, got {notch}")
     if seam not in SEAMS:
         raise ValueError(f"seam must be one of {SEAMS}, got {seam!r}")
     if max_batch < 1:
@@ -356,7 +434,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step, seam, strip,
+        on_step, seam, strip, notch,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)
