@@ -4,6 +4,10 @@ is made on (defaults, models, recipes), raw output, with the defect measures.
     .venv/bin/python -m experiments.quality.validation.run --style double \\
         --ckpt baseline=PATH --ckpt self_strips=PATH [--record experiments/quality/validation/NAME]
 
+``PATH#raw`` scores a checkpoint's ``generator_raw.`` weights (with ``model.ema``: the last
+iterate, where ``generator.`` holds the average), so one training gives both arms. Every arm
+runs the same backend (torch eager, float32), so arms differ by their weights only.
+
 Each checkpoint stylizes the 32 validation sketches (BFS, no clean-up: ``clean_paper=0``,
 ``clean_detached=0``) in this process; every output is scored against
 ``apply_style(sketch, style)`` with :func:`sketchpatch.evaluation.metrics.score_all`.
@@ -30,15 +34,31 @@ from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.evaluation.tables import write_json
+from sketchpatch.models.checkpoint import load_st_generator, read_checkpoint
 
 GRID_EVERY = 8
 
 
+def load_arm(spec: str) -> Stylizer:
+    """The engine for ``PATH`` or ``PATH#WEIGHTS`` (the ``generator_WEIGHTS.`` state dict of
+    the checkpoint instead of ``generator.``), torch eager float32 on the CPU."""
+    path, _, weights = spec.partition("#")
+    generator, meta, seed = load_st_generator(path)
+    if weights:
+        prefix = f"generator_{weights}."
+        state = read_checkpoint(path)["state_dict"]
+        generator.load_state_dict(
+            {k[len(prefix) :]: v for k, v in state.items() if k.startswith(prefix)}
+        )
+    return Stylizer(generator, meta, seed, checkpoint=path, backend="eager", precision="32",
+                    device="cpu")  # fmt: skip
+
+
 def score_checkpoint(
-    ckpt: Path, style: str, sketches: dict[str, np.ndarray], truths: dict[str, np.ndarray]
+    ckpt: str, style: str, sketches: dict[str, np.ndarray], truths: dict[str, np.ndarray]
 ) -> tuple[dict[str, dict[str, float]], dict[str, np.ndarray], float]:
     """Raw outputs of one checkpoint, their scores per sketch, and the stylize seconds."""
-    model = Stylizer.from_checkpoint(ckpt)
+    model = load_arm(ckpt)
     settings = model.settings(clean_paper=0, clean_detached=0)
     exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
     outputs, scores, seconds = {}, {}, 0.0
@@ -87,7 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     results, means, outputs, seconds = {}, {}, {}, {}
     for name, path in arms.items():
         results[name], outputs[name], seconds[name] = score_checkpoint(
-            Path(path), a.style, sketches, truths
+            path, a.style, sketches, truths
         )
         means[name] = mean_metrics(list(results[name].values()))
         print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)
