@@ -7,14 +7,8 @@ command line (``python -m sketchpatch.stylize method=st``) stylizes every file t
 :meth:`Stylizer.stylize_ink`, the same per-sketch function :meth:`Stylizer.stylize` calls, so
 the two give the same pixels for the same model and settings.
 
-Ink polarity: images go in and come out **black on white** (what users draw and see);
-inside, ink = 1 on paper = 0 (see :mod:`sketchpatch`).
-
-torch is imported only where a torch backend runs: with ``backend="onnx"`` (or an ``auto``
-that picks it) and the checkpoint's ONNX file on disk, loading and stylizing need
-``onnxruntime`` and numpy only (:mod:`sketchpatch.runtime.onnx_backend`). ``auto`` knows the run's
-size on the command line only (``from_checkpoint(patches=...)``), so pass the same
-``backend`` to both where the pixels must be the same.
+Images go in and come out black on white; which imports torch needs and when: see the
+engine's module.
 
 Example (an untrained tiny model, so the strokes come out as noise; use
 ``Stylizer.from_pretrained("hatched")`` or ``Stylizer.from_checkpoint("last.ckpt")``):
