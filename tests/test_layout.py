@@ -220,6 +220,9 @@ def test_stylize_settings_have_one_home():
     assert (cfg.stroke.adjust, cfg.seed_orientation) == (d.stroke_adjust, d.seed_orientation)
     assert (cfg.order.name, cfg.max_pixels) == (d.order, DEFAULT_MAX_PIXELS)
     assert OmegaConf.to_container(cfg)["grid"].keys() == stylize_defaults()["grid"].keys()
+    assert "max_pixels" not in OmegaConf.load(CONF / "data" / "default.yaml")
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        assert compose("train").data.max_pixels == DEFAULT_MAX_PIXELS
 
 
 @pytest.mark.slow

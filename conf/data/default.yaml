@@ -1,5 +1,10 @@
+defaults:
+  # max_pixels: refuse larger images (decompression bombs); the code's default
+  # (sketchpatch.data.io.DEFAULT_MAX_PIXELS), stored by sketchpatch/app/configs.py
+  - /data_defaults@_here_
+  - _self_
+
 channels: 1              # 3 keeps colour end to end (natural media, paper Fig. 12)
-max_pixels: 40000000     # refuse larger images (decompression bombs)
 mining:                  # paper Sec. 3.1 / the reference implementation's mining
   patch_size: 64
   stride: 8              # p = 8

@@ -1,9 +1,9 @@
 """Config nodes made from the code's own defaults and stored in Hydra's ConfigStore, so that
 each default has one home: the stylization settings of ``conf/stylize.yaml`` come from the
 fields of :class:`~sketchpatch.inference.sketch.QuiltSettings` (and ``max_pixels`` from
-:data:`sketchpatch.data.io.DEFAULT_MAX_PIXELS`), under the keys of
-:data:`sketchpatch.inference.limits.LIMITS`; the YAML lists the node first in its defaults
-and holds no copy of the numbers.
+:data:`sketchpatch.data.io.DEFAULT_MAX_PIXELS`, for ``data.max_pixels`` too), under the keys
+of :data:`sketchpatch.inference.limits.LIMITS`; the YAML lists the node first in its
+defaults and holds no copy of the numbers.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from sketchpatch.inference.limits import LIMITS
 from sketchpatch.inference.sketch import QuiltSettings
 
 STYLIZE_DEFAULTS = "stylize_defaults"  # the node's name in conf/stylize.yaml's defaults list
+DATA_DEFAULTS = "data_defaults"  # in conf/data/default.yaml's (``data.max_pixels``)
 # chosen by the order group (conf/order/*.yaml), not by this node
 FROM_GROUPS = ("order", "seed")
 
@@ -40,6 +41,9 @@ def stylize_defaults() -> dict[str, Any]:
 
 
 def register_configs() -> None:
-    """Store :func:`stylize_defaults` in Hydra's ConfigStore (idempotent); call before any
-    composition of ``stylize`` (:mod:`sketchpatch.app.cli` does at import)."""
-    ConfigStore.instance().store(name=STYLIZE_DEFAULTS, node=stylize_defaults())
+    """Store :func:`stylize_defaults` and the data group's ``max_pixels`` in Hydra's
+    ConfigStore (idempotent); call before any composition (every entry point's
+    :func:`sketchpatch.app.cli.command` does)."""
+    store = ConfigStore.instance()
+    store.store(name=STYLIZE_DEFAULTS, node=stylize_defaults())
+    store.store(name=DATA_DEFAULTS, node={"max_pixels": DEFAULT_MAX_PIXELS})
