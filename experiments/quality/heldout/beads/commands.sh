@@ -1,2 +1,5 @@
 # stylize st
 OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/beads/sketches output=/work/main/outputs/heldout/test/beads/stylized/st exemplar=/work/main/outputs/heldout/test/beads/exemplar/styled.png progress=false ckpt=/work/main/src/sketchpatch/assets/checkpoints/beads.ckpt clean_paper=0 clean_detached=0 order=bfs
+
+# stylize st_recipe
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/beads/sketches output=/work/main/outputs/heldout/test/beads/stylized/st_recipe exemplar=/work/main/outputs/heldout/test/beads/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/beads/train/st/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
