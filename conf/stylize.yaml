@@ -48,6 +48,8 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 #                       stays plain in the hybrid, so strokes along a patch row keep the
 #                       decoration they spill past it (0: whole strips, the paper;
 #                       experiments/quality/lost_lines)
+# grid.defer            true: a patch leaves the band a later neighbour overwrites anyway
+#                       unwritten, so that neighbour's hybrid shows it plain
 # paste_keep            reference 0.5: half of a finished neighbour's strip keeps its pixels
 # seam                  mincut (minimum-error cut per strip: no knots) | straight (cut at
 #                       paste_keep, the reference)

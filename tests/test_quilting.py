@@ -378,6 +378,26 @@ def test_strip_mask_notches_strokes_that_end_inside_the_strip(side):
     assert not got[16:].any()  # never past the strip
 
 
+@pytest.mark.parametrize("seam", ["straight", "mincut"])
+def test_deferred_bands_are_written_by_the_later_neighbour(sketch, seam):
+    canvas, grid = build_canvas(sketch)
+    traversal = make_traversal("bfs", canvas, grid, seed=1)
+
+    def ones(h: np.ndarray) -> np.ndarray:  # ink everywhere: every written pixel shows
+        return np.ones_like(h)
+
+    kw = {"seam": seam, "defer": True, "margins": False}
+    seq, _ = quilt(canvas, grid, traversal, nonlinear, wavefront=False, **kw)
+    wave, _ = quilt(canvas, grid, traversal, nonlinear, wavefront=True, **kw)
+    assert np.array_equal(seq, wave)  # still exact
+    assert not np.array_equal(seq, quilt(canvas, grid, traversal, nonlinear, seam=seam)[0])
+    full, _ = quilt(canvas, grid, traversal, ones, **kw)
+    covered = np.zeros(grid.canvas_shape, bool)
+    for rc in traversal.order:
+        covered[grid.window(*rc)] = True
+    assert full[0][covered].min() == 1.0  # no band is left unwritten
+
+
 def _noisy_sketch() -> np.ndarray:
     """Sketch with faint sub-threshold noise everywhere, so every window's interior is unique."""
     rng = np.random.default_rng(0)

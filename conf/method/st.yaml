@@ -19,6 +19,7 @@ stylizer:
     seam: ${seam}
     strip: ${grid.strip}
     strip_notch: ${grid.strip_notch}
+    defer: ${grid.defer}
     wavefront: ${wavefront}
     max_batch: ${batch}
     margins: ${margins}

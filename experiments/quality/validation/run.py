@@ -18,10 +18,12 @@ Written to ``--record``: ``metrics.json`` (per sketch and mean per checkpoint), 
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from experiments.common import commit_line, fmt, machine_facts, stamp_png
@@ -55,11 +57,16 @@ def load_arm(spec: str) -> Stylizer:
 
 
 def score_checkpoint(
-    ckpt: str, style: str, sketches: dict[str, np.ndarray], truths: dict[str, np.ndarray]
+    ckpt: str,
+    style: str,
+    sketches: dict[str, np.ndarray],
+    truths: dict[str, np.ndarray],
+    settings_kw: dict[str, Any] | None = None,
 ) -> tuple[dict[str, dict[str, float]], dict[str, np.ndarray], float]:
-    """Raw outputs of one checkpoint, their scores per sketch, and the stylize seconds."""
+    """Raw outputs of one checkpoint (``settings_kw``: other QuiltSettings), their scores per
+    sketch, and the stylize seconds."""
     model = load_arm(ckpt)
-    settings = model.settings(clean_paper=0, clean_detached=0)
+    settings = model.settings(clean_paper=0, clean_detached=0, **(settings_kw or {}))
     exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
     outputs, scores, seconds = {}, {}, 0.0
     for name, ink in sketches.items():
@@ -98,7 +105,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--style", required=True, choices=ALL_STYLE_NAMES)
     p.add_argument("--ckpt", action="append", required=True, help="NAME=PATH, repeatable")
     p.add_argument("--record", required=True)
+    p.add_argument("--setting", action="append", default=[], help="NAME=VALUE (QuiltSettings)")
     a = p.parse_args(argv)
+    extra = {k: json.loads(v) for k, v in (item.split("=", 1) for item in a.setting)}
     arms = dict(item.split("=", 1) for item in a.ckpt)
     record = Path(a.record)
     record.mkdir(parents=True, exist_ok=True)
@@ -107,7 +116,7 @@ def main(argv: list[str] | None = None) -> None:
     results, means, outputs, seconds = {}, {}, {}, {}
     for name, path in arms.items():
         results[name], outputs[name], seconds[name] = score_checkpoint(
-            path, a.style, sketches, truths
+            path, a.style, sketches, truths, extra
         )
         means[name] = mean_metrics(list(results[name].values()))
         print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)

@@ -66,6 +66,7 @@ LIMITS: dict[str, Limit] = {
         Limit("seam", "seam", choice_rule(*SEAMS)),
         Limit("strip", "grid.strip", int_rule(1, nullable=True)),  # and <= overlap
         Limit("strip_notch", "grid.strip_notch", int_rule(0, PATCH_SIZE // 2)),
+        Limit("defer", "grid.defer", BOOL),
         Limit("wavefront", "wavefront", BOOL),
         Limit("max_batch", "batch", int_rule(1)),
         Limit("margins", "margins", BOOL),

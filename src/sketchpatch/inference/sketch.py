@@ -73,6 +73,8 @@ class QuiltSettings:
         strip_notch: px: a plain stroke ending this close inside a strip's inner edge stays
             plain in the hybrid (:func:`sketchpatch.quilting.quilt.strip_mask`), so strokes
             along a patch row keep the decoration they spill past it; 0: whole strips.
+        defer: a patch leaves the band a later 4-neighbour overwrites anyway unwritten, so
+            that neighbour sees it plain (:func:`sketchpatch.quilting.quilt.quilt`).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -105,6 +107,7 @@ class QuiltSettings:
     seam: str = STYLIZE_SEAM
     strip: int | None = None
     strip_notch: int = STRIP_NOTCH
+    defer: bool = False
     wavefront: bool = True
     max_batch: int = MAX_BATCH
     margins: bool = MARGINS
@@ -315,6 +318,7 @@ def stylize_array(
         seam=settings.seam,
         strip=settings.strip,
         notch=settings.strip_notch,
+        defer=settings.defer,
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,

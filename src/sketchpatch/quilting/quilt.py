@@ -208,10 +208,12 @@ class _Quilter:
         seam: str = "straight",
         strip: int | None = None,
         notch: int = 0,
+        defer: bool = False,
     ) -> None:
         self.plain = plain
         self.seam = seam
         self.notch = notch
+        self.defer = defer
         # px of a finished neighbour's pixels given to the hybrid (default: the whole overlap)
         self.strip = grid.overlap if strip is None else strip
         self.grid = grid
@@ -223,6 +225,10 @@ class _Quilter:
         self.threshold = threshold
         self.on_step = on_step
         self.styled = np.zeros_like(plain)
+        # canvas pixels some patch has written (a deferred band stays unwritten until the
+        # later neighbour writes it; a hybrid takes styled strips only where written)
+        self.written = np.zeros(plain.shape[1:], dtype=bool)
+        self.pending: set[Patch] = set()  # patches of the current run not yet translated
         self.done = np.zeros((grid.rows, grid.cols), dtype=bool)
         self.info = QuiltInfo(level_map=np.full((grid.rows, grid.cols), -1, dtype=np.int64))
 
@@ -244,6 +250,7 @@ class _Quilter:
                 strips[_strip(side, o, p)] = True
             else:
                 strips |= strip_mask(side, o, plain_ink, self.notch)
+        strips &= self.written[win[1:]]
         out[:, strips] = styled[:, strips]
         mask = None
         if seed:
@@ -260,19 +267,28 @@ class _Quilter:
             # so only the styled stroke, grown under the seed's guidance, remains.
             result[:, mask] = self.plain[win][:, mask]
         sides = set(self.finished_sides(rc))
+        written = self.written[win[1:]]
         if self.seam == "mincut" and sides:
-            canvas = self.styled[win]
-            keep = min_cut_keep_mask(canvas, result, sides, self.strip)
-            canvas[:] = np.where(keep[None], canvas, result)
-            return
-        # the kept bands run along whole sides, so what is written is one rectangle
-        k = self.keep
-        rows = slice(k if "top" in sides else 0, p - k if "bottom" in sides else p)
-        cols = slice(k if "left" in sides else 0, p - k if "right" in sides else p)
-        self.styled[win][:, rows, cols] = result[:, rows, cols]
+            keep = min_cut_keep_mask(self.styled[win], result, sides, self.strip) & written
+        else:  # the kept bands run along whole sides
+            k = self.keep
+            keep = np.ones((p, p), dtype=bool)
+            rows = slice(k if "top" in sides else 0, p - k if "bottom" in sides else p)
+            cols = slice(k if "left" in sides else 0, p - k if "right" in sides else p)
+            keep[rows, cols] = False
+            keep &= written
+        write = ~keep
+        if self.defer:  # leave to each later neighbour the band it overwrites anyway
+            band = self.grid.overlap - self.keep
+            for side, nb in self.grid.neighbours4(rc):
+                if nb in self.pending and band > 0:
+                    write[_strip(side, band, p)] = False
+        self.styled[win][:, write] = result[:, write]
+        written |= write
 
     def run(self, groups: list[list[Patch]], levels: dict[Patch, int], seeds: set[Patch]) -> None:
         """Translate ``groups`` one after the other; patches of one group must be disjoint."""
+        self.pending = set(levels)
         for group in groups:
             hybrids, masks = [], []
             for rc in group:
@@ -293,6 +309,7 @@ class _Quilter:
                 self.paste(rc, res, m)
             for rc in group:
                 self.done[rc] = True
+                self.pending.discard(rc)
                 self.info.level_map[rc] = levels[rc]
             self.info.translated += len(group)
             self.info.levels += 1
@@ -350,6 +367,7 @@ def quilt(
     seam: str = SEAM,
     strip: int | None = None,
     notch: int = 0,
+    defer: bool = False,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -405,6 +423,10 @@ def quilt(
             ``paste_keep`` and the minimum-error cut then apply within this band.
         notch: px: the styled strips leave plain a stroke that ends this close inside their
             inner edge (:func:`strip_mask`); 0 (this function's default): whole bands.
+        defer: a patch leaves unwritten the band of its window that a 4-neighbour still to
+            come overwrites anyway (``overlap - round(paste_keep * strip)`` px along that
+            side), so that neighbour's hybrid shows it plain instead of drawn with the little
+            context a window's edge has; hybrids take styled strips only where written.
 
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
@@ -434,7 +456,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step, seam, strip, notch,
+        on_step, seam, strip, notch, defer,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)
