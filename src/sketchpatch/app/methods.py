@@ -43,6 +43,7 @@ from sketchpatch.runtime.config_utils import to_container
 
 if TYPE_CHECKING:  # the baselines (and torch) are imported by their builders only
     import torch
+    from torch import nn
 
 METHODS = ("st", "pbcg", "pix2pix", "fscg", "image_analogies", "nst")
 # methods that read a trained checkpoint (ckpt=PATH), and its kind
@@ -101,12 +102,17 @@ def fscg_plain(styled: list[np.ndarray], ckpt: str) -> list[np.ndarray]:
     """Plain version of each styled glyph by a full-sketch CycleGAN's ``g_ab`` (the plain grid
     of an Image Analogies / NST exemplar ``font=... fscg=CKPT``)."""
     from sketchpatch.baselines.fscg import translate_whole
-    from sketchpatch.inference.translator import torch_translator
 
     g_ab, meta = load_generator(ckpt, kind="fscg", prefix="g_ab.")
-    translate = torch_translator(g_ab)
+    translate = _engine(g_ab, meta).translator("cpu")
     res, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
     return [translate_whole(g, translate, res, fill).styled for g in styled]
+
+
+def _engine(generator: nn.Module, meta: Mapping[str, Any]) -> Stylizer:
+    """The engine around a baseline's generator: its torch translator, eager, in whatever
+    autocast the caller runs (the predict loop's precision)."""
+    return Stylizer(generator, dict(meta), backend="eager", precision=None, device="cpu")
 
 
 def _style_info(meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -232,10 +238,10 @@ def patchwise(
     """A generator on independent non-overlapping patches: ``name="pbcg"`` (the patch
     CycleGAN's ``g_ba``, Sec. 4.2) or ``"pix2pix"`` (an ST generator, supplementary)."""
     from sketchpatch.baselines.patchwise import translate_tiles
-    from sketchpatch.inference.translator import torch_translator
 
     ckpt = _require_ckpt(ckpt, name)
     generator, meta = load_generator(ckpt, kind=CHECKPOINT_KIND[name])
+    engine = _engine(generator, meta)
     adjust = (
         stroke_adjust if stroke_adjust in ("auto", "scale", "morphology") else int(stroke_adjust)
     )
@@ -243,7 +249,7 @@ def patchwise(
     def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
         return translate_tiles(
             ink,
-            torch_translator(generator, device),
+            engine.translator(device),
             patch=int(meta["patch_size"]),
             pad=int(pad),
             max_batch=int(max_batch),
@@ -265,14 +271,14 @@ def patchwise(
 def fscg(ckpt: str | Path | None) -> StylizeMethod:
     """Full-sketch CycleGAN baseline (Sec. 4.2): the whole sketch at the training size."""
     from sketchpatch.baselines.fscg import translate_whole
-    from sketchpatch.inference.translator import torch_translator
 
     ckpt = _require_ckpt(ckpt, "fscg")
     generator, meta = load_generator(ckpt, kind="fscg")
     resolution, fill = int(meta["resolution"]), float(meta.get("fill", 0.8))
+    engine = _engine(generator, meta)
 
     def apply(ink: np.ndarray, device: torch.device) -> StylizeResult:
-        return translate_whole(ink, torch_translator(generator, device), resolution, fill)
+        return translate_whole(ink, engine.translator(device), resolution, fill)
 
     return StylizeMethod(
         "fscg",

@@ -46,6 +46,7 @@ from sketchpatch.inference.limits import check_option
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult, stylize_array
 from sketchpatch.models.checkpoint import CHECKPOINT_VERSION
 from sketchpatch.quilting.grid import PATCH_SIZE
+from sketchpatch.quilting.quilt import MAX_BATCH, Translator
 from sketchpatch.runtime.device import device_type
 from sketchpatch.runtime.precision import inference_precision, onnx_precision
 
@@ -53,7 +54,6 @@ if TYPE_CHECKING:  # torch is imported where a torch backend runs, not for ONNX
     import torch
     from torch import nn
 
-    from sketchpatch.quilting.quilt import Translator
     from sketchpatch.runtime.onnx_backend import OnnxModel
 
 logger = logging.getLogger(__name__)
@@ -424,22 +424,33 @@ class Stylizer:
         """
         if ink.ndim != 3 or ink.shape[0] != self.channels:
             raise ValueError(f"ink must be ({self.channels}, H, W), not {ink.shape}")
-        if self._given is not None:
-            translate = self._given
-        elif self.onnx_model is not None:
-            if device is not None and device_type(device) != "cpu":
-                raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
-            translate = self._onnx_translator()
-        else:
-            import torch
-
-            device = self.device if device is None else torch.device(device)
-            dtype = self._autocast_dtype(device)
-            translate = self._translator(device, dtype, settings.max_batch)
+        translate = self.translator(device, settings.max_batch)
         width = float(self.meta.get("exemplar_stroke_width", 0.0))
         return stylize_array(
             ink, translate, settings, self.patch_size, width, seed_patch=self.seed_patch
         )
+
+    def translator(
+        self, device: torch.device | str | None = None, max_batch: int = MAX_BATCH
+    ) -> Translator:
+        """The batch translator this engine quilts with: ``(N, C, p, p)`` float32 ink in
+        [0, 1] -> the same (the one given as ``translator=``, the ONNX model's, or a torch
+        one for ``device`` in the stylizer's backend and precision, built once and cached);
+        for methods that cut sketches their own way (the patch baselines).
+
+        Raises:
+            ValueError: a device the backend cannot run on.
+        """
+        if self._given is not None:
+            return self._given
+        if self.onnx_model is not None:
+            if device is not None and device_type(device) != "cpu":
+                raise ValueError(f"backend onnx runs on the CPU, not on device {device}")
+            return self._onnx_translator()
+        import torch
+
+        device = self.device if device is None else torch.device(device)
+        return self._translator(device, self._autocast_dtype(device), max_batch)
 
     def _onnx_translator(self) -> Any:
         if "onnx" not in self._translators:
