@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Mapping
+from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -33,6 +34,7 @@ from sketchpatch.assets import shipped_checkpoint, shipped_styles
 from sketchpatch.data.io import InputError
 from sketchpatch.data.procedural import ALL_STYLE_NAMES
 from sketchpatch.imaging.ink import ink_mask
+from sketchpatch.inference.limits import LIMITS
 from sketchpatch.inference.predict import StylizeMethod
 from sketchpatch.inference.sketch import QuiltSettings, StylizeResult
 from sketchpatch.models.checkpoint import load_generator
@@ -86,7 +88,22 @@ def build_method(cfg: DictConfig, patches: int | None = None) -> StylizeMethod:
         CheckpointError: a checkpoint of the wrong kind or unreadable.
         ConfigError: ``backend=onnx`` without ``onnxruntime``.
     """
-    return build_stylizer(cfg.stylizer, patches=patches)
+    return build_stylizer(cfg.stylizer, patches=patches, settings=quilt_settings(cfg))
+
+
+def quilt_settings(cfg: DictConfig) -> dict[str, Any]:
+    """The :class:`~sketchpatch.inference.sketch.QuiltSettings` fields of a
+    ``stylize.yaml``-shaped config, each read from its key in
+    :data:`sketchpatch.inference.limits.LIMITS` (``grid.overlap`` -> ``overlap``, ...; keys
+    the config lacks keep the field's default)."""
+    from omegaconf import OmegaConf
+
+    names = {f.name for f in fields(QuiltSettings)}
+    found = {name: OmegaConf.select(cfg, LIMITS[name].key, default=_MISSING) for name in names}
+    return {name: value for name, value in found.items() if value is not _MISSING}
+
+
+_MISSING = object()
 
 
 # -- checkpoints -----------------------------------------------------------------------------
