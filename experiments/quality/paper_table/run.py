@@ -52,7 +52,9 @@ from experiments.common import ROOT, fmt, git_commit
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
+from sketchpatch.app.configs import register_configs
 from sketchpatch.app.methods import load_st_generator
+from sketchpatch.app.methods import quilt_settings as settings_of
 from sketchpatch.baselines.patchwise import translate_tiles
 from sketchpatch.data import io
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
@@ -67,7 +69,7 @@ from sketchpatch.inference.stylizer import Stylizer
 from sketchpatch.inference.translator import torch_translator
 from sketchpatch.quilting.grid import build_canvas
 from sketchpatch.quilting.quilt import Translator
-from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
+from sketchpatch.runtime.config_utils import CONFIG_DIR
 from sketchpatch.train import train
 
 # Trainings per style: the loss set (conf/loss/) and the hybrid rule (conf/data/ hybrid.rule).
@@ -157,6 +159,7 @@ COLUMNS = [
 
 
 def _compose(name: str, overrides: list[str]) -> DictConfig:
+    register_configs()  # the code's defaults as config nodes
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
         return compose(name, overrides=overrides)
 
@@ -199,7 +202,7 @@ def quilt_settings(order: str, wavefront: bool = True) -> QuiltSettings:
     cfg = _compose(
         "stylize", [f"order={order}", f"wavefront={str(wavefront).lower()}", "ckpt=-", "input=-"]
     )
-    return QuiltSettings(**to_container(cfg.stylizer.settings))
+    return QuiltSettings(**settings_of(cfg))
 
 
 def _command(overrides: list[str], run_dir: Path, cache_dir: Path) -> str:
