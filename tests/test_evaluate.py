@@ -19,7 +19,7 @@ from PIL import Image
 from sketchpatch.data.io import InputError
 from sketchpatch.evaluate import evaluate, main
 from sketchpatch.evaluation.contact_sheet import contact_sheet
-from sketchpatch.evaluation.report import align_offset, load_run, read_image, score_run
+from sketchpatch.evaluation.report import align_offset, load_run, read_ink_as_is, score_run
 from sketchpatch.imaging.ink import ink_bbox
 from sketchpatch.imaging.strokes import resample
 
@@ -252,14 +252,14 @@ def test_cli_subprocess(run_dir, tmp_path):
     assert list(cwd.iterdir()) == []  # Hydra wrote nothing into the working directory
 
 
-def test_read_image_align_and_sheet(tmp_path):
+def test_read_ink_as_is_align_and_sheet(tmp_path):
     ink = draw(LINES)
     path = save(tmp_path / "a.png", ink)
-    back = read_image(path)
+    back = read_ink_as_is(path)
     assert back.shape == (1, SIZE, SIZE) and np.array_equal(back, ink)
     rgb = tmp_path / "c.png"
     Image.fromarray(np.full((8, 8, 3), (255, 0, 0), np.uint8)).save(rgb)
-    assert read_image(rgb).shape == (3, 8, 8)
+    assert read_ink_as_is(rgb).shape == (3, 8, 8)
     moved = np.roll(ink, (7, -5), axis=(1, 2))[:, 20:150, 10:170]
     # moved[y, x] = ink[y + 20 - 7, x + 10 + 5] -> its (0, 0) sits at ink's (13, 15)
     assert align_offset(ink, moved) == (13, 15)

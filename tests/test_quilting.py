@@ -362,16 +362,17 @@ def test_wavefront_is_bit_identical_to_sequential(sketch, order):
 
 @pytest.mark.parametrize("side", ["top", "bottom", "left", "right"])
 def test_strip_mask_notches_strokes_that_end_inside_the_strip(side):
-    from sketchpatch.quilting.quilt import _side_unview, _side_view, strip_mask
+    from sketchpatch.imaging.sides import side_unview, side_view
+    from sketchpatch.quilting.quilt import strip_mask
 
     up = np.zeros((64, 64), bool)  # drawn with ``side`` as row 0, then turned into place
     up[9:15, 5:30] = True  # a stroke along the edge, ending 2 px inside the 16 px strip
     up[0:40, 45:51] = True  # a stroke crossing the edge into the interior
     up[2:5, 35:40] = True  # a stroke deep inside the strip
-    ink = _side_unview(up, side)
-    band = _side_unview(np.arange(64)[:, None].repeat(64, 1) < 16, side)
+    ink = side_unview(up, side)
+    band = side_unview(np.arange(64)[:, None].repeat(64, 1) < 16, side)
     assert np.array_equal(strip_mask(side, 16, ink, 0), band)  # notch 0: the whole band
-    got = _side_view(strip_mask(side, 16, ink, 3), side)
+    got = side_view(strip_mask(side, 16, ink, 3), side)
     assert not got[9:16, 5:30].any()  # the stroke along the edge stays plain, its run whole
     assert got[:9, 5:30].all()  # above it (its decoration's other side) stays styled
     assert got[:16, 45:51].all() and got[:16, 35:40].all()  # crossing / deep strokes: band

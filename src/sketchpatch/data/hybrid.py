@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sketchpatch.imaging.sides import SIDES, side_view
+
 HYBRID_RULES = ("paper", "reference", "none")
 
 
@@ -87,11 +89,6 @@ def spill_scores(
     return ((cs[inner] - cs[e]) * (source & ~covered)).sum(axis=1)
 
 
-def _side_views(ink: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``(p, p)`` views with the top, bottom, left and right side as rows from 0."""
-    return ink, ink[::-1], ink.T, ink.T[::-1]
-
-
 def spill_extents(
     rng: np.random.Generator,
     styled: np.ndarray,
@@ -114,13 +111,13 @@ def spill_extents(
     s_ink, p_ink = styled.max(axis=0) > 0.5 * scale, plain.max(axis=0) > 0.5 * scale
     low, high = max(1, p // 16), p // 2
     out = list(extents)
-    views = zip(_side_views(s_ink), _side_views(p_ink), strict=True)
-    for side, (s_view, p_view) in enumerate(views):
-        if not extents[side]:
+    for index, side in enumerate(SIDES):  # the order of ``extents``
+        if not extents[index]:
             continue
-        scores = spill_scores(s_view, p_view, low, high, reach).astype(np.float64)
+        scores = spill_scores(side_view(s_ink, side), side_view(p_ink, side), low, high, reach)
+        scores = scores.astype(np.float64)
         if scores.sum() > 0:
-            out[side] = int(low + rng.choice(len(scores), p=scores / scores.sum()))
+            out[index] = int(low + rng.choice(len(scores), p=scores / scores.sum()))
     return tuple(out)  # type: ignore[return-value]
 
 

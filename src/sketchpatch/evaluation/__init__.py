@@ -10,7 +10,7 @@ from sketchpatch.evaluation.metrics import (
     stroke_width,
     style_distance,
 )
-from sketchpatch.evaluation.report import evaluate_run, load_run, read_image, score_run
+from sketchpatch.evaluation.report import evaluate_run, load_run, read_ink_as_is, score_run
 from sketchpatch.evaluation.tables import write_json, write_markdown_table
 
 __all__ = [
@@ -20,7 +20,7 @@ __all__ = [
     "ground_truth_similarity",
     "load_run",
     "orientation_consistency",
-    "read_image",
+    "read_ink_as_is",
     "score_all",
     "score_run",
     "seam_visibility",

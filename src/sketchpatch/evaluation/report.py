@@ -91,7 +91,7 @@ class Run:
 # --------------------------------------------------------------------------- reading
 
 
-def read_image(path: str | Path) -> np.ndarray:
+def read_ink_as_is(path: str | Path) -> np.ndarray:
     """Read a black-on-white image file as ink, as it is (no auto-inversion, blank allowed).
 
     Returns:
@@ -267,7 +267,7 @@ def load_run(
             )
     else:
         exemplar_path = None
-    exemplar_ink = read_image(exemplar_path) if exemplar_path is not None else None
+    exemplar_ink = read_ink_as_is(exemplar_path) if exemplar_path is not None else None
     if exemplar_ink is not None and not ink_mask(exemplar_ink).any():
         raise InputError(f"{exemplar_path}: the exemplar holds no ink")
     items = []
@@ -278,14 +278,14 @@ def load_run(
         if in_path is None:
             raise InputError(f"{run_dir / MANIFEST}: item {stem!r} names no input")
         gt_path = _lookup(run_dir, stem, entry.get("truth"), truth, "truth")
-        output, sketch = read_image(out_path), _read_sketch(in_path)
+        output, sketch = read_ink_as_is(out_path), _read_sketch(in_path)
         scale = _stroke_scale(entry, where=f"{run_dir / MANIFEST}: item {stem!r}")
         if scale != 1.0:
             output, sketch = resample(output, scale), resample(sketch, scale)
         same = sketch.shape[1:] == output.shape[1:]
         others = {"input": (sketch, (0, 0) if same else align_offset(output, sketch))}
         if gt_path is not None:
-            gt = read_image(gt_path)
+            gt = read_ink_as_is(gt_path)
             gt = gt if scale == 1.0 else resample(gt, scale)
             if gt.shape[1:] == output.shape[1:]:
                 others["truth"] = (gt, (0, 0))

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sketchpatch.imaging.ink import INK_THRESHOLD, ink_mask
+from sketchpatch.imaging.sides import side_unview, side_view
 from sketchpatch.quilting.cleanup import drop_islands
 from sketchpatch.quilting.grid import Patch, PatchGrid
 from sketchpatch.quilting.orders import Traversal
@@ -108,25 +109,6 @@ def _strip(side: str, width: int, p: int) -> tuple[slice, slice]:
     return full, slice(p - width, p)
 
 
-def _side_view(mask: np.ndarray, side: str) -> np.ndarray:
-    """``mask`` turned so that ``side`` is row 0 (a view; its own inverse for top, bottom
-    and left; for right use :func:`_side_unview`)."""
-    if side == "top":
-        return mask
-    if side == "bottom":
-        return mask[::-1]
-    if side == "left":
-        return mask.T
-    return mask.T[::-1]
-
-
-def _side_unview(view: np.ndarray, side: str) -> np.ndarray:
-    """Undo :func:`_side_view`."""
-    if side == "right":
-        return view[::-1].T
-    return _side_view(view, side)
-
-
 def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> np.ndarray:
     """The pixels of a patch that take a finished neighbour's styled strip along ``side``.
 
@@ -146,17 +128,16 @@ def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> 
     Returns:
         ``(p, p)`` bool mask.
     """
-    ink = _side_view(plain_ink, side)
+    ink = side_view(plain_ink, side)
     p = ink.shape[0]
     band = np.zeros_like(ink)
     band[:width] = True
     if notch <= 0 or width >= p:
-        return _side_unview(band, side)
+        return side_unview(band, side)
     near = ink[max(0, width - notch) : width].any(axis=0) & ~ink[width]
     if near.any():
         # the top row of the ink run that holds each column's lowest ink row in the band
         start = np.zeros(ink.shape, dtype=np.int64)
-        start[0] = 0
         for y in range(1, width):
             start[y] = np.where(ink[y - 1], start[y - 1], y)
         rows = np.arange(width)[:, None]
@@ -164,7 +145,7 @@ def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> 
         top = start[np.maximum(lowest, 0), np.arange(p)]
         cut = near[None, :] & (rows >= top[None, :])
         band[:width] &= ~cut
-    return _side_unview(band, side)
+    return side_unview(band, side)
 
 
 def seed_area(
@@ -224,6 +205,7 @@ class _Quilter:
         self.seed_clearance = seed_clearance
         self.threshold = threshold
         self.on_step = on_step
+        self.plain_ink = ink_mask(plain, threshold) if notch > 0 else None  # (H, W)
         self.styled = np.zeros_like(plain)
         # canvas pixels some patch has written (a deferred band stays unwritten until the
         # later neighbour writes it; a hybrid takes styled strips only where written)
@@ -242,10 +224,8 @@ class _Quilter:
         out = self.plain[win].copy()
         styled = self.styled[win]
         strips = np.zeros((p, p), dtype=bool)
-        sides = self.finished_sides(rc)
-        notched = sides and self.notch > 0
-        plain_ink = ink_mask(self.plain[win], self.threshold) if notched else None
-        for side in sides:
+        plain_ink = None if self.plain_ink is None else self.plain_ink[win[1:]]
+        for side in self.finished_sides(rc):
             if plain_ink is None:
                 strips[_strip(side, o, p)] = True
             else:
