@@ -18,6 +18,7 @@ from sketchpatch.evaluation.defects import (
     joint_points,
     periodic_error,
     score_defects,
+    score_truth_free,
     small_pieces,
 )
 from sketchpatch.evaluation.metrics import content_preservation
@@ -185,3 +186,26 @@ def test_breaks_at_joints_are_flagged(sketches, truths, style):
     joints = joint_continuity(broken, truth, sketch)
     assert joints["broken"] >= 3 and joints["worst"] < 0.8
     assert joints["recall"] < ink_recall(broken, truth)["recall"]
+
+
+def test_truth_free_measures_flag_specks_that_the_spurious_measure_misses(sketches, truths):
+    for (name, _), truth in truths.items():  # every built-in truth: nothing detached
+        assert score_truth_free(truth, sketches[name], W)["detached"] == 0
+    sketch = sketches["flower"]
+    assert score_truth_free(sketch, sketch, W)["small_pieces"] == 0
+    far = _distance_to(sketch[0] > 0.5)
+    dirty = sketch.copy()  # three 3x3 specks 2-3 stroke widths off the strokes
+    ys, xs = np.nonzero((far > 2 * W) & (far < 3 * W))
+    picks = np.random.default_rng(0).choice(len(ys), 200, replace=False)
+    placed: list[tuple[int, int]] = []
+    for i in picks:
+        y, x = int(ys[i]), int(xs[i])
+        if all(abs(y - a) > 8 or abs(x - b) > 8 for a, b in placed):
+            dirty[0, y - 1 : y + 2, x - 1 : x + 2] = 1.0
+            placed.append((y, x))
+        if len(placed) == 3:
+            break
+    scores = score_truth_free(dirty, sketch, W)
+    assert scores["detached"] == 3 and scores["small_pieces"] == 3
+    assert scores["detached_largest_w2"] == pytest.approx(9 / W**2)
+    assert content_preservation(dirty, sketch)["spurious"] == 0.0

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 from experiments.common import command_line, stamp_png
 
+from sketchpatch.data.heldout import HELDOUT_SPLITS, load_heldout
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import seam_visibility
@@ -70,10 +71,17 @@ def lines_sketch(size: int = 384, width: float = 6.0) -> np.ndarray:
     return np.clip(width / 2 + 0.5 - dist, 0, 1).astype(np.float32)[None]
 
 
-def sketch_set(work: Path, style: str, size: int, width: float, seed: int) -> tuple[Path, Path]:
-    """The sample sketches + the lines sheet, their ground truths, and the styled exemplar."""
-    sketches, truth = work / "sketches", work / "truth"
-    items = {**sample_sketches(size, width), "lines": lines_sketch(size, width)}
+def sketch_set(
+    work: Path, style: str, size: int, width: float, seed: int, split: str = "samples"
+) -> tuple[Path, Path]:
+    """The sketches (``samples``: the bundled samples + the lines sheet; ``validation`` /
+    ``test``: a held-out split), their ground truths, and the styled exemplar."""
+    folder = work if split == "samples" else work / split
+    sketches, truth = folder / "sketches", folder / "truth"
+    if split == "samples":
+        items = {**sample_sketches(size, width), "lines": lines_sketch(size, width)}
+    else:
+        items = load_heldout(split)
     for name, ink in items.items():
         write_ink(sketches / f"{name}.png", ink)
         write_ink(truth / f"{name}.png", apply_style(ink, style, width, seed))
@@ -132,9 +140,17 @@ def train(
     return ckpts
 
 
-def evaluate(ckpt: Path, sketches: Path, truth: Path, exemplar: Path, out: Path, env) -> dict:
+def evaluate(
+    ckpt: Path,
+    sketches: Path,
+    truth: Path,
+    exemplar: Path,
+    out: Path,
+    env: dict[str, str],
+    split: str = "samples",
+) -> dict:
     """Stylize the sketch set with ``ckpt`` (BFS) and score it; mean and per-item metrics."""
-    target = out / ckpt.stem
+    target = out / ckpt.stem if split == "samples" else out / split / ckpt.stem
     if not (target / "manifest.json").exists():
         run(
             [
@@ -177,8 +193,17 @@ AXIS_LABELS = {
     "content_spurious": "spurious ink (lower is better)",
     "content_coverage": "stroke coverage (1 = all)",
     "seam_excess": "seam excess over the truth (0 = none)",
+    "recall_2px": "truth ink recalled within 2 px",
+    "knot_peak": "knot peak: worst grid phase / median",
+    "fragments": "fragments per sketch (0 = none)",
+    "element_error": "element count error (0 = truth's)",
+    "joint_recall": "ink recall at joints and ends",
 }
-GT_SSIM_TARGET = 0.95  # the bar of "ground-truth level" (README)
+# the defect measures of sketchpatch.evaluation.defects, plotted when recorded
+DEFECT_METRICS = ("recall_2px", "knot_peak", "fragments", "element_error", "joint_recall")
+# the quality bars drawn on the curves: GT SSIM 0.95 ("ground-truth level", README), truth
+# ink recall >= 0.97 at 2 px, element counts within 5 % of the truth's
+BARS = {"gt_ssim": 0.95, "recall_2px": 0.97, "element_error": 0.05}
 BATCH_TICKS = (250, 500, 1000, 2000, 4000)
 
 
@@ -194,8 +219,11 @@ def log_ticks(low: float, high: float) -> list[float]:
 
 
 def plotted_metrics(rows: list[dict]) -> list[str]:
-    """:data:`METRICS`, and ``seam_excess`` (cut-independent knots) when every row has it."""
-    extra = ["seam_excess"] if rows and all("seam_excess" in r["mean"] for r in rows) else []
+    """:data:`METRICS`, then ``seam_excess`` and each of :data:`DEFECT_METRICS` that every
+    row has (rows recorded before the defect measures have none)."""
+    extra = [
+        m for m in ("seam_excess", *DEFECT_METRICS) if rows and all(m in r["mean"] for r in rows)
+    ]
     return [*METRICS, *extra]
 
 
@@ -275,17 +303,19 @@ def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
             if metric == "seam_visibility" and rows:
                 ref = float(np.mean([r["truth_seams"] for r in rows]))
                 ax.axhline(ref, color="k", ls="--", lw=0.9, label="ground truth's own seams")
-            if metric == "gt_ssim":
-                ax.axhline(GT_SSIM_TARGET, color="tab:red", ls=":", lw=1.4)
+            if metric in BARS:
+                bar = BARS[metric]
+                ax.axhline(bar, color="tab:red", ls=":", lw=1.4)
                 ax.annotate(
-                    f"target {GT_SSIM_TARGET:g}",
-                    (0.02, GT_SSIM_TARGET),
+                    f"target {bar:g}",
+                    (0.02, bar),
                     xycoords=("axes fraction", "data"),
                     xytext=(0, -12),
                     textcoords="offset points",
                     color="tab:red",
                 )
-                ax.set_ylim(top=max(GT_SSIM_TARGET, *values) + 0.01)
+                if metric == "gt_ssim":
+                    ax.set_ylim(top=max(bar, *values) + 0.01)
             if metric == "seam_excess":
                 ax.set_ylim(bottom=0)
     handles, labels = fig.axes[0].get_legend_handles_labels()
@@ -316,6 +346,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", default="outputs/learning_curve")
     p.add_argument("--results", default=str(HERE / "results.json"))
     p.add_argument(
+        "--split",
+        default="samples",
+        choices=("samples", *HELDOUT_SPLITS),
+        help="score on the bundled samples + lines sheet, or on a held-out split",
+    )
+    p.add_argument(
         "--replot",
         action="store_true",
         help="only redraw curve_<style>.png and results.md from --results (no training)",
@@ -335,7 +371,7 @@ def main(argv: list[str] | None = None) -> None:
     precision = "auto"
     for style in a.styles:
         work = Path(a.out) / style
-        sketches, truth = sketch_set(work, style, 384, 6.0, 0)
+        sketches, truth = sketch_set(work, style, 384, 6.0, 0, a.split)
         for size in a.sizes:
             budgets = per_size.get(size, a.budgets)
             start = time.perf_counter()
@@ -346,14 +382,21 @@ def main(argv: list[str] | None = None) -> None:
                 if rec["batches"] not in budgets:
                     continue
                 scores = evaluate(
-                    Path(rec["path"]), sketches, truth, work / "exemplar.png", work / label, env
+                    Path(rec["path"]),
+                    sketches,
+                    truth,
+                    work / "exemplar.png",
+                    work / label,
+                    env,
+                    a.split,
                 )
                 row = {"style": style, "size": size, "variant": a.variant, **rec, **scores}
+                row["split"] = a.split
                 row.update(precision=precision, overrides=a.overrides)
                 key = (style, size, a.variant, rec["batches"])
                 results["rows"] = [r for r in results["rows"] if row_key(r) != key] + [row]
                 results_path.write_text(json.dumps(results, indent=1, default=float))
-            curve = results_path.with_name(f"curve_{style}.png")
+            curve = curve_path(results_path, style)
             plot(
                 style,
                 [r for r in results["rows"] if r["style"] == style],
@@ -364,13 +407,21 @@ def main(argv: list[str] | None = None) -> None:
     write_markdown(results, results_path.with_suffix(".md"))
 
 
+def curve_path(results_path: Path, style: str) -> Path:
+    """``curve_<style>.png`` beside ``results.json``; ``<stem>_<style>.png`` beside any other
+    results file (the held-out records keep their own curves)."""
+    stem = results_path.stem
+    name = f"curve_{style}.png" if stem == "results" else f"{stem}_{style}.png"
+    return results_path.with_name(name)
+
+
 def replot(results_path: Path, command: str) -> list[Path]:
     """Redraw every style's ``curve_<style>.png`` and ``results.md`` beside ``results_path``
     from its recorded rows alone, and stamp the curves with ``command``."""
     results = json.loads(results_path.read_text())
     written = []
     for style in sorted({r["style"] for r in results["rows"]}):
-        curve = results_path.with_name(f"curve_{style}.png")
+        curve = curve_path(results_path, style)
         plot(style, [r for r in results["rows"] if r["style"] == style], curve, results["machine"])
         stamp_png(curve, command)
         written.append(curve)
@@ -399,6 +450,19 @@ def write_markdown(results: dict, path: Path) -> None:
             f"{m['content_coverage']:.3f} | {m.get('seam_peak', float('nan')):.3f} | "
             f"{m.get('seam_excess', float('nan')):.3f} |"
         )
+    defects = [m for m in DEFECT_METRICS if all(m in r["mean"] for r in results["rows"])]
+    if defects:
+        lines += [
+            "",
+            "Defect measures (`sketchpatch.evaluation.defects`; means over the sketches):",
+            "",
+            "| style | size | batches | " + " | ".join(defects) + " |",
+            "|---|---|---|" + "---|" * len(defects),
+        ]
+        for r in sorted(results["rows"], key=row_key):
+            size = f"{r['size']} ({r['variant']})" if r.get("variant") else r["size"]
+            cells = " | ".join(f"{r['mean'][m]:.3f}" for m in defects)
+            lines.append(f"| {r['style']} | {size} | {r['batches']} | {cells} |")
     path.write_text("\n".join(lines) + "\n")
 
 

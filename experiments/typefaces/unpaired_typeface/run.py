@@ -41,9 +41,11 @@ from experiments.common import git_commit
 from PIL import Image
 
 from sketchpatch.app.methods import load_st_generator
+from sketchpatch.data.heldout import HELDOUT_SPLITS, load_heldout
 from sketchpatch.data.io import read_ink, write_ink
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
+from sketchpatch.evaluation.defects import score_truth_free
 from sketchpatch.evaluation.metrics import score_all, style_distance
 from sketchpatch.imaging.strokes import estimate_stroke_width, resample
 from sketchpatch.inference.sketch import QuiltSettings
@@ -123,6 +125,11 @@ def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, floa
     )
     metrics["style_input"] = style_distance(plain, glyphs, **STYLE_KW)
     metrics["style_ratio"] = metrics["style_distance"] / metrics["style_input"]
+    # the truth-free defect measures at the training scale and at the sketch's own
+    train_width = estimate_stroke_width(plain)
+    metrics.update(score_truth_free(out, plain, train_width))
+    own = score_truth_free(result.styled, sketch, estimate_stroke_width(sketch))
+    metrics.update({f"{k}_own": v for k, v in own.items()})
     metrics["stroke_scale"] = scale
     metrics["stroke_iterations"] = result.stroke_iterations
     return metrics
@@ -146,7 +153,7 @@ def passes(mean: dict[str, float]) -> dict[str, bool]:
 def run_font(name: str, font: str, run_dir: Path, out: Path, sketches: dict) -> dict[str, Any]:
     """Stylize and score the sample sketches with one font's model."""
     generator, meta, _ = load_st_generator(run_dir / "checkpoints" / "last.ckpt")
-    engine = Stylizer(generator, meta, backend="eager", precision="bf16", device="cpu")
+    engine = Stylizer(generator, meta, device="cpu")  # precision=auto: bf16 only where native
     glyphs = glyph_grid(render_glyphs(font, canvas=400, cap_height=200))
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
@@ -215,9 +222,16 @@ def threshold_study(name: str, font: str, run_dir: Path, out: Path) -> dict[str,
     return record
 
 
-def figure(out: Path, names: list[str], stems: list[str], cell: int = 220) -> Path:
+def load_sketches(split: str) -> dict[str, np.ndarray]:
+    """``samples``: the bundled sample sketches; ``validation`` / ``test``: a held-out split."""
+    return sample_sketches() if split == "samples" else load_heldout(split)
+
+
+def figure(
+    out: Path, names: list[str], stems: list[str], cell: int = 220, split: str = "samples"
+) -> Path:
     """``OUT/figure.png``: a row of glyph grids, then per sketch its input and each output."""
-    sketches = sample_sketches()
+    sketches = load_sketches(split)
     rows = [[read_ink(out / n / "glyphs.png") for n in names]]
     rows[0].insert(0, np.zeros((1, 8, 8), np.float32))
     rows += [[sketches[s], *(read_ink(out / n / f"{s}.png") for n in names)] for s in stems]
@@ -259,7 +273,13 @@ def main() -> None:
     parser.add_argument("--cache", default="/tmp/tf_cache")
     parser.add_argument("--steps", type=int, default=3000, help="ST optimiser steps (G + D)")
     parser.add_argument("--train", action="store_true", help="train even when a run exists")
-    parser.add_argument("--sketches", nargs="*", default=None, help="sample sketch names")
+    parser.add_argument("--sketches", nargs="*", default=None, help="sketch names")
+    parser.add_argument(
+        "--split",
+        default="samples",
+        choices=("samples", *HELDOUT_SPLITS),
+        help="which sketches: the bundled samples or a held-out split",
+    )
     parser.add_argument("--threshold", default=None, help="NAME: the stroke.adjust study")
     parser.add_argument("--figure", nargs="*", default=None, help="NAMES: only the figure")
     parser.add_argument("--seam", default="mincut", choices=("straight", "mincut"))
@@ -278,7 +298,8 @@ def main() -> None:
     results: dict[str, Any] = json.loads(old.read_text()) if old.exists() else {"fonts": {}}
     results["commit"] = git_commit()
     if args.figure:
-        print(figure(args.out, args.figure, args.sketches or list(sample_sketches())))
+        stems = args.sketches or list(load_sketches(args.split))[:3]
+        print(figure(args.out, args.figure, stems, split=args.split))
         return
     if args.threshold:
         record = threshold_study(
@@ -286,7 +307,8 @@ def main() -> None:
         )
         (args.out / "threshold.json").write_text(json.dumps(record, indent=1))
         return
-    sketches = sample_sketches()
+    sketches = load_sketches(args.split)
+    results["split"] = args.split
     if args.sketches:
         sketches = {k: v for k, v in sketches.items() if k in args.sketches}
     for name, font in fonts.items():

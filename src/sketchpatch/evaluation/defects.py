@@ -13,7 +13,7 @@ measure flags it while the clean truths pass.
   stride, at every phase: knots made at the same place of every patch, wherever the cut is.
 - :func:`fragments`: output pieces that touch none of the truth's ink, at any distance.
 - :func:`small_pieces`: the truth-free count of small connected pieces (typefaces, user
-  sketches).
+  sketches); :func:`score_truth_free` gathers the truth-free measures.
 - :func:`element_stats` / :func:`element_agreement`: the pieces a style draws off the stroke
   core (beads, barbs, ticks, the two lines of a double stroke) counted and sized against the
   truth's: merges lower the count, breaks raise it.
@@ -401,4 +401,31 @@ def score_defects(
         "joint_recall": joints["recall"],
         "joint_worst": joints["worst"],
         "joints_broken": joints["broken"],
+    }
+
+
+def score_truth_free(
+    output: np.ndarray, sketch: np.ndarray, stroke_width: float | None = None
+) -> dict[str, float]:
+    """The defect measures that need no styled truth (typefaces, a user's own style).
+
+    ``output`` and ``sketch`` (its plain input) share a size; ``stroke_width`` is the plain
+    stroke's width in px at that size (measured from ``sketch`` when None).
+
+    Keys: ``small_pieces`` and ``small_ink`` (count and ink share of pieces under 4 stroke
+    widths squared, :func:`small_pieces`; a plain sketch has about none), ``detached``,
+    ``detached_area``, ``detached_largest_w2`` (output pieces that come within one stroke
+    width of none of the sketch's ink, :func:`fragments` with the sketch as the truth: a
+    strict reach, where the older spurious-ink measure allows four; every built-in style's
+    truth has none).
+    """
+    width = stroke_width or _width(sketch)
+    pieces = small_pieces(output, width)
+    lone = fragments(output, sketch, width, reach=width)
+    return {
+        "small_pieces": pieces["count"],
+        "small_ink": pieces["ink_share"],
+        "detached": lone["count"],
+        "detached_area": lone["area"],
+        "detached_largest_w2": lone["largest_w2"],
     }
