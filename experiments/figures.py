@@ -65,6 +65,21 @@ FIGURES: list[Figure] = [
         ("experiments/quality/heldout/readme.png",),
     ),
     Figure(
+        "shipped-house",
+        ("-m", "experiments.quality.pretrained.run", "--figure"),
+        ("experiments/quality/pretrained/house_shipped_vs_truth.png",),
+    ),
+    Figure(
+        "knot-phases",
+        ("-m", "experiments.quality.knots.phases_figure"),
+        ("experiments/quality/knots/lines_double_shipped_phases.png",),
+    ),
+    Figure(
+        "lost-lines-order",
+        ("-m", "experiments.quality.lost_lines.order_figure"),
+        ("experiments/quality/lost_lines/umbrella_bfs_raster.png",),
+    ),
+    Figure(
         "heldout-tables",
         ("-m", "experiments.quality.heldout.summary"),
         ("experiments/quality/heldout/summary.md",),
@@ -96,6 +111,20 @@ def update_captions(readme: Path, root: Path = ROOT) -> int:
             count += 1
     readme.write_text("".join(lines))
     return count
+
+
+def caption_pages(root: Path = ROOT) -> list[Path]:
+    """The markdown pages that carry figure captions: the README, and every other tracked
+    ``.md`` file with a ``<!-- figure-commit: -->`` marker."""
+    listed = subprocess.run(
+        ["git", "ls-files", "*.md"], cwd=root, capture_output=True, text=True, check=False
+    ).stdout.split()
+    pages = [root / "README.md"]
+    for name in listed:
+        path = root / name
+        if path != pages[0] and path.is_file() and CAPTION.search(path.read_text()):
+            pages.append(path)
+    return pages
 
 
 def command_text(step: Figure) -> str:
@@ -145,8 +174,8 @@ def main(argv: list[str] | None = None) -> int:
     for step in steps:
         ok, seconds, why = run_step(step, commit)
         report.append((step, ok, seconds, why))
-    captions = update_captions(ROOT / "README.md")
-    print(f"\nREADME: {captions} figure caption(s) rewritten from the stamps")
+    captions = sum(update_captions(page) for page in caption_pages())
+    print(f"\nREADMEs: {captions} figure caption(s) rewritten from the stamps")
     print("figures:")
     for step, ok, seconds, why in report:
         status = "rebuilt" if ok else f"FAILED ({why})"

@@ -186,31 +186,6 @@ RECORDED: dict[str, Recorded] = {
         " overlap_32_strip_16 overlap_32_strip_24 overlap_24_strip_12 mincut_overlap_24_strip_16",
         recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
     ),
-    "experiments/quality/knots/lines_double_1000_phases.png": Recorded(
-        readme_says(
-            "At 1000 batches (`double`), a zoom of a long horizontal double line with the"
-            " phases drawn (`lines_double_1000_phases.png`: red = phase 0, blue = 8, the"
-            " reference cut, green = 16)"
-        ),
-        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
-        unclear=True,
-    ),
-    "experiments/quality/knots/house_double_2000_cleanup.png": Recorded(
-        readme_says(
-            "The breaks that the diagonal roof lines show at 2000 batches"
-            " (`house_double_2000_*.png`) are drawn by the network in every stitching variant."
-        ),
-        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
-        unclear=True,
-    ),
-    "experiments/quality/knots/house_double_2000_variants.png": Recorded(
-        readme_says(
-            "The breaks that the diagonal roof lines show at 2000 batches"
-            " (`house_double_2000_*.png`) are drawn by the network in every stitching variant."
-        ),
-        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
-        unclear=True,
-    ),
     # quality/paper_table
     **{
         f"experiments/quality/paper_table/contact_{style}_{group}.png": Recorded(
@@ -229,10 +204,6 @@ RECORDED: dict[str, Recorded] = {
         )
         for group in ("hybrids", "loss", "order", "zoom")
     },
-    "experiments/quality/pretrained/house_shipped_vs_truth.png": Recorded(
-        "python -m experiments.quality.pretrained.run --figure",
-        recorded("0ebcfa4938ecade1ac6f79c8687c1299a3cd27e3"),
-    ),
     # speed
     "experiments/speed/bf16_vs_fp32/curves.png": Recorded(
         ".venv/bin/python -m experiments.speed.bf16_vs_fp32.run --out outputs/bf16_vs_fp32",

@@ -149,11 +149,18 @@ def test_figures_list_names_every_step_and_its_outputs_exist():
 def test_readme_captions_name_the_commit_their_figures_carry():
     import re
 
+    from experiments.figures import caption_pages
+
     text = (ROOT / "README.md").read_text()
     captions = re.findall(r"\*Made at commit `([0-9a-f]{7})[^`]*` by `([^`]+)`\.\* "
                           r"<!-- figure-commit: (\S+) -->", text)  # fmt: skip
     images = re.findall(r"!\[[^\]]*\]\((experiments/[^)]+\.png)\)", text)
     assert images and sorted(c[2] for c in captions) == sorted(images)  # one under each
+    pages = caption_pages()
+    assert pages[0] == ROOT / "README.md" and len(pages) > 1  # the experiments' pages too
+    for page in pages[1:]:
+        captions += re.findall(r"\*Made at commit `([0-9a-f]{7})[^`]*` by `([^`]+)`\.\* "
+                               r"<!-- figure-commit: (\S+) -->", page.read_text())  # fmt: skip
     for commit, command, path in captions:
         stamp = stamp_of(ROOT / path)
         assert stamp["sketchpatch:commit"].startswith(commit), (path, stamp)

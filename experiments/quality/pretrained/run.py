@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from experiments.common import git_commit, machine_facts
+from experiments.common import git_commit, machine_facts, stamp_png
 
 from sketchpatch.app.methods import load_st_generator
 from sketchpatch.assets import CHECKPOINT_DIR
@@ -110,7 +110,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--figure", action="store_true", help="only the house figure of the models")
     a = p.parse_args(argv)
     if a.figure:
-        print(figure(Path(__file__).resolve().parent / "house_shipped_vs_truth.png"))
+        path = figure(Path(__file__).resolve().parent / "house_shipped_vs_truth.png")
+        stamp_png(path, "python -m experiments.quality.pretrained.run --figure")
+        print(path)
         return
     rows = []
     for item in a.ckpt:
