@@ -12,8 +12,9 @@ stamped by their own scripts and are not in the table.
 
 Stamps every table entry that carries no stamp yet (``--force``: every one whose stamp
 differs from the table), pixels unchanged. ``--check`` writes nothing and exits 1 if a
-tracked figure (a PNG outside the package's data, :data:`NOT_FIGURES`) carries no stamp or
-is neither in the table nor rebuilt by a figure step.
+tracked figure (a PNG outside the package's data, :data:`NOT_FIGURES`) carries no stamp, if a
+table entry names no command (:data:`UNCLEAR`), or if a figure is unstamped and neither in
+the table nor rebuilt by a figure step (a run's script stamps its own figures as it runs).
 """
 
 from __future__ import annotations
@@ -306,10 +307,14 @@ def main(argv: list[str] | None = None) -> int:
         print("git unavailable: the tracked PNGs were not checked")
     else:
         for path in sorted(set(tracked) - set(RECORDED)):
-            if path not in rebuilt():
-                problems.append(f"{path}: tracked, neither in the table nor rebuilt by a step")
-            elif not read_stamp(ROOT / path):
+            stamp = read_stamp(ROOT / path)
+            if path in rebuilt() and not stamp:
                 problems.append(f"{path}: no stamp (python -m experiments.figures rebuilds it)")
+            elif path not in rebuilt() and "sketchpatch:command" not in stamp:
+                # a run's own figure, stamped by its script as it ran, needs no table entry
+                problems.append(f"{path}: tracked, unstamped, neither in the table nor rebuilt")
+    if args.check:
+        problems += [f"{path}: its stamp names no command (quotes its README)" for path in UNCLEAR]
     for line in problems:
         print(line)
     return 1 if problems else 0

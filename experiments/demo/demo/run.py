@@ -44,6 +44,36 @@ def stylize_and_score(py: str, target: Path, sketches: Path, source: list[str], 
     run([py, "-m", "sketchpatch.evaluate", f"run={target}"])
 
 
+FIGURE_SKETCHES = ("cat", "word", "house", "spiral")
+
+
+def demo_figure(out: Path, path: Path, command: str, cell: int = 280) -> Path:
+    """``path``: per sample of :data:`FIGURE_SKETCHES` a row input | BFS | raster | ground
+    truth of the trained model (the demo's ``trained_bfs`` / ``trained_raster`` folders),
+    each image fitted into ``cell`` px, stamped with ``command``."""
+    from experiments.common import stamp_png
+    from PIL import Image
+
+    from sketchpatch.data.io import read_ink
+
+    rows = []
+    for name in FIGURE_SKETCHES:
+        bfs = out / "trained_bfs"
+        files = [out / "sketches" / f"{name}.png", bfs / f"{name}.png"]
+        files += [out / "trained_raster" / f"{name}.png", bfs / f"{name}_truth.png"]
+        rows.append([read_ink(f, channels=1)[0] for f in files])
+    canvas = Image.new("L", (4 * (cell + 8), len(rows) * (cell + 8)), 128)
+    for r, row in enumerate(rows):
+        for c, ink in enumerate(row):
+            im = Image.fromarray((255 - ink.clip(0, 1) * 255).round().astype("uint8"))
+            im.thumbnail((cell, cell), Image.Resampling.LANCZOS)
+            canvas.paste(im, (c * (cell + 8), r * (cell + 8)))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    canvas.save(path)
+    stamp_png(path, command)
+    return path
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--style", default="double", choices=STYLE_NAMES)
@@ -51,6 +81,12 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=None, help="override trainer.max_steps")
     parser.add_argument("--train-minutes", type=float, default=TRAIN_MINUTES)
     parser.add_argument("--skip-training", action="store_true", help="shipped models only")
+    parser.add_argument(
+        "--figure",
+        type=Path,
+        default=None,
+        help="also write input | BFS | raster | truth of the trained model to this PNG",
+    )
     args = parser.parse_args()
     out = Path(args.out).resolve()
     py = sys.executable
@@ -92,6 +128,9 @@ def main() -> None:
         stylize_and_score(py, target, sketches, [f"ckpt={ckpt}"], order)
         trained[order] = target
 
+    if args.figure:
+        command = shlex.join(["python", "-m", "experiments.demo.demo.run", *sys.argv[1:]])
+        print(f"figure: {demo_figure(out, args.figure, command)}")
     print(f"\ndemo finished in {time.perf_counter() - start:.0f} s")
     print(f"checkpoint:   {ckpt}")
     print(f"TensorBoard:  {py} -m tensorboard.main --logdir {train_dir}")
