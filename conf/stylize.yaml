@@ -62,6 +62,9 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 # stroke.adjust         auto (scale when the width ratio is outside [0.67, 1.5], morphology
 #                       inside) | scale (resample, stylize, resample back) | morphology |
 #                       N in -10..10 (N > 0 dilates, N < 0 erodes, binary morphology)
+# stroke.output         input (the output at the input's size) | training (where the sketch
+#                       was resampled, the output stays at the training stroke width: a thin
+#                       sketch keeps the style's decoration at its learned size)
 # seed_orientation      paste an exemplar sub-patch into each root's empty area (Sec. 5)
 # crop.enabled, .margin false: the input's own canvas, pixel aligned; true: cropped to the
 #                       ink with this margin (px)

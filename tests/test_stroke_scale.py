@@ -76,3 +76,36 @@ def test_scale_leaves_matching_sketches_and_empty_ones_alone():
     empty = np.zeros((1, 80, 80), np.float32)
     out = stylize_array(empty, identity, QuiltSettings(stroke_adjust="scale"), exemplar_width=20.0)
     assert out.empty and out.styled.shape == empty.shape
+
+
+def test_training_scale_output_is_kept_and_read_back_at_that_scale(tmp_path):
+    from sketchpatch.data.io import write_ink
+    from sketchpatch.evaluation.report import load_run
+    from sketchpatch.inference.writer import StylizedWriter
+
+    sketch = draw_strokes(size=150, width=5, seed=3)
+    settings = QuiltSettings(stroke_adjust="scale", stroke_output="training", clean_detached=0)
+    result = stylize_array(sketch, identity, settings, exemplar_width=12.0)
+    assert result.output_scale == result.stroke_scale > 1.5
+    assert result.styled is result.styled_at_scale
+    assert result.styled.shape[-1] == round(150 * result.stroke_scale)
+    asked = stylize_array(
+        sketch,
+        identity,
+        QuiltSettings(stroke_adjust="scale", clean_detached=0),
+        exemplar_width=12.0,
+    )
+    assert asked.output_scale == 1.0 and asked.styled.shape == sketch.shape
+    # written and read back: the evaluator enlarges the input to the output, not the reverse
+    write_ink(tmp_path / "in.png", sketch)
+    item = {"stem": "s", "path": str(tmp_path / "in.png"), "ink": sketch}
+    writer = StylizedWriter(tmp_path / "run")
+    writer.write_batch([item], [{"result": result, "cropped": False}])
+    writer.finish()
+    run = load_run(tmp_path / "run")
+    (loaded,) = run.items
+    assert loaded.output.shape == result.styled.shape
+    assert loaded.sketch.shape == result.styled.shape
+    assert np.abs(loaded.output - loaded.sketch).mean() < 0.02  # identity: aligned
+    with pytest.raises(ValueError, match="stroke_output"):
+        QuiltSettings(stroke_output="asked")

@@ -216,13 +216,13 @@ def _common_canvas(output: np.ndarray, others: dict[str, tuple[np.ndarray, tuple
     return placed
 
 
-def _stroke_scale(entry: dict[str, Any], where: str) -> float:
+def _stroke_scale(entry: dict[str, Any], where: str, key: str = "stroke_scale") -> float:
     try:
-        scale = float(entry.get("stroke_scale", 1.0))
+        scale = float(entry.get(key, 1.0))
     except (TypeError, ValueError):
         scale = float("nan")
     if not (math.isfinite(scale) and scale > 0):
-        raise InputError(f"{where}: bad 'stroke_scale' {entry.get('stroke_scale')!r}")
+        raise InputError(f"{where}: bad {key!r} {entry.get(key)!r}")
     return scale
 
 
@@ -240,7 +240,8 @@ def load_run(
     All three are then put on a common paper canvas and the grid origin shifted with them.
     An item stylized at another scale (``stroke_scale`` in the manifest: ``stroke.adjust``
     resampled the sketch by it, quilted there and resampled back) is read back at that
-    scale, where its patch grid lies, so seams are measured where the patches met.
+    scale, where its patch grid lies, so seams are measured where the patches met; an output
+    written at that scale (``output_scale``, ``stroke.output=training``) is read as it is.
 
     Args:
         run_dir: the run folder.
@@ -280,8 +281,11 @@ def load_run(
         gt_path = _lookup(run_dir, stem, entry.get("truth"), truth, "truth")
         output, sketch = read_ink_as_is(out_path), _read_sketch(in_path)
         scale = _stroke_scale(entry, where=f"{run_dir / MANIFEST}: item {stem!r}")
+        # an output left at the stroke scale (stroke.output=training) is read as it is
+        kept = _stroke_scale(entry, f"{run_dir / MANIFEST}: item {stem!r}", "output_scale")
         if scale != 1.0:
-            output, sketch = resample(output, scale), resample(sketch, scale)
+            sketch = resample(sketch, scale)
+            output = output if kept == scale else resample(output, scale / kept)
         same = sketch.shape[1:] == output.shape[1:]
         others = {"input": (sketch, (0, 0) if same else align_offset(output, sketch))}
         if gt_path is not None:

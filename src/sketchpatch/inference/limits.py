@@ -30,6 +30,8 @@ from sketchpatch.runtime.config_utils import (
 
 # stroke_adjust words; anything else is an int of iterations
 STROKE_MODES = ("auto", "scale", "morphology")
+# stroke_output: the size of the output of a resampled sketch (stroke_adjust scale / auto)
+STROKE_OUTPUTS = ("input", "training")
 # most dilation / erosion iterations of stroke_adjust=N (each moves the width by ~2 px;
 # stroke_adjust=scale matches larger differences)
 MAX_STROKE_ITERATIONS = 10
@@ -77,6 +79,7 @@ LIMITS: dict[str, Limit] = {
             "stroke.adjust",
             int_rule(-MAX_STROKE_ITERATIONS, MAX_STROKE_ITERATIONS, choices=STROKE_MODES),
         ),
+        Limit("stroke_output", "stroke.output", choice_rule(*STROKE_OUTPUTS)),
         Limit("seed_orientation", "seed_orientation", BOOL),
         Limit("crop", "crop.enabled", BOOL),
         Limit("crop_margin", "crop.margin", int_rule(0)),

@@ -89,6 +89,10 @@ class QuiltSettings:
             ``"auto"`` (morphology for width ratios in [0.67, 1.5], scale outside:
             :func:`sketchpatch.imaging.strokes.match_mode`); or an int of dilation (> 0) /
             erosion (< 0) iterations, 0 for none.
+        stroke_output: where ``stroke_adjust`` resampled the sketch, ``"input"`` brings
+            the result back to the input's size; ``"training"`` keeps it at the resampled
+            size (the sketch enlarged to the training stroke width), so a thin sketch keeps
+            the style's decoration at the size it was learned instead of shrinking it.
         seed_orientation: paste an exemplar sub-patch into each root's empty area.
         crop: crop the output to its ink plus ``crop_margin`` px instead of the input's canvas.
         crop_margin: see ``crop`` (reference: 4).
@@ -114,6 +118,7 @@ class QuiltSettings:
     clean_paper: float = CLEAN_PAPER
     clean_detached: float | str = "auto"
     stroke_adjust: int | str = 0
+    stroke_output: str = "input"
     seed_orientation: bool = False
     crop: bool = False
     crop_margin: int = OUTPUT_MARGIN
@@ -160,6 +165,8 @@ class StylizeResult:
     empty: bool = False
     stroke_scale: float = 1.0
     styled_at_scale: np.ndarray | None = None
+    # styled's size over the input's (stroke_output="training": the stroke scale)
+    output_scale: float = 1.0
 
 
 # clean_detached="auto": the smallest reach, and the reach in training stroke widths (the
@@ -268,7 +275,8 @@ def stylize_array(
         A sketch without ink comes back unchanged (``grid`` is None). When the sketch was
         resampled (``stroke_scale != 1``), ``grid``, ``canvas``, ``frames`` and
         ``styled_at_scale`` are at the resampled size and ``styled`` is brought back to the
-        input's size.
+        input's size (``stroke_output="training"``: ``styled`` is ``styled_at_scale`` and
+        ``output_scale`` the stroke scale).
     """
     settings.check_patch(patch_size)
     n_iter, scale, widths = stroke_match(sketch, settings.stroke_adjust, exemplar_width)
@@ -283,7 +291,9 @@ def stylize_array(
             on_step,
         )
         result.styled_at_scale = result.styled
-        if result.empty:
+        if settings.stroke_output == "training" and not result.empty:
+            result.output_scale = scale
+        elif result.empty:
             result.styled = sketch.copy()
         elif settings.crop:
             result.styled = resample(result.styled, 1.0 / scale)

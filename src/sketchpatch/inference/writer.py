@@ -176,6 +176,8 @@ class StylizedWriter:
             }
         if result.stroke_scale != 1.0:  # the grid is that of the sketch resampled by it
             entry["stroke_scale"] = result.stroke_scale
+        if result.output_scale != 1.0:  # the output was left at that scale
+            entry["output_scale"] = result.output_scale
         if result.info is not None:
             entry["patches"] = result.info.translated
         if self.gif and result.frames:
