@@ -51,3 +51,19 @@ def test_tiny_paper_table_writes_tables_and_reuses_checkpoints(tmp_path):
     # a second run finds the checkpoints trained with the same overrides and does not retrain
     again = _paper_table(out, tmp_path)["trainings"]["double"]
     assert again["full"]["loaded"] and again["full"]["checkpoint"] == records["full"]["checkpoint"]
+
+
+def test_learning_curves_plot_the_defect_measures_that_every_row_has(tmp_path):
+    from experiments.quality.learning_curve.run import (
+        DEFECT_METRICS,
+        METRICS,
+        curve_path,
+        plotted_metrics,
+    )
+
+    old = {"mean": {m: 0.5 for m in (*METRICS, "seam_excess")}}
+    new = {"mean": {m: 0.5 for m in (*METRICS, "seam_excess", *DEFECT_METRICS)}}
+    assert plotted_metrics([new]) == [*METRICS, "seam_excess", *DEFECT_METRICS]
+    assert plotted_metrics([old, new]) == [*METRICS, "seam_excess"]  # older rows lack them
+    assert curve_path(tmp_path / "results.json", "double").name == "curve_double.png"
+    assert curve_path(tmp_path / "heldout_test.json", "double").name == "heldout_test_double.png"
