@@ -45,7 +45,7 @@ from sketchpatch.data.heldout import HELDOUT_SPLITS, load_heldout
 from sketchpatch.data.io import read_ink, write_ink
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
-from sketchpatch.evaluation.defects import score_truth_free
+from sketchpatch.evaluation.defects import score_truth_free, small_pieces
 from sketchpatch.evaluation.metrics import score_all, style_distance
 from sketchpatch.imaging.strokes import estimate_stroke_width, resample
 from sketchpatch.inference.sketch import QuiltSettings
@@ -265,6 +265,31 @@ def markdown(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def defect_markdown(results: dict[str, Any], out: Path) -> str:
+    """The truth-free defect measures per font (means over the sketches), at the training
+    scale and at the sketch's own, beside the glyphs' own share of small pieces (a style of
+    separate marks has some by design)."""
+    lines = [
+        "| font | small pieces / sketch | their ink share | glyphs' own share | "
+        "detached / sketch | detached ink share | largest detached (w²) | "
+        "small pieces / sketch, own scale | detached / sketch, own scale | seam peak |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for name, r in results["fonts"].items():
+        m = r["mean"]
+        if "small_pieces" not in m:
+            continue
+        glyphs = read_ink(out / name / "glyphs.png")
+        own = small_pieces(glyphs, r["training_width"])["ink_share"]
+        largest = max(i["detached_largest_w2"] for i in r["items"].values())
+        lines.append(
+            f"| {name} | {m['small_pieces']:.1f} | {m['small_ink']:.3f} | {own:.3f} | "
+            f"{m['detached']:.1f} | {m['detached_area']:.4f} | {largest:.2f} | "
+            f"{m['small_pieces_own']:.1f} | {m['detached_own']:.1f} | {m['seam_peak']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--font", action="append", default=[], help="NAME=PATH")
@@ -284,6 +309,9 @@ def main() -> None:
     parser.add_argument("--figure", nargs="*", default=None, help="NAMES: only the figure")
     parser.add_argument("--seam", default="mincut", choices=("straight", "mincut"))
     parser.add_argument(
+        "--summary", action="store_true", help="only rewrite OUT/results.md from results.json"
+    )
+    parser.add_argument(
         "--pairing",
         default="centerline",
         choices=("centerline", "cyclegan"),
@@ -296,6 +324,11 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     old = args.out / "results.json"  # fonts recorded by earlier invocations stay
     results: dict[str, Any] = json.loads(old.read_text()) if old.exists() else {"fonts": {}}
+    if args.summary:
+        text = markdown(results) + "\n" + defect_markdown(results, args.out)
+        (args.out / "results.md").write_text(text)
+        print(text)
+        return
     results["commit"] = git_commit()
     if args.figure:
         stems = args.sketches or list(load_sketches(args.split))[:3]
@@ -321,8 +354,9 @@ def main() -> None:
             subprocess.run(cmd, check=True)
         results["fonts"][name] = run_font(name, font, run_dir, args.out, sketches)
         (args.out / "results.json").write_text(json.dumps(results, indent=1))
-    (args.out / "results.md").write_text(markdown(results))
-    print(markdown(results))
+    text = markdown(results) + "\n" + defect_markdown(results, args.out)
+    (args.out / "results.md").write_text(text)
+    print(text)
 
 
 if __name__ == "__main__":
