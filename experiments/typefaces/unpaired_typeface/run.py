@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from experiments.common import git_commit
+from experiments.common import command_line, git_commit, stamp_png
 from PIL import Image
 
 from sketchpatch.app.methods import load_st_generator
@@ -332,7 +332,9 @@ def main() -> None:
     results["commit"] = git_commit()
     if args.figure:
         stems = args.sketches or list(load_sketches(args.split))[:3]
-        print(figure(args.out, args.figure, stems, split=args.split))
+        path = figure(args.out, args.figure, stems, split=args.split)
+        stamp_png(path, command_line("experiments.typefaces.unpaired_typeface.run"))
+        print(path)
         return
     if args.threshold:
         record = threshold_study(
