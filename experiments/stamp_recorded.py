@@ -240,14 +240,6 @@ RECORDED: dict[str, Recorded] = {
         "   # writes outputs/tf_record/akronim_cyclegan/sheet.png",
         recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
     ),
-    "experiments/typefaces/unpaired_typeface/figure.png": Recorded(
-        readme_says("Pictures: glyphs, then input and the four outputs for three of the sketches")
-        + " (likely: python -m experiments.typefaces.unpaired_typeface.run --out"
-        " outputs/tf_record --figure akronim monoton trainone cabinsketch; the picture shows"
-        " all six sketches)",
-        recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
-        unclear=True,
-    ),
     "experiments/typefaces/unpaired_typeface/threshold.png": Recorded(
         "OMP_NUM_THREADS=1 .venv/bin/python -m experiments.typefaces.unpaired_typeface.run"
         f" --font akronim={FONTS['akronim']} --threshold akronim"
