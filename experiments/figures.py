@@ -49,6 +49,26 @@ FIGURES: list[Figure] = [
             "experiments/quality/learning_curve/results.md",
         ),
     ),
+    *(
+        Figure(
+            f"learning-curves-{split}",
+            (
+                "-m",
+                "experiments.quality.learning_curve.run",
+                "--replot",
+                "--results",
+                f"experiments/quality/learning_curve/heldout_{split}.json",
+            ),
+            (
+                *(f"experiments/quality/learning_curve/heldout_{split}_{s}.png" for s in styles),
+                f"experiments/quality/learning_curve/heldout_{split}.md",
+            ),
+        )
+        for split, styles in (
+            ("validation", ("double", "hatched", "rope", "ticks")),
+            ("test", ("double", "hatched")),
+        )
+    ),
     Figure(
         "heldout-styles",
         ("-m", "experiments.heldout.styles_figure"),

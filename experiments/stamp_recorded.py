@@ -141,15 +141,6 @@ def _compare_entries() -> dict[str, Recorded]:
 
 RECORDED: dict[str, Recorded] = {
     # demo
-    "experiments/demo/demo/demo_double.png": Recorded(
-        readme_says(
-            "`demo_double.png` (input | BFS | raster | ground truth) is the figure of the"
-            " top-level README."
-        )
-        + " (pictures of `make demo`: .venv/bin/python -m experiments.demo.demo.run)",
-        recorded("d76f8620bb250d342edbeec04de389e8e9d28f29"),
-        unclear=True,
-    ),
     "experiments/demo/image_analogies_demo/image_analogies_demo.png": Recorded(
         ".venv/bin/python -m experiments.demo.image_analogies_demo.run",
         recorded("50edf185a82bcd58880377b1a0c1e538b3cafdc5"),

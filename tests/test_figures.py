@@ -165,3 +165,10 @@ def test_readme_captions_name_the_commit_their_figures_carry():
         stamp = stamp_of(ROOT / path)
         assert stamp["sketchpatch:commit"].startswith(commit), (path, stamp)
         assert stamp["sketchpatch:command"] == command
+
+
+def test_every_figure_names_the_command_that_made_it(capsys):
+    from experiments.stamp_recorded import UNCLEAR, main
+
+    assert UNCLEAR == []  # no stamp only quotes a README
+    assert main(["--check"]) == 0, capsys.readouterr().out

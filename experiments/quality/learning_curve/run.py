@@ -320,7 +320,9 @@ def plot(style: str, rows: list[dict], path: Path, machine: str) -> None:
                 ax.set_ylim(bottom=0)
     handles, labels = fig.axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=4, frameon=False)
-    fig.suptitle(f"{style}: ST quality vs training budget\n({machine})", fontsize=13)
+    splits = sorted({r.get("split", "samples") for r in rows})
+    where = "" if splits == ["samples"] else f", held-out {' + '.join(splits)} split"
+    fig.suptitle(f"{style}: ST quality vs training budget{where}\n({machine})", fontsize=13)
     fig.savefig(path, dpi=80)
     plt.close(fig)
 
