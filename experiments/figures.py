@@ -49,25 +49,37 @@ FIGURES: list[Figure] = [
             "experiments/quality/learning_curve/results.md",
         ),
     ),
-    *(
-        Figure(
-            f"learning-curves-{split}",
-            (
-                "-m",
-                "experiments.quality.learning_curve.run",
-                "--replot",
-                "--results",
-                f"experiments/quality/learning_curve/heldout_{split}.json",
-            ),
-            (
-                *(f"experiments/quality/learning_curve/heldout_{split}_{s}.png" for s in styles),
-                f"experiments/quality/learning_curve/heldout_{split}.md",
-            ),
-        )
-        for split, styles in (
-            ("validation", ("double", "hatched", "rope", "ticks")),
-            ("test", ("double", "hatched")),
-        )
+    Figure(
+        "learning-curves-validation",
+        (
+            "-m",
+            "experiments.quality.learning_curve.run",
+            "--replot",
+            "--results",
+            "experiments/quality/learning_curve/heldout_validation.json",
+        ),
+        (
+            "experiments/quality/learning_curve/heldout_validation_double.png",
+            "experiments/quality/learning_curve/heldout_validation_hatched.png",
+            "experiments/quality/learning_curve/heldout_validation_rope.png",
+            "experiments/quality/learning_curve/heldout_validation_ticks.png",
+            "experiments/quality/learning_curve/heldout_validation.md",
+        ),
+    ),
+    Figure(
+        "learning-curves-test",
+        (
+            "-m",
+            "experiments.quality.learning_curve.run",
+            "--replot",
+            "--results",
+            "experiments/quality/learning_curve/heldout_test.json",
+        ),
+        (
+            "experiments/quality/learning_curve/heldout_test_double.png",
+            "experiments/quality/learning_curve/heldout_test_hatched.png",
+            "experiments/quality/learning_curve/heldout_test.md",
+        ),
     ),
     Figure(
         "heldout-styles",
