@@ -122,3 +122,40 @@ def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
     for _ in range(4):
         untouched.on_train_batch_end(trainer, module)
     assert untouched.fitted is None
+
+
+def test_schedule_to_time_budget_refits_while_the_rate_is_constant(monkeypatch):
+    opt = _optimizer()
+    scheduler = linear_decay_scheduler(opt, 1500, 500)
+    timer = Timer(duration={"seconds": 100})
+    monkeypatch.setattr(timer, "time_remaining", lambda stage="train": 100.0)
+    trainer = SimpleNamespace(
+        callbacks=[timer],
+        lr_scheduler_configs=[SimpleNamespace(scheduler=scheduler)],
+        strategy=SimpleNamespace(broadcast=lambda obj, src=0: obj),
+    )
+    module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
+                                                   "unit": "step"}})  # fmt: skip
+    # read at batch 2 (warm-up over), 4 (2 s a batch), 14 (1 s a batch), 24
+    clock = iter([0.0, 4.0, 14.0, 24.0])
+    monkeypatch.setattr("sketchpatch.training.callbacks.time.perf_counter", lambda: next(clock))
+    callback = ScheduleToTimeBudget(probe=4, warmup=2, refit=10)
+
+    def batch() -> None:
+        opt.step()
+        scheduler.step()
+        callback.on_train_batch_end(trainer, module)
+
+    for _ in range(4):
+        batch()
+    assert callback.fitted == (38, 13)  # 4 + 47 batches fit at 2 s a batch
+    for _ in range(10):
+        batch()
+    assert callback.fitted == (81, 28)  # the faster pace: 14 + 95 fit
+    for _ in range(70):  # into the decay (batch 84 > 81) before the next look
+        scheduler.step()
+    for _ in range(10):
+        batch()
+    assert callback.fitted == (81, 28)  # the decay has begun: left as it was
+    with pytest.raises(ValueError, match="refit"):
+        ScheduleToTimeBudget(refit=0)

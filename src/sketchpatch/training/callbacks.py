@@ -101,17 +101,26 @@ class ScheduleToTimeBudget(Callback):
     After ``probe`` batches (the first ``warmup`` of them not timed) the pace of training
     tells how many batches the time left allows; when those are fewer than the schedule's
     ``n_constant + n_decay``, both are scaled by the same share (:func:`fit_to_time`) so the
-    decay still runs and ends before the budget, and one INFO line says so. Nothing changes
-    without ``max_time``, for a schedule in epochs, or when the schedule fits. A resumed run
-    probes again and fits its own config's schedule to the time it has left.
+    decay still runs and ends before the budget, and one INFO line says so. Every
+    ``refit`` batches after that the pace of the batches since the last look is measured
+    again and the config's schedule fitted anew, as long as the decay has not started (the
+    first batches are slower than the rest, so the first fit undercounts; a refit never
+    moves the learning rate of a batch already run). Nothing changes without ``max_time``,
+    for a schedule in epochs, or when the schedule fits. A resumed run probes again and fits
+    its own config's schedule to the time it has left.
     """
 
-    def __init__(self, probe: int = 40, warmup: int = 10, margin: float = 0.95) -> None:
+    def __init__(
+        self, probe: int = 40, warmup: int = 10, margin: float = 0.95, refit: int = 200
+    ) -> None:
         if not 0 < warmup < probe:
             raise ValueError(f"need 0 < warmup < probe, got warmup={warmup} probe={probe}")
-        self.probe, self.warmup, self.margin = probe, warmup, margin
+        if refit < 1:
+            raise ValueError(f"need refit >= 1, got {refit}")
+        self.probe, self.warmup, self.margin, self.refit = probe, warmup, margin, refit
         self._seen = 0
         self._since: float | None = None
+        self._since_batch = 0
         self.fitted: tuple[int, int] | None = None  # the schedule set, when one was
 
     def on_train_batch_end(
@@ -119,10 +128,15 @@ class ScheduleToTimeBudget(Callback):
     ) -> None:
         self._seen += 1
         if self._seen == self.warmup:
-            self._since = time.perf_counter()
-        if self._seen != self.probe or self._since is None:
+            self._since, self._since_batch = time.perf_counter(), self._seen
+        looks = self._seen == self.probe or (
+            self._seen > self.probe and (self._seen - self.probe) % self.refit == 0
+        )
+        if not looks or self._since is None:
             return
-        pace = (time.perf_counter() - self._since) / (self.probe - self.warmup)
+        now = time.perf_counter()
+        pace = (now - self._since) / (self._seen - self._since_batch)
+        self._since, self._since_batch = now, self._seen
         schedule = pl_module.hparams.get("schedule") or {}
         timer = next((c for c in trainer.callbacks if isinstance(c, Timer)), None)
         left = timer.time_remaining("train") if timer is not None else None
@@ -133,10 +147,16 @@ class ScheduleToTimeBudget(Callback):
             return
         n_constant, n_decay = int(schedule["n_constant"]), int(schedule["n_decay"])
         done = schedulers[0].last_epoch
+        if self.fitted is not None and done >= self.fitted[0]:
+            return  # the decay has begun: its rate stays as it was set
         fitted = fit_to_time(n_constant, n_decay, done, left, pace, self.margin)
         # every process of a multi-process run follows rank 0's pace: one learning rate
         fitted = trainer.strategy.broadcast(fitted, src=0)
         if fitted is None:
+            if self.fitted is None:
+                return
+            fitted = (n_constant, n_decay)  # the whole schedule fits after all
+        if fitted == self.fitted:
             return
         for scheduler in schedulers:
             set_schedule(scheduler, *fitted)
