@@ -53,17 +53,26 @@ def test_tiny_paper_table_writes_tables_and_reuses_checkpoints(tmp_path):
     assert again["full"]["loaded"] and again["full"]["checkpoint"] == records["full"]["checkpoint"]
 
 
-def test_learning_curves_plot_the_defect_measures_that_every_row_has(tmp_path):
-    from experiments.quality.learning_curve.run import (
-        DEFECT_METRICS,
-        METRICS,
-        curve_path,
-        plotted_metrics,
-    )
-
-    old = {"mean": {m: 0.5 for m in (*METRICS, "seam_excess")}}
-    new = {"mean": {m: 0.5 for m in (*METRICS, "seam_excess", *DEFECT_METRICS)}}
-    assert plotted_metrics([new]) == [*METRICS, "seam_excess", *DEFECT_METRICS]
-    assert plotted_metrics([old, new]) == [*METRICS, "seam_excess"]  # older rows lack them
-    assert curve_path(tmp_path / "results.json", "double").name == "curve_double.png"
-    assert curve_path(tmp_path / "heldout_test.json", "double").name == "heldout_test_double.png"
+@pytest.mark.slow
+def test_learning_curves_replot_a_held_out_record_with_its_defect_measures(tmp_path):
+    metrics = ("seam_visibility", "gt_ssim", "style_distance", "content_spurious",
+               "content_coverage", "seam_excess", "recall_2px", "knot_peak", "fragments",
+               "element_error", "joint_recall")  # fmt: skip
+    rows = [
+        {"style": "ticks", "size": "small", "variant": "", "batches": b, "cpu_s": 60.0 * b,
+         "split": "validation", "truth_seams": 1.0, "mean": {m: 0.5 + b / 10 for m in metrics}}
+        for b in (250, 500)
+    ]  # fmt: skip
+    results = tmp_path / "heldout_validation.json"
+    results.write_text(json.dumps({"machine": "test CPU", "rows": rows}))
+    proc = subprocess.run(
+        [sys.executable, "-m", "experiments.quality.learning_curve.run", "--replot",
+         "--results", str(results)],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "src")])},
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "heldout_validation_ticks.png").is_file()  # its own curve file
+    assert not (tmp_path / "curve_ticks.png").exists()
+    table = (tmp_path / "heldout_validation.md").read_text()
+    assert "| recall_2px | knot_peak | fragments | element_error | joint_recall |" in table

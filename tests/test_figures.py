@@ -149,16 +149,19 @@ def test_figures_list_names_every_step_and_its_outputs_exist():
 def test_readme_captions_name_the_commit_their_figures_carry():
     import re
 
-    from experiments.figures import caption_pages
-
     text = (ROOT / "README.md").read_text()
     captions = re.findall(r"\*Made at commit `([0-9a-f]{7})[^`]*` by `([^`]+)`\.\* "
                           r"<!-- figure-commit: (\S+) -->", text)  # fmt: skip
     images = re.findall(r"!\[[^\]]*\]\((experiments/[^)]+\.png)\)", text)
     assert images and sorted(c[2] for c in captions) == sorted(images)  # one under each
-    pages = caption_pages()
-    assert pages[0] == ROOT / "README.md" and len(pages) > 1  # the experiments' pages too
-    for page in pages[1:]:
+    listed = subprocess.run(
+        ["git", "ls-files", "*.md"], cwd=ROOT, capture_output=True, text=True, timeout=30
+    ).stdout.split()
+    pages = [
+        ROOT / n for n in listed if n != "README.md" and "figure-commit:" in (ROOT / n).read_text()
+    ]
+    assert pages  # the experiments' pages carry captions too
+    for page in pages:
         captions += re.findall(r"\*Made at commit `([0-9a-f]{7})[^`]*` by `([^`]+)`\.\* "
                                r"<!-- figure-commit: (\S+) -->", page.read_text())  # fmt: skip
     for commit, command, path in captions:
@@ -167,8 +170,9 @@ def test_readme_captions_name_the_commit_their_figures_carry():
         assert stamp["sketchpatch:command"] == command
 
 
-def test_every_figure_names_the_command_that_made_it(capsys):
-    from experiments.stamp_recorded import UNCLEAR, main
-
-    assert UNCLEAR == []  # no stamp only quotes a README
-    assert main(["--check"]) == 0, capsys.readouterr().out
+@pytest.mark.slow
+def test_every_figure_names_the_command_that_made_it():
+    # --check fails on a stamp that only quotes a README, a figure without a stamp, and a
+    # table entry whose file is gone
+    checked = run("-m", "experiments.stamp_recorded", "--check")
+    assert checked.returncode == 0, checked.stdout + checked.stderr
