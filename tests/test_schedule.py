@@ -91,7 +91,9 @@ def test_set_schedule_changes_the_decay_from_the_next_step():
     assert scheduler.state_dict()["lr_lambdas"] == [None]  # not saved: resumes use the config
 
 
-def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
+def _budget_run(monkeypatch) -> tuple:
+    """An optimiser with a 1500 + 500 batch schedule, and a stand-in trainer (100 s left of
+    its time budget) and module for :class:`ScheduleToTimeBudget`."""
     opt = _optimizer()
     scheduler = linear_decay_scheduler(opt, 1500, 500)
     timer = Timer(duration={"seconds": 100})
@@ -103,6 +105,11 @@ def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
     )
     module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
                                                    "unit": "step"}})  # fmt: skip
+    return opt, scheduler, trainer, module
+
+
+def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
+    opt, scheduler, trainer, module = _budget_run(monkeypatch)
     clock = iter(float(t) for t in range(0, 200, 2))  # read at batches 2 and 4: 1 s a batch
     monkeypatch.setattr("sketchpatch.training.callbacks.time.perf_counter", lambda: next(clock))
     callback = ScheduleToTimeBudget(probe=4, warmup=2)
@@ -125,17 +132,7 @@ def test_schedule_to_time_budget_fits_the_schedulers_of_a_run(monkeypatch):
 
 
 def test_schedule_to_time_budget_refits_while_the_rate_is_constant(monkeypatch):
-    opt = _optimizer()
-    scheduler = linear_decay_scheduler(opt, 1500, 500)
-    timer = Timer(duration={"seconds": 100})
-    monkeypatch.setattr(timer, "time_remaining", lambda stage="train": 100.0)
-    trainer = SimpleNamespace(
-        callbacks=[timer],
-        lr_scheduler_configs=[SimpleNamespace(scheduler=scheduler)],
-        strategy=SimpleNamespace(broadcast=lambda obj, src=0: obj),
-    )
-    module = SimpleNamespace(hparams={"schedule": {"n_constant": 1500, "n_decay": 500,
-                                                   "unit": "step"}})  # fmt: skip
+    opt, scheduler, trainer, module = _budget_run(monkeypatch)
     # read at batch 2 (warm-up over), 4 (2 s a batch), 14 (1 s a batch), 24
     clock = iter([0.0, 4.0, 14.0, 24.0])
     monkeypatch.setattr("sketchpatch.training.callbacks.time.perf_counter", lambda: next(clock))
