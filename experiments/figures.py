@@ -102,6 +102,22 @@ FIGURES: list[Figure] = [
         ("experiments/quality/pretrained/house_shipped_vs_truth.png",),
     ),
     Figure(
+        "knot-profiles",
+        (
+            "-m",
+            "experiments.quality.knots.run",
+            "--replot",
+            "double_1000",
+            "double_4000",
+            "hatched_4000",
+        ),
+        (
+            "experiments/quality/knots/profile_double_1000.png",
+            "experiments/quality/knots/profile_double_4000.png",
+            "experiments/quality/knots/profile_hatched_4000.png",
+        ),
+    ),
+    Figure(
         "knot-phases",
         ("-m", "experiments.quality.knots.phases_figure"),
         ("experiments/quality/knots/lines_double_shipped_phases.png",),

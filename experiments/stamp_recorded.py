@@ -157,26 +157,10 @@ RECORDED: dict[str, Recorded] = {
         f" --style double --tag 4000 --variants {KNOTS_4000}",
         recorded("146168620eca0ecf840ce86846248b79397865a5"),
     ),
-    "experiments/quality/knots/profile_double_4000.png": Recorded(
-        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch004000.ckpt"
-        f" --style double --tag 4000 --variants {KNOTS_4000}",
-        recorded("146168620eca0ecf840ce86846248b79397865a5"),
-    ),
     "experiments/quality/knots/detail_hatched_4000.png": Recorded(
         f"{KNOTS} --ckpt outputs/learning_curve/hatched/small/ckpts/batch004000.ckpt"
         f" --style hatched --tag 4000 --variants {KNOTS_4000}",
         recorded("146168620eca0ecf840ce86846248b79397865a5"),
-    ),
-    "experiments/quality/knots/profile_hatched_4000.png": Recorded(
-        f"{KNOTS} --ckpt outputs/learning_curve/hatched/small/ckpts/batch004000.ckpt"
-        f" --style hatched --tag 4000 --variants {KNOTS_4000}",
-        recorded("146168620eca0ecf840ce86846248b79397865a5"),
-    ),
-    "experiments/quality/knots/profile_double_1000.png": Recorded(
-        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch001000.ckpt"
-        " --style double --tag 1000 --variants reference overlap_24_strip_16"
-        " overlap_32_strip_16 overlap_32_strip_24 overlap_24_strip_12 mincut_overlap_24_strip_16",
-        recorded("e3bf16178cdc4f14c608440c13467930f59f184a"),
     ),
     # quality/paper_table
     **{

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from experiments.common import command_line, stamp_png
 from experiments.quality.learning_curve.run import lines_sketch
 
 from sketchpatch.data.procedural import apply_style, sample_sketches
@@ -97,13 +98,29 @@ def score(styled, sketch, truth, result, cut: int) -> dict:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--ckpt", required=True)
-    p.add_argument("--style", required=True)
+    p.add_argument("--ckpt")
+    p.add_argument("--style")
+    p.add_argument(
+        "--replot",
+        nargs="+",
+        metavar="STYLE_TAG",
+        help="only redraw profile_STYLE_TAG.png from the recorded results_STYLE_TAG.json",
+    )
     p.add_argument("--variants", nargs="+", default=list(VARIANTS))
     p.add_argument("--out", default=str(HERE))
     p.add_argument("--tag", default="")
     a = p.parse_args(argv)
     out = Path(a.out)
+    if a.replot:
+        command = command_line("experiments.quality.knots.run", argv)
+        for name in a.replot:
+            path = out / f"profile_{name}.png"
+            plot(json.loads((out / f"results_{name}.json").read_text()), path)
+            stamp_png(path, command)
+            print(path)
+        return
+    if not (a.ckpt and a.style):
+        p.error("--ckpt and --style are needed (or --replot)")
     out.mkdir(parents=True, exist_ok=True)
     generator, meta = load_generator(a.ckpt)
     translate = torch_translator(generator, autocast_dtype=torch.bfloat16, channels_last=True)
