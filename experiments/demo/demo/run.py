@@ -55,6 +55,7 @@ def demo_figure(out: Path, path: Path, command: str, cell: int = 280) -> Path:
     from PIL import Image
 
     from sketchpatch.data.io import read_ink
+    from sketchpatch.imaging.ink import to_paper
 
     rows = []
     for name in FIGURE_SKETCHES:
@@ -65,7 +66,7 @@ def demo_figure(out: Path, path: Path, command: str, cell: int = 280) -> Path:
     canvas = Image.new("L", (4 * (cell + 8), len(rows) * (cell + 8)), 128)
     for r, row in enumerate(rows):
         for c, ink in enumerate(row):
-            im = Image.fromarray((255 - ink.clip(0, 1) * 255).round().astype("uint8"))
+            im = Image.fromarray(to_paper(ink[None]))
             im.thumbnail((cell, cell), Image.Resampling.LANCZOS)
             canvas.paste(im, (c * (cell + 8), r * (cell + 8)))
     path.parent.mkdir(parents=True, exist_ok=True)

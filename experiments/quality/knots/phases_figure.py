@@ -17,6 +17,7 @@ from experiments.quality.learning_curve.run import lines_sketch
 from PIL import Image, ImageDraw
 
 from sketchpatch.data.procedural import apply_style
+from sketchpatch.imaging.ink import to_paper
 from sketchpatch.inference.stylizer import Stylizer
 
 OUT = Path(__file__).resolve().parent / "lines_double_shipped_phases.png"
@@ -26,8 +27,7 @@ ZOOM = 3
 
 def paper(ink: np.ndarray) -> Image.Image:
     """``(H, W)`` ink in [0, 1] -> an RGB black-on-white picture at :data:`ZOOM`."""
-    grey = (255 - np.rint(np.clip(ink, 0, 1) * 255)).astype(np.uint8)
-    im = Image.fromarray(grey).convert("RGB")
+    im = Image.fromarray(to_paper(ink[None])).convert("RGB")
     return im.resize((im.width * ZOOM, im.height * ZOOM), Image.NEAREST)
 
 

@@ -14,6 +14,7 @@ from experiments.common import stamp_png
 from PIL import Image
 
 from sketchpatch.data.heldout import load_heldout
+from sketchpatch.imaging.ink import to_paper
 from sketchpatch.inference.stylizer import Stylizer
 
 OUT = Path(__file__).resolve().parent / "umbrella_bfs_raster.png"
@@ -28,7 +29,7 @@ def main() -> None:
         settings = engine.settings(clean_paper=0, clean_detached=0, order=order)
         rows.append(engine.stylize_ink(ink, settings).styled[0][150:230])
     image = np.concatenate([rows[0], np.ones((4, rows[0].shape[1])), rows[1]])
-    paper = (255 - np.rint(np.clip(image, 0, 1) * 255)).astype(np.uint8)
+    paper = to_paper(image[None])
     big = Image.fromarray(paper).resize((paper.shape[1] * 2, paper.shape[0] * 2), Image.NEAREST)
     big.save(OUT)
     stamp_png(OUT, "python -m experiments.quality.lost_lines.order_figure")

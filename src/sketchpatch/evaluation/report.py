@@ -280,9 +280,10 @@ def load_run(
             raise InputError(f"{run_dir / MANIFEST}: item {stem!r} names no input")
         gt_path = _lookup(run_dir, stem, entry.get("truth"), truth, "truth")
         output, sketch = read_ink_as_is(out_path), _read_sketch(in_path)
-        scale = _stroke_scale(entry, where=f"{run_dir / MANIFEST}: item {stem!r}")
+        where = f"{run_dir / MANIFEST}: item {stem!r}"
+        scale = _stroke_scale(entry, where)
         # an output left at the stroke scale (stroke.output=training) is read as it is
-        kept = _stroke_scale(entry, f"{run_dir / MANIFEST}: item {stem!r}", "output_scale")
+        kept = _stroke_scale(entry, where, "output_scale")
         if scale != 1.0:
             sketch = resample(sketch, scale)
             output = output if kept == scale else resample(output, scale / kept)
@@ -298,7 +299,6 @@ def load_run(
             else:
                 others["truth"] = (gt, align_offset(output, gt))
         placed = _common_canvas(output, others)
-        where = f"{run_dir / MANIFEST}: item {stem!r}"
         canvas = placed["output"][0].shape[1:]
         grid = _grid(entry.get("grid"), where, canvas, tuple(placed["output"][1]))
         items.append(
