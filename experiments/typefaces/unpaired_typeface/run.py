@@ -128,7 +128,9 @@ def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, floa
     # the truth-free defect measures at the training scale and at the sketch's own
     train_width = estimate_stroke_width(plain)
     metrics.update(score_truth_free(out, plain, train_width))
-    own = score_truth_free(result.styled, sketch, estimate_stroke_width(sketch))
+    # the sketch's width as stroke.adjust measured it (the same estimate, not made again)
+    own_width = result.widths.get("sketch") or estimate_stroke_width(sketch)
+    own = score_truth_free(result.styled, sketch, own_width)
     metrics.update({f"{k}_own": v for k, v in own.items()})
     metrics["stroke_scale"] = scale
     metrics["stroke_iterations"] = result.stroke_iterations
