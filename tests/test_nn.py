@@ -31,3 +31,53 @@ def test_gaussian_blur_normalised_and_smoothing():
     x[..., 16, 16] = 1
     y = blur(x)
     assert y.shape == x.shape and y.max() < 0.05 and abs(y.sum().item() - 1) < 1e-4
+
+
+def test_paper_snap_gives_exact_paper_and_passes_gradient_through():
+    from sketchpatch.nn.generators import PaperSnap
+
+    head = PaperSnap(0.1)
+    # network range: ink 0.05 (faint), 0.1 (the level), 0.55, 1.0
+    y = torch.tensor([-0.9, -0.8, 0.1, 1.0], requires_grad=True)
+    out = head.eval()(y)
+    assert out[0].item() == -1.0 and out[1].item() == -1.0  # faint ink -> exact paper
+    assert abs(out[2].item() - 0.0) < 1e-6 and abs(out[3].item() - 1.0) < 1e-6
+    head.train()(y).sum().backward()
+    assert torch.equal(y.grad, torch.ones(4))  # straight through, even below the level
+    assert torch.allclose(head.train()(y), out)  # the same values in training
+
+
+def test_reach_gate_clears_ink_far_from_the_input_only():
+    from sketchpatch.nn.generators import reach_gate
+
+    x = -torch.ones(1, 1, 32, 32)
+    x[..., 10, 10] = 1.0  # one input ink pixel
+    y = torch.ones(1, 1, 32, 32)  # the network inks everything
+    out = reach_gate(x, y, 3)
+    ink = out[0, 0] > 0
+    assert ink[7:14, 7:14].all() and ink.sum() == 49  # the 7 x 7 square around it stays
+    assert (out[0, 0][~ink] == -1).all()
+
+
+def test_generator_reach_and_snap_keep_paper_where_the_input_is_empty():
+    g = ResnetGenerator(1, 1, ngf=4, n_blocks=1, paper_snap=0.1, reach=4).eval()
+    x = -torch.ones(1, 1, 32, 32)
+    x[..., 4:8, 4:8] = 1.0
+    y = g(x)
+    assert (y[..., 16:, 16:] == -1).all() and y.abs().max() <= 1
+
+
+def test_style_reach_measures_how_far_the_style_inks():
+    import numpy as np
+
+    from sketchpatch.stages.reach import style_reach
+
+    plain = np.zeros((64, 64), np.uint8)
+    plain[:, 30:33] = 255  # a vertical stroke
+    styled = np.zeros_like(plain)
+    styled[:, 26:37] = 255  # ink up to 4 px beside it
+    pair = np.stack([styled, plain])[:, None]
+    assert style_reach(np.stack([pair] * 3)) == 6  # 4 px + the 2 px margin
+    wide = np.zeros_like(plain)
+    wide[:, 5:60] = 255  # ink 25 px away: beyond a quarter of the patch
+    assert style_reach(np.stack([np.stack([wide, plain])[:, None]])) == 0

@@ -6,6 +6,8 @@ generator:
   n_blocks: ${net.generator.n_blocks}
   norm: ${net.generator.norm}
   dropout: ${net.generator.dropout}
+  paper_snap: ${net.generator.paper_snap}
+  reach: ${net.generator.reach}
 discriminator:
   ndf: ${net.discriminator.ndf}
   n_layers: ${net.discriminator.n_layers}

@@ -18,12 +18,13 @@ from omegaconf import DictConfig
 from sketchpatch.app.cli import command, exit_on_user_error
 from sketchpatch.app.methods import st
 from sketchpatch.data.datamodule import PairedPatchDataModule
-from sketchpatch.data.mining import MiningConfig, pick_seed_patch
+from sketchpatch.data.mining import MiningConfig, load_patches, pick_seed_patch
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.models.schedule import schedule_warning
 from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
+from sketchpatch.stages.reach import style_reach
 from sketchpatch.training.trainer import (
     build_trainer,
     check_resume,
@@ -54,6 +55,9 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         if orientation is not None:  # measured on the pairs: hybrid flips follow it
             fit_augmentation_to_style(cfg, orientation=orientation)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
+    if str(cfg.net.generator.get("reach", 0)) == "auto":
+        cfg.net.generator.reach = style_reach(load_patches(pairs_path), seed=int(cfg.seed))
+        logger.info("style reach (paper beyond it): %d px", cfg.net.generator.reach)
 
     datamodule = PairedPatchDataModule(
         str(pairs_path),

@@ -5,8 +5,10 @@ under quilting variants that each switch one possible source off.
 
 Variants: ``reference`` (the shipped settings), ``strip_1px`` (hybrids keep 1 px of the
 finished neighbours instead of the overlap: no feedback of earlier outputs), ``no_margins``
-(empty patches that ornaments spilled into are not completed afterwards). Every output is
-raw (``clean_paper=0``, ``clean_detached=0``) and scored against the ground truth: fragments
+(empty patches that ornaments spilled into are not completed afterwards), and, to split
+what the clean-up buys, ``faint_cleared`` / ``detached_cleared`` / ``both_cleared`` (one or
+both halves of the shipped clean-up on). Every other output is raw (``clean_paper=0``,
+``clean_detached=0``) and scored against the ground truth: fragments
 (:func:`sketchpatch.evaluation.defects.fragments`), ink precision and recall at 2 px, the
 share of the paper farther than 3 px from the truth's ink that holds faint ink (> 0.1), and
 GT SSIM. Writes
@@ -30,12 +32,16 @@ from sketchpatch.data.procedural import STYLE_NAMES, apply_style
 from sketchpatch.evaluation.defects import fragments, ink_recall
 from sketchpatch.evaluation.metrics import ground_truth_similarity
 from sketchpatch.evaluation.tables import write_json
+from sketchpatch.quilting.cleanup import CLEAN_PAPER
 
 HERE = Path(__file__).resolve().parent
 VARIANTS = {
     "reference": {},
     "strip_1px": {"strip": 1},
     "no_margins": {"margins": False},
+    "faint_cleared": {"clean_paper": CLEAN_PAPER},
+    "detached_cleared": {"clean_detached": "auto"},
+    "both_cleared": {"clean_paper": CLEAN_PAPER, "clean_detached": "auto"},
 }
 
 
@@ -45,12 +51,15 @@ def faint_on_paper(output: np.ndarray, truth: np.ndarray, reach: float = 3.0) ->
     return float((output[0][far] > 0.1).mean())
 
 
-def measure(style: str, sketches: dict[str, np.ndarray]) -> dict[str, dict[str, float]]:
-    """Mean fragments, precision and faint paper ink of each variant for one style."""
+def measure(
+    style: str, sketches: dict[str, np.ndarray], variants: list[str]
+) -> dict[str, dict[str, float]]:
+    """Mean fragments, precision and faint paper ink of each of ``variants`` for one style."""
     model = Stylizer.from_pretrained(style)
     rows = {}
-    for variant, extra in VARIANTS.items():
-        settings = model.settings(clean_paper=0, clean_detached=0, **extra)
+    for variant in variants:
+        extra = VARIANTS[variant]
+        settings = model.settings(**{"clean_paper": 0, "clean_detached": 0, **extra})
         frag, prec, recall, faint, ssim = [], [], [], [], []
         for ink in sketches.values():
             truth = apply_style(ink, style, 6.0, 0)
@@ -77,10 +86,12 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--every", type=int, default=4, help="every N-th validation sketch")
     p.add_argument("--styles", nargs="+", default=list(STYLE_NAMES), choices=STYLE_NAMES)
+    p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    p.add_argument("--name", default="results", help="stem of the record files beside this")
     a = p.parse_args(argv)
     every = load_heldout("validation")
     sketches = {n: every[n] for n in sorted(every)[:: a.every]}
-    results = {style: measure(style, sketches) for style in a.styles}
+    results = {style: measure(style, sketches, a.variants) for style in a.styles}
     command = shlex.join(
         ["python", "-m", "experiments.quality.fragments.run", *(argv or sys.argv[1:])]
     )
@@ -92,7 +103,7 @@ def main(argv: list[str] | None = None) -> None:
             "sketches": list(sketches),
             "results": results,
         },
-        HERE / "results.json",
+        HERE / f"{a.name}.json",
     )
     lines = [
         "| style | variant | fragments per sketch | ink precision @ 2 px | ink recall @ 2 px "
@@ -106,7 +117,7 @@ def main(argv: list[str] | None = None) -> None:
                 f"{fmt(r['precision_2px'], 4)} | {fmt(r['recall_2px'], 4)} | "
                 f"{fmt(r['faint_paper'], 4)} | {fmt(r['gt_ssim'], 4)} |"
             )
-    (HERE / "results.md").write_text(
+    (HERE / f"{a.name}.md").write_text(
         f"Command: `{command}`; commit `{commit_line()}`; validation sketches: "
         f"{', '.join(sketches)}.\n\n" + "\n".join(lines) + "\n"
     )

@@ -148,9 +148,13 @@ def evaluate(
     out: Path,
     env: dict[str, str],
     split: str = "samples",
+    raw: bool = False,
 ) -> dict:
-    """Stylize the sketch set with ``ckpt`` (BFS) and score it; mean and per-item metrics."""
+    """Stylize the sketch set with ``ckpt`` (BFS; ``raw``: clean-up off) and score it; mean and
+    per-item metrics."""
     target = out / ckpt.stem if split == "samples" else out / split / ckpt.stem
+    target = target.with_name(target.name + "_raw") if raw else target
+    cleanup = ["clean_paper=0", "clean_detached=0"] if raw else []
     if not (target / "manifest.json").exists():
         run(
             [
@@ -162,6 +166,7 @@ def evaluate(
                 f"output={target}",
                 "order=bfs",
                 "progress=false",
+                *cleanup,
             ],
             env,
         )
@@ -353,6 +358,7 @@ def main(argv: list[str] | None = None) -> None:
         choices=("samples", *HELDOUT_SPLITS),
         help="score on the bundled samples + lines sheet, or on a held-out split",
     )
+    p.add_argument("--raw", action="store_true", help="score the output with clean-up off")
     p.add_argument(
         "--replot",
         action="store_true",
@@ -391,9 +397,11 @@ def main(argv: list[str] | None = None) -> None:
                     work / label,
                     env,
                     a.split,
+                    a.raw,
                 )
                 row = {"style": style, "size": size, "variant": a.variant, **rec, **scores}
                 row["split"] = a.split
+                row["raw"] = a.raw
                 row.update(precision=precision, overrides=a.overrides)
                 key = (style, size, a.variant, rec["batches"])
                 results["rows"] = [r for r in results["rows"] if row_key(r) != key] + [row]

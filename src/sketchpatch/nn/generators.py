@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from sketchpatch.nn.norms import init_weights, norm_layer
@@ -18,6 +19,44 @@ class ChannelsLastReflectionPad2d(nn.ReflectionPad2d):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return super().forward(x.contiguous(memory_format=torch.channels_last))
+
+
+class PaperSnap(nn.Module):
+    """Output head that lets the generator say "paper" exactly: ink below ``level`` becomes 0.
+
+    Takes and returns network-range ``(N, C, H, W)`` in [-1, 1] (ink = +1). In ink terms
+    ``ink' = max(ink - level, 0) / (1 - level)``: a tanh output never reaches exact paper, and
+    the faint grey it leaves on the paper (ink 0.01-0.1 on about 8 % of it) costs a flat
+    region's SSIM far more than its ink suggests. In training the value is the snapped one but
+    the gradient passes straight through (as if the head were the identity), so a pixel that
+    should turn to ink is never stuck below ``level`` with no gradient.
+    """
+
+    def __init__(self, level: float) -> None:
+        super().__init__()
+        if not 0.0 < level < 1.0:
+            raise ValueError(f"paper_snap level must lie in (0, 1), got {level}")
+        self.level = float(level)
+
+    def forward(self, y: torch.Tensor) -> torch.Tensor:
+        ink = (y + 1.0) * 0.5
+        snapped = torch.relu(ink - self.level) * (2.0 / (1.0 - self.level)) - 1.0
+        if self.training:
+            return y + (snapped - y).detach()
+        return snapped
+
+
+def reach_gate(x: torch.Tensor, y: torch.Tensor, reach: int) -> torch.Tensor:
+    """``y`` with paper wherever the input ``x`` has no ink within ``reach`` px.
+
+    Both ``(N, C, H, W)`` in network range [-1, 1] (ink = +1); "within" is the square
+    (Chebyshev) neighbourhood, a superset of the disc of radius ``reach``. A translation of a
+    sketch puts its decoration near the sketch's strokes; ink far from every input stroke is
+    what the style never draws (most of a raw output's stray fragments lie there).
+    """
+    ink = (x > 0).any(dim=1, keepdim=True).to(y.dtype)
+    near = F.max_pool2d(ink, 2 * reach + 1, stride=1, padding=reach)
+    return torch.where(near > 0, y, torch.full_like(y, -1.0))
 
 
 class ResnetBlock(nn.Module):
@@ -53,6 +92,9 @@ class ResnetGenerator(nn.Module):
     reflection padding, weights from N(0, 0.02).
 
     Input and output: ``(N, in_channels, H, W)`` in [-1, 1] (ink = +1), H and W multiples of 4.
+    ``paper_snap`` > 0 adds a :class:`PaperSnap` head after the tanh (0: the plain tanh);
+    ``reach`` > 0 outputs paper wherever the input has no ink within that many px
+    (:func:`reach_gate`; 0: off).
     """
 
     def __init__(
@@ -64,6 +106,8 @@ class ResnetGenerator(nn.Module):
         norm: str = "instance",
         dropout: float = 0.0,
         n_downsampling: int = 2,
+        paper_snap: float = 0.0,
+        reach: int = 0,
     ) -> None:
         super().__init__()
         norm_fn = norm_layer(norm)
@@ -97,8 +141,12 @@ class ResnetGenerator(nn.Module):
             nn.Conv2d(ngf, out_channels, 7),
             nn.Tanh(),
         ]
+        if paper_snap > 0:
+            layers.append(PaperSnap(paper_snap))
         self.model = nn.Sequential(*layers)
+        self.reach = int(reach)
         init_weights(self)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.model(x)
+        y = self.model(x)
+        return reach_gate(x, y, self.reach) if self.reach > 0 else y
