@@ -128,6 +128,11 @@ FIGURES: list[Figure] = [
         ("experiments/quality/lost_lines/umbrella_bfs_raster.png",),
     ),
     Figure(
+        "clean-raw-table",
+        ("-m", "experiments.quality.clean_raw.table"),
+        ("experiments/quality/clean_raw/results.md",),
+    ),
+    Figure(
         "heldout-tables",
         ("-m", "experiments.quality.heldout.summary"),
         ("experiments/quality/heldout/summary.md",),

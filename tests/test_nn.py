@@ -81,3 +81,16 @@ def test_style_reach_measures_how_far_the_style_inks():
     wide = np.zeros_like(plain)
     wide[:, 5:60] = 255  # ink 25 px away: beyond a quarter of the patch
     assert style_reach(np.stack([np.stack([wide, plain])[:, None]])) == 0
+
+
+def test_reach_and_snap_config_values_are_checked(tmp_path):
+    import pytest
+
+    from helpers import compose_cfg
+    from sketchpatch.app.config_check import ConfigError, check_config
+
+    for ok in ("net.generator.reach=auto", "net.generator.reach=9"):
+        check_config(compose_cfg("train", [ok], tmp_path / "o", tmp_path / "c"))
+    for bad in ("net.generator.reach=-1", "net.generator.reach=far", "net.generator.paper_snap=1"):
+        with pytest.raises(ConfigError, match=bad.split("=")[0]):
+            check_config(compose_cfg("train", [bad], tmp_path / "o", tmp_path / "c"))

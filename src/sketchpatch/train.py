@@ -55,9 +55,9 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         if orientation is not None:  # measured on the pairs: hybrid flips follow it
             fit_augmentation_to_style(cfg, orientation=orientation)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
-    if str(cfg.net.generator.get("reach", 0)) == "auto":
-        cfg.net.generator.reach = style_reach(load_patches(pairs_path), seed=int(cfg.seed))
-        logger.info("style reach (paper beyond it): %d px", cfg.net.generator.reach)
+    if str(cfg.model.generator.get("reach", 0)) == "auto":  # net.generator.reach=auto
+        cfg.model.generator.reach = style_reach(load_patches(pairs_path), seed=int(cfg.seed))
+        logger.info("style reach (paper beyond it): %d px", cfg.model.generator.reach)
 
     datamodule = PairedPatchDataModule(
         str(pairs_path),

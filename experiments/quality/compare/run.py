@@ -57,6 +57,9 @@ TITLES = {
     "gpdm": "GPDM",
     "nst": "Gatys NST",
 }
+# the training overrides of the ST variant with a clean raw output, chosen on the validation
+# split (experiments/quality/clean_raw): paper beyond the style's reach, sparse patches kept
+CLEAN_RAW = ("net.generator.reach=auto", "data.mining.ink_min=0.01")
 SHOWN = (
     "seam_visibility",
     "seam_peak",
@@ -213,7 +216,12 @@ def train_commands(a: argparse.Namespace, work: Path) -> dict[str, tuple[list[st
         "preview.enabled=false",
     ]
     out: dict[str, tuple[list[str], Path]] = {}
-    for name, extra in (("st", []), ("pix2pix", ["data.hybrid.rule=none"])):
+    variants = (
+        ("st", []),
+        ("pix2pix", ["data.hybrid.rule=none"]),
+        ("st_clean", list(CLEAN_RAW)),
+    )
+    for name, extra in variants:
         run_dir = work / "train" / name
         out[name] = (
             [*_py("sketchpatch.train"), *st_args, *extra, f"hydra.run.dir={run_dir}"],

@@ -10,6 +10,8 @@ methods:
 * ``st``: the shipped SketchPatch model of the style (``assets/checkpoints/<style>.ckpt``);
 * ``st_recipe``: SketchPatch trained here with exactly the baselines' recipe (same networks,
   batches and exemplar), so that ST and pix2pix differ only by the hybrids;
+* ``st_recipe_clean`` (asked for by name): the same with the generator's reach gate and the
+  sparse training patches kept (``compare.CLEAN_RAW``, chosen on the validation split);
 * ``pix2pix`` (the same network and recipe without hybrids, independent patches), ``pbcg``
   (patch CycleGAN), ``image_analogies``, ``gpdm`` (no training), ``fscg`` and ``nst`` (see
   :mod:`experiments.quality.compare.run`; listed as not run unless asked for).
@@ -44,9 +46,32 @@ from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.tables import write_json
 from sketchpatch.inference.sketch import detached_reach
 
-METHODS = ("st", "st_recipe", "pix2pix", "pbcg", "image_analogies", "gpdm", "fscg", "nst")
-TITLES = {**compare.TITLES, "st": "SketchPatch (shipped)", "st_recipe": "SketchPatch (recipe)"}
-DEFAULT_METHODS = ("st", "st_recipe", "pix2pix", "pbcg", "image_analogies", "gpdm")
+METHODS = (
+    "st",
+    "st_recipe",
+    "st_recipe_clean",
+    "pix2pix",
+    "pbcg",
+    "image_analogies",
+    "gpdm",
+    "fscg",
+    "nst",
+)
+TITLES = {
+    **compare.TITLES,
+    "st": "SketchPatch (shipped)",
+    "st_recipe": "SketchPatch (recipe)",
+    "st_recipe_clean": "SketchPatch (recipe, reach + sparse patches)",
+}
+DEFAULT_METHODS = (
+    "st",
+    "st_recipe",
+    "st_recipe_clean",
+    "pix2pix",
+    "pbcg",
+    "image_analogies",
+    "gpdm",
+)
 NOT_ASKED = "not run in this record (CPU budget; see the README)"
 GRID_EVERY = 5  # the grid shows every 5th sketch of the split (sorted names)
 
@@ -111,7 +136,13 @@ def checkpoints(
     shipped = ROOT / "src" / "sketchpatch" / "assets" / "checkpoints" / f"{a.style}.ckpt"
     ckpts: dict[str, Path | None] = {"st": Path(a.st_ckpt) if a.st_ckpt else shipped}
     ckpts.update(image_analogies=None, gpdm=None, nst=None)
-    trained = {"st_recipe": "st", "pix2pix": "pix2pix", "pbcg": "pbcg", "fscg": "fscg"}
+    trained = {
+        "st_recipe": "st",
+        "st_recipe_clean": "st_clean",
+        "pix2pix": "pix2pix",
+        "pbcg": "pbcg",
+        "fscg": "fscg",
+    }
     commands = compare.train_commands(recipe, work)
     for method, stage in trained.items():
         if method not in a.methods:
@@ -137,7 +168,7 @@ def stylize_all(
     unavailable = {m: NOT_ASKED for m in METHODS if m not in a.methods}
     for method in a.methods:
         out = work / "stylized" / method
-        as_method = "st" if method == "st_recipe" else method
+        as_method = "st" if method.startswith("st_recipe") else method
         ckpt = ckpts.get(method)
         args = compare.stylize_command(as_method, ckpt, recipe, sketches, out, exemplar)
         if a.reuse and (out / "manifest.json").exists():

@@ -80,15 +80,17 @@ def style_table(record: dict[str, Any], variant: str, extra: tuple[str, str] | N
 
 
 def wins(records: dict[str, dict[str, Any]], method: str = "st") -> list[str]:
-    """Per style and measure: is ``method`` (raw) the best raw method, and by how much."""
+    """Per style and measure: is ``method`` (raw) better than every other method's raw
+    output (the other SketchPatch variants left out), and by how much."""
     lines = [
-        "| style | measure | shipped ST | best other method | ST wins? |",
+        f"| style | measure | {TITLES[method]} | best other method | it wins? |",
         "|---|---|---:|---|---|",
     ]
     for style, record in records.items():
         for key, (label, higher) in MEASURES.items():
-            values = {m: _value(record, "raw", m, key) for m in METHODS}
-            mine = values.pop(method)
+            others = [m for m in METHODS if not m.startswith("st")]
+            values = {m: _value(record, "raw", m, key) for m in others}
+            mine = _value(record, "raw", method, key)
             best = best_of(values, higher)
             if mine is None or not best:
                 continue
@@ -103,7 +105,15 @@ def wins(records: dict[str, dict[str, Any]], method: str = "st") -> list[str]:
 
 
 README_MEASURES = ("gt_ssim", "recall_2px", "fragments", "knot_peak", "element_error")
-README_METHODS = ("st", "st_recipe", "pix2pix", "pbcg", "image_analogies", "gpdm")
+README_METHODS = (
+    "st",
+    "st_recipe",
+    "st_recipe_clean",
+    "pix2pix",
+    "pbcg",
+    "image_analogies",
+    "gpdm",
+)
 START, END = "<!-- heldout-table:start -->", "<!-- heldout-table:end -->"
 
 
@@ -180,6 +190,9 @@ def main(argv: list[str] | None = None) -> None:
             out += [""] + [f"- `{m}` not run: {why}" for m, why in missing.items()]
     out += ["", "## Where the shipped ST model wins and loses (raw output)", ""]
     out += wins(records)
+    if any("st_recipe_clean" in r.get("raw", {}) for r in records.values()):
+        out += ["", f"## Where {TITLES['st_recipe_clean']} wins and loses (raw output)", ""]
+        out += wins(records, "st_recipe_clean")
     out += [
         "",
         "Notes: `knot peak` is `evaluation.defects.periodic_error` (1 when errors ignore the "

@@ -64,6 +64,8 @@ TRAIN_RULES: dict[str, Rule] = {
     "trainer.precision": _choice(*TRAINER_PRECISIONS),
     "trainer.num_nodes": _int(1),
     "trainer.limit_train_batches": _float(0, nullable=True),
+    "net.generator.paper_snap": _float(0, 0.999),
+    "net.generator.reach": _int(0, choices=("auto",)),
     "model.optim.lr": _float(1e-12),
     "model.optim.beta1": _float(0, 1),
     "model.optim.beta2": _float(0, 1),
