@@ -128,6 +128,11 @@ FIGURES: list[Figure] = [
         ("experiments/quality/lost_lines/umbrella_bfs_raster.png",),
     ),
     Figure(
+        "clean-raw-figure",
+        ("-m", "experiments.quality.clean_raw.figure"),
+        ("experiments/quality/clean_raw/figure.png",),
+    ),
+    Figure(
         "clean-raw-table",
         ("-m", "experiments.quality.clean_raw.table"),
         ("experiments/quality/clean_raw/results.md",),

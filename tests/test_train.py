@@ -100,12 +100,25 @@ def test_loss_sets_without_discriminator_build_none(tmp_path, exemplar_files, lo
 @pytest.mark.slow
 @pytest.mark.parametrize("ema", [0.0, 0.9])
 def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files, ema):
-    common = [*_paired(exemplar_files), "loss=full", f"model.ema={ema}", *SMOKE]
+    from sketchpatch.data.mining import load_patches
+    from sketchpatch.stages.reach import style_reach
+
+    common = [
+        *_paired(exemplar_files),
+        "loss=full",
+        f"model.ema={ema}",
+        "net.generator.reach=auto",
+        *SMOKE,
+    ]
     first = compose_cfg(
         "train", [*common, "trainer.max_epochs=1"], tmp_path / "a", tmp_path / "cache"
     )
-    ckpt_a = torch.load(train(first)["checkpoint"], weights_only=True)
+    run_a = train(first)
+    ckpt_a = torch.load(run_a["checkpoint"], weights_only=True)
     assert ckpt_a["global_step"] == 6  # G and D steps: 2 per batch
+    # reach=auto is measured on the pairs and stored; the resumed run keeps it
+    reach = ckpt_a["hyper_parameters"]["generator"]["reach"]
+    assert reach == style_reach(load_patches(run_a["pairs"]), seed=int(first.seed))
     second = compose_cfg(
         "train",
         [
@@ -118,6 +131,7 @@ def test_resume_continues_step_count_and_schedule(tmp_path, exemplar_files, ema)
     )
     ckpt_b = torch.load(train(second)["checkpoint"], weights_only=True)
     assert ckpt_b["global_step"] == 12 and ckpt_b["epoch"] == ckpt_a["epoch"] + 1
+    assert ckpt_b["hyper_parameters"]["generator"]["reach"] == reach
     # schedule n_constant=1, n_decay=1 (per epoch): after two epochs lr factor reaches 0
     assert ckpt_b["lr_schedulers"][0]["last_epoch"] == 2
     has_raw = any(k.startswith("generator_raw.") for k in ckpt_b["state_dict"])

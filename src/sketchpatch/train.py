@@ -20,6 +20,7 @@ from sketchpatch.app.methods import st
 from sketchpatch.data.datamodule import PairedPatchDataModule
 from sketchpatch.data.mining import MiningConfig, load_patches, pick_seed_patch
 from sketchpatch.inference.run import preview_samples
+from sketchpatch.models.checkpoint import read_checkpoint
 from sketchpatch.models.schedule import schedule_warning
 from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
@@ -43,6 +44,10 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint": path of last.ckpt, "output_dir": run folder, "pairs": patch file,
         "stroke_width": plain-domain stroke width}``.
     """
+    if cfg.get("ckpt_path") and str(cfg.model.generator.get("reach", 0)) == "auto":
+        # a resumed run keeps the reach it was trained with (the gate has no weights)
+        trained = read_checkpoint(str(cfg.ckpt_path))["sketchpatch"].get("generator", {})
+        cfg.model.generator.reach = int(trained.get("reach", 0))
     ckpt_path = check_resume(cfg.get("ckpt_path"), "st", cfg.model)
     L.seed_everything(int(cfg.seed), workers=True)
     output_dir, exemplars = prepare_run(cfg)

@@ -58,8 +58,8 @@ TITLES = {
     "nst": "Gatys NST",
 }
 # the training overrides of the ST variant with a clean raw output, chosen on the validation
-# split (experiments/quality/clean_raw): paper beyond the style's reach, sparse patches kept
-CLEAN_RAW = ("net.generator.reach=auto", "data.mining.ink_min=0.01")
+# split (experiments/quality/clean_raw): paper beyond the style's reach
+CLEAN_RAW = ("net.generator.reach=auto",)
 SHOWN = (
     "seam_visibility",
     "seam_peak",

@@ -10,8 +10,8 @@ methods:
 * ``st``: the shipped SketchPatch model of the style (``assets/checkpoints/<style>.ckpt``);
 * ``st_recipe``: SketchPatch trained here with exactly the baselines' recipe (same networks,
   batches and exemplar), so that ST and pix2pix differ only by the hybrids;
-* ``st_recipe_clean`` (asked for by name): the same with the generator's reach gate and the
-  sparse training patches kept (``compare.CLEAN_RAW``, chosen on the validation split);
+* ``st_recipe_clean`` (asked for by name): the same with the generator's reach gate
+  (``compare.CLEAN_RAW``, chosen on the validation split);
 * ``pix2pix`` (the same network and recipe without hybrids, independent patches), ``pbcg``
   (patch CycleGAN), ``image_analogies``, ``gpdm`` (no training), ``fscg`` and ``nst`` (see
   :mod:`experiments.quality.compare.run`; listed as not run unless asked for).
@@ -61,7 +61,7 @@ TITLES = {
     **compare.TITLES,
     "st": "SketchPatch (shipped)",
     "st_recipe": "SketchPatch (recipe)",
-    "st_recipe_clean": "SketchPatch (recipe, reach + sparse patches)",
+    "st_recipe_clean": "SketchPatch (recipe + reach gate)",
 }
 DEFAULT_METHODS = (
     "st",
