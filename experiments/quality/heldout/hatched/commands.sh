@@ -1,5 +1,5 @@
-# stylize st
-OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/src/sketchpatch/assets/checkpoints/hatched.ckpt clean_paper=0 clean_detached=0 order=bfs
+# train st_recipe_clean
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.train style=hatched style.size=384 style.stroke_width=6.0 experiment=demo seed=0 data.mining.rotation_step=15.0 data.mining.stride=12 trainer.precision=32-true trainer.enable_progress_bar=false paths.cache_dir=/work/main/outputs/heldout/test/hatched/cache model.generator.ngf=16 model.generator.n_blocks=3 model.discriminator.ndf=16 model.schedule.unit=step model.schedule.n_constant=600 model.schedule.n_decay=200 data.batch_size=32 trainer.max_steps=1600 preview.enabled=false net.generator.reach=auto hydra.run.dir=/work/main/outputs/heldout/test/hatched/train/st_clean
 
-# stylize st_recipe
-OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st_recipe exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/hatched/train/st/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
+# stylize st_recipe_clean
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st_recipe_clean exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/hatched/train/st_clean/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
