@@ -10,7 +10,7 @@ methods:
 * ``st``: the shipped SketchPatch model of the style (``assets/checkpoints/<style>.ckpt``);
 * ``st_recipe``: SketchPatch trained here with exactly the baselines' recipe (same networks,
   batches and exemplar), so that ST and pix2pix differ only by the hybrids;
-* ``st_recipe_clean`` (asked for by name): the same with the generator's reach gate
+* ``st_recipe_clean``: the same with the generator's reach gate
   (``compare.CLEAN_RAW``, chosen on the validation split);
 * ``pix2pix`` (the same network and recipe without hybrids, independent patches), ``pbcg``
   (patch CycleGAN), ``image_analogies``, ``gpdm`` (no training), ``fscg`` and ``nst`` (see
@@ -63,15 +63,7 @@ TITLES = {
     "st_recipe": "SketchPatch (recipe)",
     "st_recipe_clean": "SketchPatch (recipe + reach gate)",
 }
-DEFAULT_METHODS = (
-    "st",
-    "st_recipe",
-    "st_recipe_clean",
-    "pix2pix",
-    "pbcg",
-    "image_analogies",
-    "gpdm",
-)
+DEFAULT_METHODS = tuple(m for m in METHODS if m not in ("fscg", "nst"))  # CPU budget
 NOT_ASKED = "not run in this record (CPU budget; see the README)"
 GRID_EVERY = 5  # the grid shows every 5th sketch of the split (sorted names)
 

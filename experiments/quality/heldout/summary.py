@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.common import ROOT, fmt
-from experiments.quality.heldout.run import METHODS, TITLES
+from experiments.quality.heldout.run import DEFAULT_METHODS, METHODS, TITLES
 
 # measure -> (label, True when higher is better)
 MEASURES: dict[str, tuple[str, bool]] = {
@@ -105,15 +105,7 @@ def wins(records: dict[str, dict[str, Any]], method: str = "st") -> list[str]:
 
 
 README_MEASURES = ("gt_ssim", "recall_2px", "fragments", "knot_peak", "element_error")
-README_METHODS = (
-    "st",
-    "st_recipe",
-    "st_recipe_clean",
-    "pix2pix",
-    "pbcg",
-    "image_analogies",
-    "gpdm",
-)
+README_METHODS = DEFAULT_METHODS
 START, END = "<!-- heldout-table:start -->", "<!-- heldout-table:end -->"
 
 
