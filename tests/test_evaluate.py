@@ -295,3 +295,14 @@ def test_items_quilted_at_another_scale_are_scored_where_their_patches_met(tmp_p
     (tmp_path / "manifest.json").write_text(json.dumps({"items": [{**entry, "stroke_scale": 0}]}))
     with pytest.raises(InputError, match="bad 'stroke_scale' 0"):
         load_run(tmp_path)
+
+
+def test_contact_sheet_of_ink_is_saved_with_one_grey_channel(tmp_path):
+    ink = np.zeros((1, 32, 32), np.float32)
+    ink[0, 8:24, 14:18] = 1.0
+    pixels = contact_sheet([[ink, None]], ["row"], tmp_path / "s.png", cell=32)
+    saved = Image.open(tmp_path / "s.png")
+    assert saved.mode == "L" and np.array_equal(np.asarray(saved), pixels[..., 0])
+    colour = np.stack([ink[0], ink[0] * 0, ink[0] * 0])  # a red stroke keeps its colour
+    contact_sheet([[colour]], ["row"], tmp_path / "c.png", cell=32)
+    assert Image.open(tmp_path / "c.png").mode == "RGB"

@@ -29,7 +29,8 @@ def contact_sheet(
     cell: int = 256,
     font_size: int = 14,
 ) -> np.ndarray:
-    """Lay images out in labelled rows, black on white, and save the sheet as PNG.
+    """Lay images out in labelled rows, black on white, and save the sheet as PNG (one grey
+    channel when every pixel is grey, as ink sheets are).
 
     Args:
         rows: per row, ink images ``(C, H, W)`` in [0, 1] (ink = 1), or None for an empty
@@ -67,5 +68,7 @@ def contact_sheet(
             sheet.paste(thumb, (x0 + (cell - thumb.width) // 2, y0 + (cell - thumb.height) // 2))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(path, format="PNG")
-    return np.asarray(sheet)
+    pixels = np.asarray(sheet)
+    grey = (pixels[..., :1] == pixels).all()  # black-on-white ink: one channel holds it all
+    (sheet.convert("L") if grey else sheet).save(path, format="PNG", optimize=True)
+    return pixels
