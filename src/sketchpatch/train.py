@@ -37,6 +37,12 @@ from sketchpatch.training.trainer import (
 logger = logging.getLogger(__name__)
 
 
+def _reach_is_auto(cfg: DictConfig) -> bool:
+    """Whether the generator's reach is still ``auto`` (``net.generator.reach=auto``), to be
+    measured on the training pairs."""
+    return str(cfg.model.generator.get("reach", 0)) == "auto"
+
+
 def train(cfg: DictConfig) -> dict[str, Any]:
     """Run the stages that ``cfg.style`` needs and train the ST network.
 
@@ -44,7 +50,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         ``{"checkpoint": path of last.ckpt, "output_dir": run folder, "pairs": patch file,
         "stroke_width": plain-domain stroke width}``.
     """
-    if cfg.get("ckpt_path") and str(cfg.model.generator.get("reach", 0)) == "auto":
+    if cfg.get("ckpt_path") and _reach_is_auto(cfg):
         # a resumed run keeps the reach it was trained with (the gate has no weights)
         trained = read_checkpoint(str(cfg.ckpt_path))["sketchpatch"].get("generator", {})
         cfg.model.generator.reach = int(trained.get("reach", 0))
@@ -60,7 +66,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         if orientation is not None:  # measured on the pairs: hybrid flips follow it
             fit_augmentation_to_style(cfg, orientation=orientation)
     logger.info("plain-domain stroke width: %.1f px", stroke_width)
-    if str(cfg.model.generator.get("reach", 0)) == "auto":  # net.generator.reach=auto
+    if _reach_is_auto(cfg):
         cfg.model.generator.reach = style_reach(load_patches(pairs_path), seed=int(cfg.seed))
         logger.info("style reach (paper beyond it): %d px", cfg.model.generator.reach)
 

@@ -46,16 +46,15 @@ RUNS = {
 def collect(root: Path = ROOT) -> None:
     """Copy the runs' raw outputs and truths of :data:`SKETCHES` beside this file."""
     for style, runs in RUNS.items():
-        truth = root / next(iter(runs.values())) / ".." / "validation" / "truth"
-        for variant, folder in {"truth": truth, **runs}.items():
-            src = truth if variant == "truth" else root / folder / "validation"
-            src = src if variant == "truth" else src / "batch002000_raw"
-            if not src.is_dir():
-                continue
-            dest = HERE / "outputs" / style / variant
-            dest.mkdir(parents=True, exist_ok=True)
-            for stem in SKETCHES:
-                shutil.copyfile(src / f"{stem}.png", dest / f"{stem}.png")
+        first = root / next(iter(runs.values()))
+        sources = {"truth": first.parent / "validation" / "truth"}
+        sources.update({v: root / f / "validation" / "batch002000_raw" for v, f in runs.items()})
+        for variant, src in sources.items():
+            if src.is_dir():
+                dest = HERE / "outputs" / style / variant
+                dest.mkdir(parents=True, exist_ok=True)
+                for stem in SKETCHES:
+                    shutil.copyfile(src / f"{stem}.png", dest / f"{stem}.png")
 
 
 def draw(command: str) -> Path:

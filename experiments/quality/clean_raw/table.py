@@ -44,8 +44,7 @@ def table(records: list[dict]) -> str:
     """The markdown table of ``records``, best per style and budget in bold."""
     head = "| style | variant | batches | CPU min | " + " | ".join(c[1] for c in COLUMNS) + " |"
     lines = [head, "|---|---|---:|---:|" + "---:|" * len(COLUMNS)]
-    key = lambda r: (r["style"], r["batches"], r.get("variant", ""))  # noqa: E731
-    for r in sorted(records, key=key):
+    for r in sorted(records, key=lambda r: (r["style"], r["batches"], r.get("variant", ""))):
         group = [o for o in records if (o["style"], o["batches"]) == (r["style"], r["batches"])]
         cells = []
         for name, _, higher in COLUMNS:
