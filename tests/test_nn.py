@@ -1,3 +1,4 @@
+import pytest
 import torch
 
 from sketchpatch.nn import GANLoss, GaussianBlur, NLayerDiscriminator, ResnetGenerator
@@ -57,6 +58,37 @@ def test_reach_gate_clears_ink_far_from_the_input_only():
     ink = out[0, 0] > 0
     assert ink[7:14, 7:14].all() and ink.sum() == 49  # the 7 x 7 square around it stays
     assert (out[0, 0][~ink] == -1).all()
+
+
+def test_running_max_is_a_centred_window_maximum_for_every_radius():
+    import torch.nn.functional as F
+
+    from sketchpatch.nn.generators import running_max
+
+    g = torch.Generator().manual_seed(0)
+    for radius in range(13):
+        x = (torch.rand(2, 2, 23, 30, generator=g) > 0.95) * torch.rand(2, 2, 23, 30, generator=g)
+        want = F.max_pool2d(x, 2 * radius + 1, stride=1, padding=radius)
+        got = running_max(running_max(x, radius, dim=2), radius, dim=3)
+        assert torch.equal(got, want), radius
+
+
+def test_reach_gated_generator_exports_to_onnx_with_the_same_output(tmp_path):
+    pytest.importorskip("onnxruntime")
+    import onnxruntime as ort
+
+    g = ResnetGenerator(1, 1, ngf=4, n_blocks=1, reach=5).eval()
+    x = -torch.ones(1, 1, 32, 32)
+    x[..., 16, 4:28] = 1.0
+    path = tmp_path / "g.onnx"
+    torch.onnx.export(
+        g, (x,), path, input_names=["x"], output_names=["y"], dynamo=False, opset_version=17
+    )
+    got = ort.InferenceSession(str(path)).run(None, {"x": x.numpy()})[0]
+    with torch.no_grad():
+        want = g(x).numpy()
+    assert (want[0, 0, :8] == -1).all()  # paper more than 5 px from the stroke
+    assert abs(got - want).max() < 1e-5
 
 
 def test_generator_reach_and_snap_keep_paper_where_the_input_is_empty():

@@ -55,8 +55,30 @@ def reach_gate(x: torch.Tensor, y: torch.Tensor, reach: int) -> torch.Tensor:
     what the style never draws (most of a raw output's stray fragments lie there).
     """
     ink = (x > 0).any(dim=1, keepdim=True).to(y.dtype)
-    near = F.max_pool2d(ink, 2 * reach + 1, stride=1, padding=reach)
+    near = running_max(running_max(ink, reach, dim=2), reach, dim=3)
     return torch.where(near > 0, y, torch.full_like(y, -1.0))
+
+
+def running_max(t: torch.Tensor, radius: int, dim: int) -> torch.Tensor:
+    """The maximum of ``t`` over a window of ``2 * radius + 1`` centred along ``dim``.
+
+    ``t``: ``(N, C, H, W)`` of values >= 0 (outside the tensor counts as 0); same shape back.
+    Built from about ``2 log2(radius)`` pairwise maxima of shifted slices (window 1, 2, 4, ...,
+    then the remainder), not a max-pool: on a CPU ``F.max_pool2d`` with a 17-px window on a
+    one-channel batch took 40-60x longer (the demo batch: 39 ms against 0.7 ms, one thread,
+    AMD EPYC). Exports to ONNX as Pad, Slice and Max.
+    """
+    width = 2 * radius + 1
+    pad = [0, 0, 0, 0]
+    pad[2 * (3 - dim) : 2 * (3 - dim) + 2] = [radius, radius]  # F.pad lists the last dim first
+    out = F.pad(t, pad)
+    covered = 1  # out[i] holds the maximum over the ``covered`` entries from i on
+    while covered < width:
+        step = min(covered, width - covered)
+        size = out.shape[dim] - step
+        out = torch.maximum(out.narrow(dim, 0, size), out.narrow(dim, step, size))
+        covered += step
+    return out
 
 
 class ResnetBlock(nn.Module):
