@@ -28,8 +28,15 @@ from experiments.common import ROOT, read_stamp, stamp_png
 from experiments.figures import FIGURES
 
 RECORDED_NOTE = "recorded; made by the run its README describes"
-# tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures
+# tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures,
+# and the copies of runs' outputs that ``make figures`` redraws from (``<folder>/outputs/``)
 NOT_FIGURES = ("src/", "tests/")
+COPIES = "/outputs/"
+
+
+def is_figure(path: str) -> bool:
+    """Whether a tracked PNG's repository path names a figure, not data or a run's copy."""
+    return not path.startswith(NOT_FIGURES) and COPIES not in path
 
 
 @dataclass(frozen=True)
@@ -140,16 +147,6 @@ def _compare_entries() -> dict[str, Recorded]:
 
 
 RECORDED: dict[str, Recorded] = {
-    # demo
-    "experiments/demo/image_analogies_demo/image_analogies_demo.png": Recorded(
-        ".venv/bin/python -m experiments.demo.image_analogies_demo.run",
-        recorded("50edf185a82bcd58880377b1a0c1e538b3cafdc5"),
-    ),
-    "experiments/demo/web/screenshot.png": Recorded(
-        "python -m experiments.demo.web.run --ckpt"
-        " outputs/learning_curve/double/small/ckpts/batch001000.ckpt --sample house --order bfs",
-        "72900157b31b4e8193500ffd6d71b7527242ea99 (its run.json names it)",
-    ),
     # quality/knots: the README's command with the checkpoint, tag and variants that each
     # results_<style>_<tag>.json records
     "experiments/quality/knots/detail_double_4000.png": Recorded(
@@ -201,7 +198,7 @@ RECORDED: dict[str, Recorded] = {
             "c69dcf48d08557952ee1350e1be824b99b65739d (with uncommitted changes; its README"
             " names it)",
         )
-        for name in ("figure", "pairs", "plain_grid", "styled_grid")
+        for name in ("figure", "pairs")
     },
     **{
         f"experiments/typefaces/unpaired_typeface/sheet_{name}.png": Recorded(
@@ -227,7 +224,7 @@ UNCLEAR = sorted(path for path, entry in RECORDED.items() if entry.unclear)
 
 
 def tracked_figures() -> list[str] | None:
-    """The figures git tracks: ``git ls-files '*.png'`` but for :data:`NOT_FIGURES`; None
+    """The figures git tracks: ``git ls-files "*.png"`` that :func:`is_figure` keeps; None
     without git or outside a checkout."""
     try:
         out = subprocess.run(
@@ -240,7 +237,7 @@ def tracked_figures() -> list[str] | None:
         )
     except (OSError, subprocess.SubprocessError):
         return None
-    return sorted(p for p in out.stdout.split() if not p.startswith(NOT_FIGURES))
+    return sorted(p for p in out.stdout.split() if is_figure(p))
 
 
 def rebuilt() -> set[str]:

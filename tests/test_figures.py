@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("sketchpatch:commit", "sketchpatch:command")
 # tracked PNGs that are data, not figures (experiments/stamp_recorded.py: NOT_FIGURES)
 NOT_FIGURES = ("src/", "tests/")
+COPIES = "/outputs/"  # the runs' output copies that figure steps redraw from
 
 pytestmark = pytest.mark.slow
 
@@ -40,7 +41,7 @@ def tracked_figures() -> list[str]:
         pytest.skip(f"git is unavailable here ({err}): the tracked figures are unknown")
     if out.returncode != 0:
         pytest.skip(f"not a git checkout ({out.stderr.strip()}): the tracked figures are unknown")
-    return [p for p in out.stdout.split() if not p.startswith(NOT_FIGURES)]
+    return [p for p in out.stdout.split() if not p.startswith(NOT_FIGURES) and COPIES not in p]
 
 
 def stamp_of(path: Path) -> dict[str, str]:

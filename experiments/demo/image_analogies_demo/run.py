@@ -4,7 +4,8 @@ beside this script.
 A is a 400 x 400 drawing of thick antialiased lines and circles, A' the same strokes rendered
 as a wide band with an outline and diagonal hatching inside, B a different 512 x 512 drawing.
 Run: ``python -m experiments.demo.image_analogies_demo.run`` (prints the wall time of the
-synthesis).
+synthesis; a ``make figures`` step: no training, about 10 CPU-s). The figure is
+stamped with the commit and the command.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments.common import command_line, stamp_png
 from PIL import Image
 from scipy.ndimage import distance_transform_edt
 from skimage.draw import bezier_curve, circle_perimeter, line
@@ -22,6 +24,7 @@ from sketchpatch.baselines.image_analogies import image_analogies
 from sketchpatch.imaging.ink import to_paper
 
 FIGURE = Path(__file__).resolve().parent / "image_analogies_demo.png"
+MODULE = "experiments.demo.image_analogies_demo.run"
 
 
 def centrelines(size: int, n_lines: int, n_circles: int, n_curves: int, seed: int) -> np.ndarray:
@@ -61,14 +64,15 @@ def render_pair(
     return plain[None].astype(np.float32), styled[None].astype(np.float32)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv``, synthesize B', write and stamp the four-tile figure."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--size-a", type=int, default=400)
     parser.add_argument("--size-b", type=int, default=512)
     parser.add_argument("--search", default="kdtree")
     parser.add_argument("--levels", type=int, default=3)
     parser.add_argument("--out", type=Path, default=FIGURE)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
 
     a, a_styled = render_pair(centrelines(args.size_a, 6, 4, 3, seed=1))
     b, _ = render_pair(centrelines(args.size_b, 7, 5, 4, seed=2))
@@ -94,6 +98,7 @@ def main() -> None:
         tiles.extend([tile, np.full((h, 8), 128, dtype=np.uint8)])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(np.concatenate(tiles[:-1], axis=1)).save(args.out)
+    stamp_png(args.out, command_line(MODULE, argv))
     print(f"wrote {args.out}")
 
 

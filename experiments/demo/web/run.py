@@ -7,6 +7,9 @@ the given checkpoint and saves the page.
 Usage::
 
     .venv/bin/python -m experiments.demo.web.run --ckpt PATH [--sample house] [--order bfs]
+
+The screenshot is stamped with the commit and the command (``make figures`` runs it with the
+shipped ``double`` model).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import threading
 import time
 from pathlib import Path
 
-from experiments.common import git_commit, machine_facts
+from experiments.common import command_line, git_commit, machine_facts, stamp_png
 
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
@@ -26,16 +29,17 @@ from sketchpatch.web.app import Demo, make_server
 from sketchpatch.web.headless import stylize_in_browser
 
 HERE = Path(__file__).resolve().parent
+MODULE = "experiments.demo.web.run"
 
 
-def main() -> None:
-    """Parse the arguments, run the page once, write the screenshot and ``run.json``."""
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv``, run the page once, write the stamped screenshot and ``run.json``."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--ckpt", required=True, type=Path, help="an ST checkpoint")
     parser.add_argument("--sample", default="house", choices=sorted(sample_sketches()))
     parser.add_argument("--order", default="bfs")
     parser.add_argument("--out", type=Path, default=HERE / "screenshot.png")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     commit, machine = git_commit(), machine_facts()  # before the screenshot changes the tree
     name = args.ckpt.stem
     server = make_server(Demo(checkpoints={name: args.ckpt}), port=0)
@@ -64,6 +68,7 @@ def main() -> None:
         "commit": commit,
         "machine": machine,
     }
+    stamp_png(args.out, command_line(MODULE, argv))
     (args.out.parent / "run.json").write_text(json.dumps(record, indent=2) + "\n")
     print(args.out)
 

@@ -23,6 +23,8 @@ after the same clean-up for every method, with :func:`sketchpatch.evaluation.met
 method's raw output at 1:1 scale on a fixed subset of the split) and ``commands.sh``.
 ``experiments.quality.heldout.summary`` turns the recorded ``metrics.json`` files into the
 headline tables.
+``experiments.quality.heldout.grid_figure --collect`` copies the grid's images beside it, from
+which ``make figures`` redraws it.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from experiments.common import ROOT, commit_line, machine_facts, stamp_png
 from experiments.quality.compare import run as compare
 from omegaconf import OmegaConf
@@ -183,19 +186,33 @@ def slim(scored: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def grid(loaded: dict[str, Any], methods: list[str], path: Path) -> Path:
-    """Input, truth and each method's output at 1:1 scale for every ``GRID_EVERY``-th sketch."""
+def grid_cells(loaded: dict[str, Any], methods: list[str]) -> dict[str, list[np.ndarray]]:
+    """Every ``GRID_EVERY``-th sketch of the loaded runs (sorted names) -> its input, truth
+    and each of ``methods``' raw outputs, the cells of its grid row."""
     first = next(iter(loaded.values()))
     stems = sorted(item.stem for item in first.items)[::GRID_EVERY]
     by_method = {m: {item.stem: item for item in run.items} for m, run in loaded.items()}
-    rows = []
+    cells = {}
     for stem in stems:
         ref = by_method[methods[0]][stem]
-        rows.append([ref.sketch, ref.truth, *[by_method[m][stem].output for m in methods]])
-    size = int(first.items[0].sketch.shape[-1])
+        cells[stem] = [ref.sketch, ref.truth, *[by_method[m][stem].output for m in methods]]
+    return cells
+
+
+def draw_grid(
+    cells: dict[str, list[np.ndarray]], methods: list[str], path: Path, size: int
+) -> Path:
+    """The grid of :func:`grid_cells` (one row per sketch, ``size`` px cells, 1:1) at
+    ``path``; its path."""
     columns = ["input", "ground truth", *[TITLES[m] for m in methods]]
-    contact_sheet(rows, stems, path, columns=columns, cell=size)
+    contact_sheet(list(cells.values()), list(cells), path, columns=columns, cell=size)
     return path
+
+
+def grid(loaded: dict[str, Any], methods: list[str], path: Path) -> Path:
+    """Input, truth and each method's output at 1:1 scale for every ``GRID_EVERY``-th sketch."""
+    size = int(next(iter(loaded.values())).items[0].sketch.shape[-1])
+    return draw_grid(grid_cells(loaded, methods), methods, path, size)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -13,6 +13,8 @@ Each checkpoint stylizes the 32 validation sketches (BFS, no clean-up: ``clean_p
 ``apply_style(sketch, style)`` with :func:`sketchpatch.evaluation.metrics.score_all`.
 Written to ``--record``: ``metrics.json`` (per sketch and mean per checkpoint), ``metrics.md``
 (the means, best of each row computed) and ``grid.png`` (every 8th sketch, 1:1).
+``experiments.quality.validation.grid_figure --collect`` re-makes the grid's images and keeps
+copies beside it, from which ``make figures`` redraws it.
 """
 
 from __future__ import annotations
@@ -36,15 +38,21 @@ from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
 from sketchpatch.evaluation.report import mean_metrics
 from sketchpatch.evaluation.tables import write_json
+from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.models.checkpoint import load_st_generator, read_checkpoint
 
 GRID_EVERY = 8
 
 
-def load_arm(spec: str) -> Stylizer:
+def load_arm(spec: str, backend: str = "eager") -> Stylizer:
     """The engine for ``PATH`` or ``PATH#WEIGHTS`` (the ``generator_WEIGHTS.`` state dict of
-    the checkpoint instead of ``generator.``), torch eager float32 on the CPU."""
+    the checkpoint instead of ``generator.``), torch eager float32 on the CPU; another
+    ``backend`` (``PATH`` only) as ``Stylizer.from_checkpoint`` loads it."""
     path, _, weights = spec.partition("#")
+    if backend != "eager":
+        if weights:
+            raise ValueError(f"{spec}: #{weights} needs the eager backend")
+        return Stylizer.from_checkpoint(path, backend=backend)
     generator, meta, seed = load_st_generator(path)
     if weights:
         prefix = f"generator_{weights}."
@@ -54,6 +62,16 @@ def load_arm(spec: str) -> Stylizer:
         )
     return Stylizer(generator, meta, seed, checkpoint=path, backend="eager", precision="32",
                     device="cpu")  # fmt: skip
+
+
+def raw_settings(model: Stylizer, settings_kw: dict[str, Any] | None = None) -> QuiltSettings:
+    """The model's settings without clean-up (``settings_kw``: other QuiltSettings)."""
+    return model.settings(clean_paper=0, clean_detached=0, **(settings_kw or {}))
+
+
+def truths_of(sketches: dict[str, np.ndarray], style: str) -> dict[str, np.ndarray]:
+    """The ground truth of each sketch: ``apply_style`` at the training width and seed."""
+    return {n: apply_style(ink, style, 6.0, 0) for n, ink in sketches.items()}
 
 
 def score_checkpoint(
@@ -66,7 +84,7 @@ def score_checkpoint(
     """Raw outputs of one checkpoint (``settings_kw``: other QuiltSettings), their scores per
     sketch, and the stylize seconds."""
     model = load_arm(ckpt)
-    settings = model.settings(clean_paper=0, clean_detached=0, **(settings_kw or {}))
+    settings = raw_settings(model, settings_kw)
     exemplar, _ = paired_exemplar(style, 384, 6.0, 0)
     outputs, scores, seconds = {}, {}, 0.0
     for name, ink in sketches.items():
@@ -99,24 +117,38 @@ def table(means: dict[str, dict[str, float]]) -> list[str]:
     return lines
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Score the checkpoints (see the module docstring)."""
+def draw_grid(rows: dict[str, list[np.ndarray]], arms: list[str], path: Path) -> Path:
+    """The grid at ``path``: per sketch (its row's label) the input, the truth and each arm's
+    raw output, 1:1 in 384 px cells; its path."""
+    columns = ["input", "truth", *arms]
+    contact_sheet(list(rows.values()), list(rows), path, columns=columns, cell=384)
+    return path
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The options (see the module docstring); ``settings``: the ``--setting`` values."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--style", required=True, choices=ALL_STYLE_NAMES)
     p.add_argument("--ckpt", action="append", required=True, help="NAME=PATH, repeatable")
     p.add_argument("--record", required=True)
     p.add_argument("--setting", action="append", default=[], help="NAME=VALUE (QuiltSettings)")
     a = p.parse_args(argv)
-    extra = {k: json.loads(v) for k, v in (item.split("=", 1) for item in a.setting)}
+    a.settings = {k: json.loads(v) for k, v in (item.split("=", 1) for item in a.setting)}
+    return a
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Score the checkpoints (see the module docstring)."""
+    a = parse_args(argv)
     arms = dict(item.split("=", 1) for item in a.ckpt)
     record = Path(a.record)
     record.mkdir(parents=True, exist_ok=True)
     sketches = load_heldout("validation")
-    truths = {n: apply_style(ink, a.style, 6.0, 0) for n, ink in sketches.items()}
+    truths = truths_of(sketches, a.style)
     results, means, outputs, seconds = {}, {}, {}, {}
     for name, path in arms.items():
         results[name], outputs[name], seconds[name] = score_checkpoint(
-            path, a.style, sketches, truths, extra
+            path, a.style, sketches, truths, a.settings
         )
         means[name] = mean_metrics(list(results[name].values()))
         print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)
@@ -137,9 +169,8 @@ def main(argv: list[str] | None = None) -> None:
     lines += [f"Commit `{about['git commit']}`.", ""] + table(means)
     (record / "metrics.md").write_text("\n".join(lines) + "\n")
     stems = sorted(sketches)[::GRID_EVERY]
-    rows = [[sketches[s], truths[s], *[outputs[n][s] for n in arms]] for s in stems]
-    contact_sheet(rows, stems, record / "grid.png", columns=["input", "truth", *arms], cell=384)
-    stamp_png(record / "grid.png", command)
+    rows = {s: [sketches[s], truths[s], *[outputs[n][s] for n in arms]] for s in stems}
+    stamp_png(draw_grid(rows, list(arms), record / "grid.png"), command)
     print("\n".join(table(means)))
 
 

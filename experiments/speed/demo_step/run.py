@@ -3,12 +3,13 @@ against this CPU's fp32 convolution peak, and where an eager step spends its tim
 
     .venv/bin/python -m experiments.speed.demo_step.run [--steps 8] [--rounds 2] [--no-compile]
 
-The demo's networks (``net=demo``: ngf 16 x 3 blocks, ndf 16, ``loss=full``), batch 32, on
-synthetic pairs (:func:`experiments.speed.bench_train.run.benchmark`: the real Lightning step,
-interleaved rounds, the lowest round median counts), in fp32 (what ``precision=auto`` trains
-in on a CPU without native bf16): NCHW, channels-last, and both compiled. Each row's GFLOP/s
-(FLOPs counted around the real step) and its fraction of the conv peak measured in the same
-run (``sketchpatch.runtime.perf.measure_peak("conv")``, all threads). Then one eager NCHW run under
+The demo's networks (``net=demo``: ngf 16 x 3 blocks with the reach gate at 8 px, ndf 16,
+``loss=full``), batch 32, on synthetic pairs (:func:`experiments.speed.bench_train.run.
+benchmark`: the real Lightning step, interleaved rounds, the lowest round median counts), in
+fp32 (what ``precision=auto`` trains in on a CPU without native bf16): NCHW, channels-last,
+and both compiled. Each row's GFLOP/s (FLOPs counted around the real step) and its fraction
+of the conv peak measured in the same run (``sketchpatch.runtime.perf.measure_peak("conv")``,
+all threads). Then one eager NCHW run under
 ``torch.profiler``: the operators by self CPU time. Writes ``results.json`` beside this file
 (``--out`` elsewhere) and prints Markdown tables; run it alone on the machine.
 """
@@ -32,7 +33,8 @@ HERE = Path(__file__).resolve().parent
 BATCH = 32  # conf/experiment/demo.yaml
 DEMO_MODEL = {
     **bench_train.PAPER_MODEL,
-    "generator": {"ngf": 16, "n_blocks": 3, "norm": "instance"},  # conf/net/demo.yaml
+    # conf/net/demo.yaml; reach: what net.generator.reach=auto measures on the demo's double
+    "generator": {"ngf": 16, "n_blocks": 3, "norm": "instance", "reach": 8},
     "discriminator": {"ndf": 16, "n_layers": 3, "norm": "instance"},
 }
 EAGER = (("32-true", False), ("32-true", True))

@@ -13,6 +13,10 @@
    (the same decoration applied to each sketch) with ``python -m sketchpatch.evaluate``.
 
 Every step is printed as a command line before it runs.
+
+``--grids`` (a ``make figures`` step) trains nothing: it renders the two glyph grids of step 1
+again and writes the README's copies beside this file (``styled_grid.png``,
+``plain_grid.png``: the run's grids shrunk to a third, Lanczos, as they were committed).
 """
 
 from __future__ import annotations
@@ -21,16 +25,22 @@ import argparse
 import shlex
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from experiments.common import command_line, stamp_png
+from PIL import Image
 
 from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketches
 from sketchpatch.data.typeface import glyph_grid, render_glyphs
 
 DEJAVU = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
+HERE = Path(__file__).resolve().parent
+MODULE = "experiments.typefaces.cyclegan_double.run"
+README_SCALE = 3  # the README's grids: the run's, shrunk by this factor
 
 
 def run(args: list[str]) -> None:
@@ -38,29 +48,63 @@ def run(args: list[str]) -> None:
     subprocess.run(args, check=True)
 
 
-def decorated_glyphs(style: str, stroke_width: float, out: Path) -> dict[str, np.ndarray]:
-    """Render, decorate and write the 36 glyphs; returns ``{char: (1, H, W) ink}``."""
+def glyphs(style: str, stroke_width: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """The 36 glyphs rendered (DejaVu Sans, else Aileron) and decorated with ``style``:
+    ``({char: (1, H, W) plain ink}, {char: styled ink})``."""
     font = DEJAVU if DEJAVU.exists() else None
-    glyphs = render_glyphs(font, canvas=320, cap_height=200)
+    plain = render_glyphs(font, canvas=320, cap_height=200)
     styled = {
         c: apply_style(g, style, stroke_width=stroke_width, seed=i)
-        for i, (c, g) in enumerate(glyphs.items())
+        for i, (c, g) in enumerate(plain.items())
     }
+    return plain, styled
+
+
+def decorated_glyphs(style: str, stroke_width: float, out: Path) -> dict[str, np.ndarray]:
+    """Render, decorate and write the 36 glyphs to ``out`` and their grids beside it
+    (``styled_grid.png``, ``plain_grid.png``); returns ``{char: (1, H, W) styled ink}``."""
+    plain, styled = glyphs(style, stroke_width)
     for c, ink in styled.items():
         write_ink(out / f"{c}.png", ink)
     write_ink(out.parent / "styled_grid.png", glyph_grid(styled))
-    write_ink(out.parent / "plain_grid.png", glyph_grid(glyphs))
+    write_ink(out.parent / "plain_grid.png", glyph_grid(plain))
     return styled
 
 
-def main() -> None:
+def readme_grids(style: str, stroke_width: float, command: str, folder: Path = HERE) -> list[Path]:
+    """The README's ``styled_grid.png`` and ``plain_grid.png`` in ``folder``: the grids that
+    :func:`decorated_glyphs` writes, shrunk by :data:`README_SCALE`, stamped with
+    ``command``; their paths. Without DejaVu Sans the glyphs would be another font: refused."""
+    if not DEJAVU.exists():
+        raise SystemExit(f"{DEJAVU} is missing: the grids would show Aileron instead")
+    paths = []
+    with tempfile.TemporaryDirectory() as tmp:
+        decorated_glyphs(style, stroke_width, Path(tmp) / "styled")
+        for name in ("styled_grid.png", "plain_grid.png"):
+            with Image.open(Path(tmp) / name) as im:
+                size = (im.width // README_SCALE, im.height // README_SCALE)
+                im.resize(size, Image.Resampling.LANCZOS).save(folder / name)
+            stamp_png(folder / name, command)
+            paths.append(folder / name)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``argv``; write the README's grids (``--grids``) or run the whole experiment."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--style", default="double", choices=STYLE_NAMES)
     parser.add_argument("--stroke-width", type=float, default=8.0)
     parser.add_argument("--out", default="outputs/cyclegan_double")
     parser.add_argument("--max-patches", type=int, default=30000)
     parser.add_argument("--overrides", nargs="*", default=[], help="extra training overrides")
-    args = parser.parse_args()
+    parser.add_argument(
+        "--grids", action="store_true", help="only the README's glyph grids (no training)"
+    )
+    args = parser.parse_args(argv)
+    if args.grids:
+        for path in readme_grids(args.style, args.stroke_width, command_line(MODULE, argv)):
+            print(path)
+        return
     out = Path(args.out).resolve()
     py = sys.executable
     start = time.perf_counter()

@@ -230,9 +230,16 @@ def load_sketches(split: str) -> dict[str, np.ndarray]:
 
 
 def figure(
-    out: Path, names: list[str], stems: list[str], cell: int = 220, split: str = "samples"
+    out: Path,
+    names: list[str],
+    stems: list[str],
+    cell: int = 220,
+    split: str = "samples",
+    path: Path | None = None,
 ) -> Path:
-    """``OUT/figure.png``: a row of glyph grids, then per sketch its input and each output."""
+    """A row of glyph grids (``OUT/NAME/glyphs.png``), then per sketch of ``stems`` its input
+    and each font's output (``OUT/NAME/STEM.png``), written to ``path`` (default
+    ``OUT/figure.png``); returns the path."""
     sketches = load_sketches(split)
     rows = [[read_ink(out / n / "glyphs.png") for n in names]]
     rows[0].insert(0, np.zeros((1, 8, 8), np.float32))
@@ -243,8 +250,9 @@ def figure(
             im = Image.fromarray(paper_rgb(ink))
             im.thumbnail((cell, cell), Image.Resampling.LANCZOS)
             canvas.paste(im, (c * (cell + 8), r * (cell + 8)))
-    canvas.save(out / "figure.png")
-    return out / "figure.png"
+    path = out / "figure.png" if path is None else path
+    canvas.save(path)
+    return path
 
 
 def markdown(results: dict[str, Any]) -> str:
