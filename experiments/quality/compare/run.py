@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from experiments.common import ROOT, commit_line, fmt
+from experiments.common import ROOT, command_line, commit_line, fmt, stamp_png
 from omegaconf import OmegaConf
 
 from sketchpatch.data.io import write_ink
@@ -47,6 +47,7 @@ from sketchpatch.evaluation.tables import write_json
 from sketchpatch.inference.sketch import detached_reach
 from sketchpatch.quilting.cleanup import CLEAN_PAPER, clean_paper, drop_detached
 
+MODULE = "experiments.quality.compare.run"
 METHODS = ("st", "pix2pix", "pbcg", "fscg", "image_analogies", "gpdm", "nst")
 TITLES = {
     "st": "SketchPatch (ST)",
@@ -523,7 +524,10 @@ def main(argv: list[str] | None = None) -> None:
     reach = detached_reach("auto", a.stroke_width) if a.cleanup == "all" else None
     scored = score(runs, ex_styled, truth, metrics_cfg, reach)
     grid = comparison_grid(scored["loaded"], [m for m in a.methods if m in runs], record)
-    detail_figure(work / "stylized", record, cleanup_reach=reach)
+    detail = detail_figure(work / "stylized", record, cleanup_reach=reach)
+    for figure in (grid, detail):
+        if figure is not None:  # the figures carry the commit and this command
+            stamp_png(figure, command_line(MODULE, argv))
     about = {
         "style": a.style,
         "sketches": ", ".join(p.stem for p in sorted(sketches.glob("*.png"))),

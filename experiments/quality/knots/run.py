@@ -39,6 +39,7 @@ from sketchpatch.inference.translator import torch_translator
 from sketchpatch.models.checkpoint import load_generator
 
 HERE = Path(__file__).resolve().parent
+MODULE = "experiments.quality.knots.run"
 VARIANTS: dict[str, dict] = {
     "reference": {},
     "keep_0": {"paste_keep": 0.0},
@@ -112,7 +113,7 @@ def main(argv: list[str] | None = None) -> None:
     a = p.parse_args(argv)
     out = Path(a.out)
     if a.replot:
-        command = command_line("experiments.quality.knots.run", argv)
+        command = command_line(MODULE, argv)
         for name in a.replot:
             path = out / f"profile_{name}.png"
             plot(json.loads((out / f"results_{name}.json").read_text()), path)
@@ -180,6 +181,8 @@ def main(argv: list[str] | None = None) -> None:
     (out / f"results_{a.style}{tag}.json").write_text(json.dumps(results, indent=1))
     plot(results, out / f"profile_{a.style}{tag}.png")
     detail(pictures, truths["lines"], out / f"detail_{a.style}{tag}.png")
+    for name in ("profile", "detail"):  # the figures carry the commit and this command
+        stamp_png(out / f"{name}_{a.style}{tag}.png", command_line(MODULE, argv))
 
 
 def plot(results: dict, path: Path) -> None:

@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from experiments.common import ROOT, fmt, git_commit
+from experiments.common import ROOT, command_line, fmt, git_commit, stamp_png
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
@@ -72,6 +72,7 @@ from sketchpatch.quilting.quilt import Translator
 from sketchpatch.runtime.config_utils import CONFIG_DIR
 from sketchpatch.train import train
 
+MODULE = "experiments.quality.paper_table.run"
 # Trainings per style: the loss set (conf/loss/) and the hybrid rule (conf/data/ hybrid.rule).
 TRAININGS: dict[str, dict[str, str]] = {
     "recon": {"loss": "recon", "hybrid": "reference"},
@@ -620,6 +621,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "timing": timing,
     }
     results["contact_sheets"] = write_contact_sheets(images, out, args.cell)
+    for name in results["contact_sheets"]:  # the sheets carry the commit and this command
+        stamp_png(out / name, command_line(MODULE, argv))
     results["seconds"] = time.perf_counter() - start
     (out / "results.json").write_text(json.dumps(finite_or_none(results), indent=2))
     (out / "results.md").write_text(markdown_tables(results))
