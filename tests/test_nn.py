@@ -126,3 +126,24 @@ def test_reach_and_snap_config_values_are_checked(tmp_path):
     for bad in ("net.generator.reach=-1", "net.generator.reach=far", "net.generator.paper_snap=1"):
         with pytest.raises(ConfigError, match=bad.split("=")[0]):
             check_config(compose_cfg("train", [bad], tmp_path / "o", tmp_path / "c"))
+
+
+def test_with_reach_gives_a_trained_checkpoint_the_gate_and_keeps_its_weights(tmp_path):
+    from sketchpatch.assets import CHECKPOINT_DIR
+    from sketchpatch.models.checkpoint import load_st_generator, with_reach
+
+    src = CHECKPOINT_DIR / "beads.ckpt"
+    plain, _, _ = load_st_generator(src)
+    gated, meta, _ = load_st_generator(with_reach(src, tmp_path / "gated.ckpt", 9))
+    assert gated.reach == 9 and meta["generator"]["reach"] == 9
+    weights = gated.state_dict()
+    for name, a in plain.state_dict().items():
+        assert torch.equal(a, weights[name]), name
+    x = -torch.ones(1, 1, 64, 64)
+    x[..., 30:36, 8:56] = 1.0  # one horizontal stroke
+    with torch.no_grad():
+        y_plain, y_gated = plain(x), gated(x)
+    assert torch.equal(y_gated[..., 21:45, :], y_plain[..., 21:45, :])  # within 9 px: same
+    assert (y_gated[..., :21, :] == -1).all() and (y_gated[..., 45:, :] == -1).all()
+    with pytest.raises(ValueError, match="reach"):
+        with_reach(src, tmp_path / "bad.ckpt", -1)

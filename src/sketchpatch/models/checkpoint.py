@@ -205,3 +205,21 @@ def write_inference_checkpoint(
     torch.save({"sketchpatch": meta, "state_dict": state}, tmp)
     tmp.replace(dst)
     return dst
+
+
+def with_reach(src: str | Path, dst: str | Path, reach: int) -> Path:
+    """Write the ST checkpoint ``src`` as a generator-only file ``dst`` (may be ``src``) whose
+    generator has the reach gate at ``reach`` px (0: none; ``nn.generators.reach_gate``); the
+    weights, the seed patch and the other metadata are unchanged: the gate has no weights, so
+    a model trained without it can be given one. Returns ``dst`` as a ``Path``."""
+    if reach < 0:
+        raise ValueError(f"reach must be >= 0 px, got {reach}")
+    ckpt = read_checkpoint(src)
+    meta = dict(ckpt["sketchpatch"])
+    if meta.get("kind") != "st":
+        raise CheckpointError(f"{src}: a {meta.get('kind')!r} checkpoint, not ST")
+    meta["generator"] = {**meta["generator"], "reach": int(reach)}
+    state = {k: v for k, v in ckpt["state_dict"].items() if k.startswith("generator.")}
+    if "seed_patch" in ckpt["state_dict"]:
+        state["seed_patch"] = ckpt["state_dict"]["seed_patch"]
+    return write_inference_checkpoint(meta, state, dst)
