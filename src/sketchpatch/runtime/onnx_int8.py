@@ -6,14 +6,16 @@ autocast on an AMX CPU, and a process that uses them still never imports torch
 (``experiments/speed/int8_onnx``). The file is the float32 export of
 :mod:`sketchpatch.runtime.onnx_backend` with static int8 quantization (ONNX Runtime's
 ``quantize_static``: the convolutions only, per-channel 7-bit weights in int8, uint8
-activations, MinMax ranges; the residual additions and normalizations stay float32): its
+activations, MinMax ranges; the residual additions, the normalizations and the one-channel
+output convolution stay float32, the last for about 1 % of the FLOPs: quantizing it cost the
+shipped ``hatched`` 0.012 of ground-truth SSIM on the house sketch, 0.0075 without): its
 activation ranges are calibrated on the hybrids the float32 model itself translates while
 stylizing a procedural stroke sheet drawn at the model's training stroke width, so no data
 set is needed and the same checkpoint always gives the same file. Measured on the shipped
-models (house and cat sketches): a whole stylization keeps its ground-truth SSIM within 0.003
-of float32's and its SSIM to the float32 output is 0.99 (double) to 0.92 (hatched: the hatching's
-phase drifts along the BFS order, as it would from any small change); bf16 autocast keeps
-0.987-0.9997. ``tests/test_onnx_int8.py`` holds the tolerance.
+models (house sketch): a whole stylization keeps its ground-truth SSIM within 0.003 (double)
+to 0.0075 (hatched) of float32's and its SSIM to the float32 output is 0.99 (double) to 0.94
+(hatched: the hatching's phase drifts along the BFS order, as it would from any small
+change); bf16 autocast keeps 0.987-0.9997. ``tests/test_onnx_int8.py`` holds the tolerance.
 
 Why 7-bit weights: x86 CPUs without int8 dot products (AVX2 and AVX-512 without VNNI) multiply
 uint8 activations by int8 weights with ``vpmaddubsw``, which adds each pair of adjacent
@@ -51,7 +53,11 @@ class QuantizeError(RuntimeError):
 
 
 def quantize_bytes(
-    model: Any, source: bytes, hybrids: np.ndarray, reduce_range: bool = True
+    model: Any,
+    source: bytes,
+    hybrids: np.ndarray,
+    reduce_range: bool = True,
+    float_output: bool = True,
 ) -> bytes:
     """The int8 model of a float32 export: ``source`` (the bytes of ``model``'s file),
     quantized with ranges calibrated on ``hybrids`` (``(N, C, p, p)`` float32 ink in [0, 1],
@@ -60,6 +66,7 @@ def quantize_bytes(
     metadata and ``sketchpatch.precision = int8``. ``reduce_range``: 7-bit weights
     (:data:`INT8_FORMAT`, right on every x86 CPU); False only to show what full-range
     weights do (such a file records no format and is never loaded as a cached int8 file).
+    ``float_output``: the last convolution (the image it writes) stays float32.
 
     Raises:
         QuantizeError: ``onnxruntime.quantization`` is missing or fails.
@@ -103,6 +110,7 @@ def quantize_bytes(
         try:
             # folds the float16 weight casts, so the quantizer sees plain weights
             quant_pre_process(str(plain), str(prepared), skip_symbolic_shape=True)
+            convs = [n.name for n in onnx.load(str(prepared)).graph.node if n.op_type == "Conv"]
             quantize_static(
                 str(prepared),
                 str(quantized),
@@ -114,6 +122,7 @@ def quantize_bytes(
                 reduce_range=reduce_range,  # 7-bit weights: see INT8_FORMAT
                 calibrate_method=CalibrationMethod.MinMax,
                 op_types_to_quantize=["Conv"],  # additions stay float32: the residual stream
+                nodes_to_exclude=convs[-1:] if float_output else [],
             )
         except Exception as err:  # noqa: BLE001 - the quantizer raises many kinds
             detail = str(err).splitlines()[0][:160] if str(err) else type(err).__name__
