@@ -20,7 +20,8 @@ Every output is scored raw (no clean-up: ST's paper and detached-ink clean-ups o
 after the same clean-up for every method, with :func:`sketchpatch.evaluation.metrics.score_all`
 (which includes :mod:`sketchpatch.evaluation.defects`). Written to ``--record/<style>/``:
 ``metrics.json`` (per sketch and mean, both variants), ``grid.png`` (input, truth and every
-method's raw output at 1:1 scale on a fixed subset of the split) and ``commands.sh``.
+method's raw output at 1:1 scale on a fixed subset of the split) and ``commands.sh`` (every
+run's commands, appended).
 ``experiments.quality.heldout.summary`` turns the recorded ``metrics.json`` files into the
 headline tables.
 ``experiments.quality.heldout.grid_figure --collect`` copies the grid's images beside it, from
@@ -178,6 +179,16 @@ def stylize_all(
     return runs, unavailable
 
 
+def append_commands(path: Path, command: str, commands: list[str]) -> None:
+    """Add this run's ``commands`` to the record's ``commands.sh`` under a header naming
+    ``command``, the commit and the date; earlier runs' commands stay above it (a ``--reuse``
+    run repeats only the stages it ran)."""
+    previous = path.read_text() if path.is_file() else ""
+    header = f"# {time.strftime('%Y-%m-%d')}, commit {commit_line()}: {command}"
+    body = "\n\n".join(commands) if commands else "# (every stage reused)"
+    path.write_text(previous + ("\n" if previous else "") + header + "\n" + body + "\n")
+
+
 def slim(scored: dict[str, Any]) -> dict[str, Any]:
     """Per method: the mean metrics and the metrics of each sketch."""
     return {
@@ -251,7 +262,7 @@ def main(argv: list[str] | None = None) -> None:
         "cleaned": slim(cleaned),
     }
     write_json(record_json, record / "metrics.json")
-    (record / "commands.sh").write_text("\n\n".join(run.commands) + "\n")
+    append_commands(record / "commands.sh", command, run.commands)
     stamp_png(figure, command)
     print(json.dumps({m: r["mean"].get("gt_ssim") for m, r in raw["methods"].items()}))
     print(f"record: {record}")
