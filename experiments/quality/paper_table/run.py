@@ -510,7 +510,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--n-blocks", type=int, default=3)
     p.add_argument("--ndf", type=int, default=16)
     p.add_argument("--batch", type=int, default=32)
-    p.add_argument("--precision", default="bf16-mixed", help="trainer.precision")
+    p.add_argument(
+        "--precision", default="auto", help="trainer.precision (auto: bf16 where native)"
+    )
     p.add_argument("--threads", type=int, default=1, help="torch threads (1 on a busy CPU)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timing-repeats", type=int, default=1)
