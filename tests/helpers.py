@@ -14,6 +14,10 @@ from PIL import Image
 from sketchpatch.app.configs import register_configs
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
+# the nodes conf/stylize.yaml's defaults name (stylize_defaults, ...) live in Hydra's
+# ConfigStore: stored on import, so a test that composes with CONF directly finds them
+# whichever test ran before it (idempotent)
+register_configs()
 # the smallest networks the training modules build: untrained checkpoints for plumbing tests
 TINY = {
     "generator": {"ngf": 4, "n_blocks": 1},
