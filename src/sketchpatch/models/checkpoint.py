@@ -157,6 +157,22 @@ def load_st_generator(path: str | Path) -> tuple[ResnetGenerator, dict[str, Any]
     return generator.eval(), meta, seed.float().div(255).cpu().numpy()
 
 
+def _generator_only(src: str | Path) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
+    """``(metadata, state)`` of the ST checkpoint ``src`` with only what stylization needs:
+    the ``generator.*`` weights and the ``seed_patch`` (copies). Raises CheckpointError for
+    another kind of checkpoint."""
+    ckpt = read_checkpoint(src)
+    meta = dict(ckpt["sketchpatch"])
+    if meta.get("kind") != "st":
+        raise CheckpointError(f"{src}: a {meta.get('kind')!r} checkpoint, not ST")
+    state = {
+        k: v.detach().clone().contiguous()
+        for k, v in ckpt["state_dict"].items()
+        if k.startswith("generator.") or k == "seed_patch"
+    }
+    return meta, state
+
+
 def export_inference_checkpoint(
     src: str | Path, dst: str | Path, half: bool = False
 ) -> dict[str, Any]:
@@ -176,17 +192,10 @@ def export_inference_checkpoint(
     Returns:
         ``{"path", "bytes", "parameters"}`` of the written file.
     """
-    ckpt = read_checkpoint(src)
-    if ckpt["sketchpatch"].get("kind") != "st":
-        raise CheckpointError(f"{src}: a {ckpt['sketchpatch'].get('kind')!r} checkpoint, not ST")
-    state = {
-        k: v.detach().clone().contiguous()
-        for k, v in ckpt["state_dict"].items()
-        if k.startswith("generator.") or k == "seed_patch"
-    }
+    meta, state = _generator_only(src)
     if half:
         state = {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
-    dst = write_inference_checkpoint(dict(ckpt["sketchpatch"]), state, dst)
+    dst = write_inference_checkpoint(meta, state, dst)
     n = sum(v.numel() for k, v in state.items() if k.startswith("generator."))
     return {"path": str(dst), "bytes": dst.stat().st_size, "parameters": n}
 
@@ -214,12 +223,6 @@ def with_reach(src: str | Path, dst: str | Path, reach: int) -> Path:
     a model trained without it can be given one. Returns ``dst`` as a ``Path``."""
     if reach < 0:
         raise ValueError(f"reach must be >= 0 px, got {reach}")
-    ckpt = read_checkpoint(src)
-    meta = dict(ckpt["sketchpatch"])
-    if meta.get("kind") != "st":
-        raise CheckpointError(f"{src}: a {meta.get('kind')!r} checkpoint, not ST")
+    meta, state = _generator_only(src)
     meta["generator"] = {**meta["generator"], "reach": int(reach)}
-    state = {k: v for k, v in ckpt["state_dict"].items() if k.startswith("generator.")}
-    if "seed_patch" in ckpt["state_dict"]:
-        state["seed_patch"] = ckpt["state_dict"]["seed_patch"]
     return write_inference_checkpoint(meta, state, dst)
