@@ -19,6 +19,7 @@ import shlex
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -57,6 +58,29 @@ def commit_line() -> str:
     if git["commit"] is None:
         return "unknown"
     return git["commit"] + (" (with uncommitted changes)" if git["dirty"] else "")
+
+
+def redraw_main(
+    module: str,
+    description: str,
+    collect: Callable[[], object],
+    draw: Callable[[str], Path | list[Path]],
+    argv: list[str] | None = None,
+) -> None:
+    """The command line of a figure script that redraws from committed copies of a run's
+    outputs: ``--collect`` first calls ``collect()`` (copy from the run's folder), then
+    ``draw(command)`` draws and stamps with this invocation's command line
+    (:func:`command_line` of ``module``); prints the path or paths it returns."""
+    import argparse
+
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--collect", action="store_true", help="copy the run's outputs first")
+    a = p.parse_args(argv)
+    if a.collect:
+        collect()
+    drawn = draw(command_line(module, argv))
+    for path in drawn if isinstance(drawn, list) else [drawn]:
+        print(path)
 
 
 def command_line(module: str, argv: list[str] | None = None) -> str:

@@ -13,11 +13,10 @@ by the same function.
 
 from __future__ import annotations
 
-import argparse
 import shutil
 from pathlib import Path
 
-from experiments.common import ROOT, command_line
+from experiments.common import ROOT, redraw_main
 from experiments.demo.demo.run import FIGURE_SKETCHES, demo_figure
 
 HERE = Path(__file__).resolve().parent
@@ -40,14 +39,14 @@ def collect(root: Path = ROOT) -> None:
             shutil.copyfile(root / RUN / pattern.format(name), dest)
 
 
+def draw(command: str) -> Path:
+    """``demo_double.png`` from the committed copies, stamped with ``command``; its path."""
+    return demo_figure(HERE / "outputs", HERE / "demo_double.png", command)
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Parse ``argv``, copy the run's outputs if asked, redraw and print the figure's path."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--collect", action="store_true", help="copy the run's outputs first")
-    a = p.parse_args(argv)
-    if a.collect:
-        collect()
-    print(demo_figure(HERE / "outputs", HERE / "demo_double.png", command_line(MODULE, argv)))
+    """Copy the run's outputs if asked (``--collect``), redraw and print the figure's path."""
+    redraw_main(MODULE, __doc__.splitlines()[0], collect, draw, argv)
 
 
 if __name__ == "__main__":

@@ -13,11 +13,10 @@ from those copies alone. Rows: one per style and sketch; columns: truth, then ea
 
 from __future__ import annotations
 
-import argparse
 import shutil
 from pathlib import Path
 
-from experiments.common import ROOT, command_line, stamp_png
+from experiments.common import ROOT, redraw_main, stamp_png
 
 from sketchpatch.data.io import read_ink
 from sketchpatch.evaluation.contact_sheet import contact_sheet
@@ -74,12 +73,7 @@ def draw(command: str) -> Path:
 
 
 def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--collect", action="store_true", help="copy the runs' outputs first")
-    a = p.parse_args(argv)
-    if a.collect:
-        collect()
-    print(draw(command_line(MODULE, argv)))
+    redraw_main(MODULE, __doc__.splitlines()[0], collect, draw, argv)
 
 
 if __name__ == "__main__":

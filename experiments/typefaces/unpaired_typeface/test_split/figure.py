@@ -15,11 +15,10 @@ grids, then input | each font for :data:`STEMS`; :func:`run.figure`).
 
 from __future__ import annotations
 
-import argparse
 import shutil
 from pathlib import Path
 
-from experiments.common import ROOT, command_line, stamp_png
+from experiments.common import ROOT, redraw_main, stamp_png
 from experiments.typefaces.unpaired_typeface.run import figure, load_sketches, sheet
 
 from sketchpatch.data.io import read_ink
@@ -69,14 +68,8 @@ def draw(command: str) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Parse ``argv``, copy the runs' outputs if asked, redraw and print the paths."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--collect", action="store_true", help="copy the runs' outputs first")
-    a = p.parse_args(argv)
-    if a.collect:
-        collect()
-    for path in draw(command_line(MODULE, argv)):
-        print(path)
+    """Copy the runs' outputs if asked (``--collect``), redraw and print the paths."""
+    redraw_main(MODULE, __doc__.splitlines()[0], collect, draw, argv)
 
 
 if __name__ == "__main__":
