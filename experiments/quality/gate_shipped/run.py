@@ -20,12 +20,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from experiments.quality.pretrained.run import MAX_SHIPPED_BYTES, scores
+from experiments.quality.pretrained.run import export_onnx_files, scores
 
 from sketchpatch.assets import CHECKPOINT_DIR
-from sketchpatch.inference.stylizer import calibration_hybrids
 from sketchpatch.models.checkpoint import with_reach
-from sketchpatch.runtime.onnx_backend import export_checkpoint_onnx
 
 
 def ship(style: str, reach: int) -> dict[str, float]:
@@ -33,10 +31,7 @@ def ship(style: str, reach: int) -> dict[str, float]:
     its house scores (``experiments.quality.pretrained.run.scores``)."""
     path = CHECKPOINT_DIR / f"{style}.ckpt"
     with_reach(path, path, reach)
-    onnx = Path(export_checkpoint_onnx(str(path)))
-    if onnx.stat().st_size > MAX_SHIPPED_BYTES:
-        onnx.unlink()  # over the budget of a shipped file: built on first use instead
-    export_checkpoint_onnx(str(path), precision="int8", calibrate=calibration_hybrids)
+    export_onnx_files(path)
     return scores(path, style)
 
 

@@ -71,6 +71,18 @@ def scores(path: Path, style: str) -> dict[str, float]:
 MAX_SHIPPED_BYTES = 5 * 1024 * 1024  # the budget of one shipped file
 
 
+def export_onnx_files(ckpt: Path) -> bool:
+    """Export ``<style>.onnx`` and ``<style>.int8.onnx`` beside the shipped checkpoint
+    ``ckpt``; the float32 file is dropped again when over :data:`MAX_SHIPPED_BYTES` (built on
+    first use instead). Whether the float32 file was kept."""
+    onnx = Path(export_checkpoint_onnx(str(ckpt)))
+    export_checkpoint_onnx(str(ckpt), precision="int8", calibrate=calibration_hybrids)
+    if onnx.stat().st_size > MAX_SHIPPED_BYTES:
+        onnx.unlink()
+        return False
+    return True
+
+
 def training_overrides(ckpt: Path) -> list[str]:
     """The command-line overrides of the training run that wrote ``ckpt`` (a learning-curve
     checkpoint: ``<run>/ckpts/<name>.ckpt`` beside ``<run>/train/.hydra/overrides.yaml``)."""
@@ -130,13 +142,7 @@ def main(argv: list[str] | None = None) -> None:
         info = export_inference_checkpoint(src, CHECKPOINT_DIR / f"{style}.ckpt", half=half)
         info["half"] = half
         info["overrides"] = training_overrides(src)
-        onnx = Path(export_checkpoint_onnx(info["path"]))  # <style>.onnx beside it
-        info["onnx"] = onnx.stat().st_size <= MAX_SHIPPED_BYTES
-        export_checkpoint_onnx(
-            info["path"], precision="int8", calibrate=calibration_hybrids
-        )  # <style>.int8.onnx
-        if not info["onnx"]:  # its float32 graph is over budget: built on first use instead
-            onnx.unlink()
+        info["onnx"] = export_onnx_files(Path(info["path"]))
         s = scores(Path(info["path"]), style)
         rows.append((style, src, record, gen, info, s))
         print(style, info, s, flush=True)
