@@ -31,7 +31,6 @@ TINY = {
 
 def compose_cfg(name: str, overrides: list[str], output_dir: Path, cache_dir: Path) -> DictConfig:
     """Compose ``conf/<name>.yaml`` with overrides, outputs and cache under tmp folders."""
-    register_configs()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         return compose(
             name,
