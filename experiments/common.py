@@ -23,10 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import torch
 from PIL import Image, PngImagePlugin
-
-from sketchpatch.runtime.perf import cpu_flags, cpu_model, isa_class
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
@@ -142,6 +139,11 @@ def read_stamp(path: str | Path) -> dict[str, str]:
 
 def machine_facts() -> dict[str, Any]:
     """CPU count and model, torch version and threads, device, date, load, git commit."""
+    # imported here: the figure and stamp commands need this module, not torch (2-3 s)
+    import torch
+
+    from sketchpatch.runtime.perf import cpu_flags, cpu_model, isa_class
+
     affinity = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
     return {
         "cpu_count": os.cpu_count(),

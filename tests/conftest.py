@@ -93,3 +93,18 @@ def _slow_work_is_marked(request, monkeypatch):
     trainer = sys.modules.get("lightning.pytorch.trainer.trainer")
     if trainer is not None:
         monkeypatch.setattr(trainer.Trainer, "fit", refuse)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Modules with the most ``slow`` tests run first (each module's tests stay together, in
+    their order, so module fixtures are built once): under pytest-xdist the last tests to
+    finish are then short ones, and no worker idles while the other ends a long run."""
+    modules: dict[str, list] = {}
+    for item in items:
+        modules.setdefault(item.nodeid.split("::")[0], []).append(item)
+
+    def slow_count(group: list) -> int:
+        return sum(1 for item in group if item.get_closest_marker("slow"))
+
+    ordered = sorted(modules.values(), key=slow_count, reverse=True)
+    items[:] = [item for group in ordered for item in group]

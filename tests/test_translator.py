@@ -44,12 +44,37 @@ def test_split_into_buckets_prefers_a_small_extra_call_to_heavy_padding() -> Non
 def test_compiled_translator_matches_eager() -> None:
     torch.manual_seed(0)
     generator = ResnetGenerator(ngf=4, n_blocks=1).eval()
-    hybrids = np.random.default_rng(0).random((3, 1, 16, 16)).astype(np.float32)
+    hybrids = np.random.default_rng(0).random((15, 1, 16, 16)).astype(np.float32)
     eager = torch_translator(generator)(hybrids)
-    compiled = torch_translator(generator, compile=True, max_batch=2)(hybrids)  # 2 + 1
+    # one graph (a compile per batch size is most of the time): 15 padded to the bucket 16
+    compiled = torch_translator(generator, compile=True, max_batch=16)(hybrids)
     assert compiled.shape == eager.shape
     np.testing.assert_allclose(compiled, eager, atol=1e-4)
     assert np.abs(eager - 0.5).max() > 1e-3  # a real output, not a constant
+
+
+def test_compiled_path_runs_bucket_sizes_and_drops_the_padding(monkeypatch) -> None:
+    """The compiled forward sees only bucket batch sizes (9 -> 8 + 1, 15 -> 16 padded) and
+    returns exactly the real samples, in order (``torch.compile`` faked by the eager net)."""
+    monkeypatch.setattr("sketchpatch.inference.translator.have_cpp_compiler", lambda: True)
+    seen: list[int] = []
+
+    def fake_compile(module, **kwargs):
+        def run(x: torch.Tensor) -> torch.Tensor:
+            seen.append(len(x))
+            return module(x)
+
+        return run
+
+    monkeypatch.setattr(torch, "compile", fake_compile)
+    torch.manual_seed(0)
+    generator = ResnetGenerator(ngf=4, n_blocks=1).eval()
+    for n, sizes in [(9, [1, 8]), (15, [16])]:
+        seen.clear()
+        hybrids = np.random.default_rng(n).random((n, 1, 16, 16)).astype(np.float32)
+        out = torch_translator(generator, compile=True, max_batch=16)(hybrids)
+        assert sorted(seen) == sizes
+        np.testing.assert_allclose(out, torch_translator(generator)(hybrids), atol=1e-5)
 
 
 def test_compile_without_a_compiler_runs_eager(monkeypatch: pytest.MonkeyPatch) -> None:
