@@ -50,6 +50,9 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 #                       experiments/quality/lost_lines)
 # grid.defer            true: a patch leaves the band a later neighbour overwrites anyway
 #                       unwritten, so that neighbour's hybrid shows it plain
+# grid.context          px of canvas around each window the network also sees, its output
+#                       there dropped (default 8: fewer fragments and knots; 0: none;
+#                       experiments/quality/validation/context_*)
 # paste_keep            reference 0.5: half of a finished neighbour's strip keeps its pixels
 # seam                  mincut (minimum-error cut per strip: no knots) | straight (cut at
 #                       paste_keep, the reference)

@@ -151,6 +151,10 @@ FIGURES: list[Figure] = [
         "validation-grids",
         ("-m", "experiments.quality.validation.grid_figure"),
         (
+            "experiments/quality/validation/context_barbed/grid.png",
+            "experiments/quality/validation/context_beads/grid.png",
+            "experiments/quality/validation/context_double/grid.png",
+            "experiments/quality/validation/context_hatched/grid.png",
             "experiments/quality/validation/defer_double/grid.png",
             "experiments/quality/validation/defer_hatched/grid.png",
             "experiments/quality/validation/ema_constant_lr_no_disc/grid.png",
@@ -165,6 +169,31 @@ FIGURES: list[Figure] = [
             "experiments/quality/validation/self_strips_double/grid.png",
             "experiments/quality/validation/spill_double/grid.png",
             "experiments/quality/validation/w_disc_barbed/grid.png",
+        ),
+    ),
+    Figure(
+        "fragments-where",
+        ("-m", "experiments.quality.fragments.where"),
+        (
+            "experiments/quality/fragments/where.png",
+            "experiments/quality/fragments/where.md",
+            "experiments/quality/fragments/where.json",
+        ),
+    ),
+    Figure(
+        "fragments-where-context",
+        (
+            "-m",
+            "experiments.quality.fragments.where",
+            "--context",
+            "8",
+            "--name",
+            "where_context8",
+        ),
+        (
+            "experiments/quality/fragments/where_context8.png",
+            "experiments/quality/fragments/where_context8.md",
+            "experiments/quality/fragments/where_context8.json",
         ),
     ),
     Figure(

@@ -12,6 +12,7 @@ from sketchpatch.evaluation.defects import (
     _core,
     _distance_to,
     element_agreement,
+    fragment_mask,
     fragments,
     ink_recall,
     joint_continuity,
@@ -132,6 +133,10 @@ def test_fragments_near_the_strokes_are_counted(sketches, truths, style):
     assert ink_recall(dirty, truth)["precision"] < 1.0
     pieces = small_pieces(dirty, W)["count"] - small_pieces(truth, W)["count"]
     assert pieces == 6
+    # the mask holds exactly the injected specks' pixels: 6 pieces of 9 px
+    mask = fragment_mask(dirty, truth)
+    assert mask.sum() == 6 * 9 and not (mask & (truth[0] > 0.5)).any()
+    assert not fragment_mask(truth, truth).any()
 
 
 def test_merged_and_missing_beads_change_the_element_count(sketches, truths):

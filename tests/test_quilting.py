@@ -604,3 +604,21 @@ def test_save_gif(tmp_path, sketch):
         assert gif.size == (170, 150)
     with pytest.raises(ValueError):
         save_gif([], tmp_path / "none.gif")
+
+
+def test_context_ring_is_seen_then_dropped_and_wavefront_stays_exact(sketch):
+    canvas, grid = build_canvas(sketch)
+    traversal = make_traversal("bfs", canvas, grid, seed=2)
+    rec = Recorder(nonlinear)
+    seq, _ = quilt(canvas, grid, traversal, rec, wavefront=False, context=16)
+    assert {b.shape[-2:] for b in rec.batches} == {(64 + 32, 64 + 32)}
+    wave, _ = quilt(canvas, grid, traversal, nonlinear, wavefront=True, context=16)
+    assert np.abs(seq - wave).max() == 0.0  # no ring reaches a window of its wavefront
+    without, _ = quilt(canvas, grid, traversal, nonlinear, context=0)
+    assert np.abs(seq - without).max() > 0  # the translator saw more than its window
+    # an identity translator returns each hybrid itself once the ring is cut off
+    same, _ = quilt(canvas, grid, traversal, identity, context=12)
+    plain, _ = quilt(canvas, grid, traversal, identity)
+    assert np.array_equal(same, plain)
+    with pytest.raises(ValueError, match="context"):
+        quilt(canvas, grid, traversal, identity, context=2 * grid.stride - grid.patch)

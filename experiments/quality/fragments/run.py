@@ -11,7 +11,10 @@ both halves of the shipped clean-up on). Every other output is raw (``clean_pape
 ``clean_detached=0``) and scored against the ground truth: fragments
 (:func:`sketchpatch.evaluation.defects.fragments`), ink precision and recall at 2 px, the
 share of the paper farther than 3 px from the truth's ink that holds faint ink (> 0.1), and
-GT SSIM. Writes
+GT SSIM. ``straight``, ``keep_old`` and ``keep_new`` change the seam through each finished
+strip (a straight cut half-way, the finished strip kept whole, the new patch's output
+written over it); ``context_8`` and ``context_16`` let the network see that many px of the
+canvas around each window (``--backend eager``). Writes
 ``results.json`` and ``results.md`` beside this file.
 """
 
@@ -42,6 +45,14 @@ VARIANTS = {
     "faint_cleared": {"clean_paper": CLEAN_PAPER},
     "detached_cleared": {"clean_detached": "auto"},
     "both_cleared": {"clean_paper": CLEAN_PAPER, "clean_detached": "auto"},
+    # the seam through each finished strip: a straight cut half-way (the reference), the
+    # finished neighbour's strip kept whole, the new patch's written over it
+    "straight": {"seam": "straight"},
+    "keep_old": {"seam": "straight", "paste_keep": 1.0},
+    "keep_new": {"seam": "straight", "paste_keep": 0.0},
+    # the network also sees this many px of the canvas around each window (eager backend)
+    "context_8": {"context": 8},
+    "context_16": {"context": 16},
 }
 
 
@@ -52,10 +63,10 @@ def faint_on_paper(output: np.ndarray, truth: np.ndarray, reach: float = 3.0) ->
 
 
 def measure(
-    style: str, sketches: dict[str, np.ndarray], variants: list[str]
+    style: str, sketches: dict[str, np.ndarray], variants: list[str], backend: str = "auto"
 ) -> dict[str, dict[str, float]]:
     """Mean fragments, precision and faint paper ink of each of ``variants`` for one style."""
-    model = Stylizer.from_pretrained(style)
+    model = Stylizer.from_pretrained(style, backend=backend)
     rows = {}
     for variant in variants:
         extra = VARIANTS[variant]
@@ -88,10 +99,11 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--styles", nargs="+", default=list(STYLE_NAMES), choices=STYLE_NAMES)
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--name", default="results", help="stem of the record files beside this")
+    p.add_argument("--backend", default="auto", help="eager for the context_* variants")
     a = p.parse_args(argv)
     every = load_heldout("validation")
     sketches = {n: every[n] for n in sorted(every)[:: a.every]}
-    results = {style: measure(style, sketches, a.variants) for style in a.styles}
+    results = {style: measure(style, sketches, a.variants, a.backend) for style in a.styles}
     command = shlex.join(
         ["python", "-m", "experiments.quality.fragments.run", *(argv or sys.argv[1:])]
     )

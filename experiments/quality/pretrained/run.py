@@ -120,7 +120,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--command", default="", help="the training command, for the card")
     p.add_argument("--half", nargs="*", default=[], help="STYLEs stored as float16 weights")
     p.add_argument("--figure", action="store_true", help="only the house figure of the models")
+    p.add_argument("--onnx", action="store_true",
+                   help="only re-export every shipped model's ONNX and int8 files")  # fmt: skip
     a = p.parse_args(argv)
+    if a.onnx:  # after an export recipe change: the same weights, new files
+        from sketchpatch.assets import shipped_checkpoint, shipped_styles
+
+        for style in shipped_styles():
+            kept = export_onnx_files(shipped_checkpoint(style))
+            print(style, "float32 and int8" if kept else "int8 only (float32 over budget)")
+        return
     if a.figure:
         path = figure(Path(__file__).resolve().parent / "house_shipped_vs_truth.png")
         stamp_png(path, "python -m experiments.quality.pretrained.run --figure")

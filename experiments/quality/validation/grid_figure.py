@@ -37,14 +37,23 @@ MODULE = "experiments.quality.validation.grid_figure"
 FIXED = ("input", "truth")  # the copies' folders before the arms'
 # records made before a default changed: the settings (and backend) of their time. Whole
 # strips before 28a05cd (grid.strip_notch, default 3); margins on before acdaf9a; the runner
-# took Stylizer.from_checkpoint's backend (the ONNX export) before 3bfe704 (eager torch)
+# took Stylizer.from_checkpoint's backend (the ONNX export) before 3bfe704 (eager torch); no
+# context ring (grid.context, default 8) for every record up to the context_* ones
 WHOLE_STRIPS = {"strip_notch": 0}
+NO_CONTEXT = {"context": 0}
+BEFORE_CONTEXT = (
+    "context_barbed", "context_beads", "context_double", "context_hatched", "defer_double",
+    "defer_hatched", "ema_constant_lr_no_disc", "ema_double", "gate_barbed", "gate_beads",
+    "gate_double", "gate_hatched", "no_disc_barbed", "no_disc_beads", "no_disc_hatched",
+    "self_strips_double", "spill_double", "w_disc_barbed",
+)  # fmt: skip
 THEN: dict[str, tuple[dict[str, Any], str]] = {
-    "ema_double": (WHOLE_STRIPS, "eager"),
-    "ema_constant_lr_no_disc": (WHOLE_STRIPS, "eager"),
-    "spill_double": (WHOLE_STRIPS, "eager"),
-    "no_disc_hatched": (WHOLE_STRIPS, "eager"),
-    "self_strips_double": ({**WHOLE_STRIPS, "margins": True}, "onnx"),
+    **{name: (NO_CONTEXT, "eager") for name in BEFORE_CONTEXT},
+    "ema_double": ({**WHOLE_STRIPS, **NO_CONTEXT}, "eager"),
+    "ema_constant_lr_no_disc": ({**WHOLE_STRIPS, **NO_CONTEXT}, "eager"),
+    "spill_double": ({**WHOLE_STRIPS, **NO_CONTEXT}, "eager"),
+    "no_disc_hatched": ({**WHOLE_STRIPS, **NO_CONTEXT}, "eager"),
+    "self_strips_double": ({**WHOLE_STRIPS, "margins": True, **NO_CONTEXT}, "onnx"),
 }
 
 
@@ -69,7 +78,7 @@ def collect(name: str, root: Path = ROOT) -> Path:
     columns: dict[str, dict[str, np.ndarray]] = {FIXED[0]: sketches, FIXED[1]: truths}
     for arm, spec in arms_of(name).items():
         model = run.load_arm(spec if Path(spec).is_absolute() else str(root / spec), backend)
-        settings = run.raw_settings(model, {**then, **a.settings})
+        settings = run.raw_settings(model, {**then, **run.arm_settings(a, arm)})
         columns[arm] = {s: model.stylize_ink(ink, settings).styled for s, ink in sketches.items()}
     dest = HERE / name / "outputs"
     shutil.rmtree(dest, ignore_errors=True)

@@ -6,7 +6,9 @@ is made on (defaults, models, recipes), raw output, with the defect measures.
 
 ``PATH#raw`` scores a checkpoint's ``generator_raw.`` weights (with ``model.ema``: the last
 iterate, where ``generator.`` holds the average), so one training gives both arms. Every arm
-runs the same backend (torch eager, float32), so arms differ by their weights only.
+runs the same backend (torch eager, float32), so arms differ by their weights only, or by
+the settings ``--arm-setting ARM:NAME=VALUE`` gives one arm (e.g. one checkpoint with and
+without ``context``).
 
 Each checkpoint stylizes the 32 validation sketches (BFS, no clean-up: ``clean_paper=0``,
 ``clean_detached=0``) in this process; every output is scored against
@@ -132,9 +134,21 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--ckpt", action="append", required=True, help="NAME=PATH, repeatable")
     p.add_argument("--record", required=True)
     p.add_argument("--setting", action="append", default=[], help="NAME=VALUE (QuiltSettings)")
+    p.add_argument("--arm-setting", action="append", default=[],
+                   help="ARM:NAME=VALUE, a QuiltSettings value of one arm only")  # fmt: skip
     a = p.parse_args(argv)
     a.settings = {k: json.loads(v) for k, v in (item.split("=", 1) for item in a.setting)}
+    a.arm_settings = {}
+    for item in a.arm_setting:
+        arm, _, pair = item.partition(":")
+        key, _, value = pair.partition("=")
+        a.arm_settings.setdefault(arm, {})[key] = json.loads(value)
     return a
+
+
+def arm_settings(a: argparse.Namespace, arm: str) -> dict[str, Any]:
+    """The QuiltSettings values of ``arm``: ``--setting`` ones, then its ``--arm-setting`` ones."""
+    return {**a.settings, **a.arm_settings.get(arm, {})}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -148,7 +162,7 @@ def main(argv: list[str] | None = None) -> None:
     results, means, outputs, seconds = {}, {}, {}, {}
     for name, path in arms.items():
         results[name], outputs[name], seconds[name] = score_checkpoint(
-            path, a.style, sketches, truths, a.settings
+            path, a.style, sketches, truths, arm_settings(a, name)
         )
         means[name] = mean_metrics(list(results[name].values()))
         print(f"{name}: GT SSIM {means[name]['gt_ssim']:.3f}, {seconds[name]:.1f} s", flush=True)

@@ -151,6 +151,20 @@ def periodic_error(
 # --------------------------------------------------------------------------- fragments
 
 
+def fragment_mask(output: np.ndarray, truth: np.ndarray, reach: float = 1.0) -> np.ndarray:
+    """The ``(H, W)`` bool mask of the output's fragments: its connected ink pieces
+    (8-connected, ink > 0.5 in ``(C, H, W)`` images in [0, 1], ink = 1) that come within
+    ``reach`` px of none of the truth's ink."""
+    gt = _mask(truth, "fragments")
+    out = _mask(output, "fragments", gt)
+    labels, n = ndimage.label(out, structure=_EIGHT)
+    if n == 0:
+        return np.zeros(out.shape, bool)
+    close = _distance_to(gt) <= reach
+    touches = np.concatenate([[True], ndimage.maximum(close, labels, np.arange(1, n + 1)) > 0])
+    return ~touches[labels]
+
+
 def fragments(
     output: np.ndarray,
     truth: np.ndarray,
@@ -158,27 +172,24 @@ def fragments(
     reach: float = 1.0,
 ) -> dict[str, float]:
     """Connected pieces of the output's ink (8-connected) that come within ``reach`` px of
-    none of the truth's ink, however near or far from the strokes they float.
+    none of the truth's ink, however near or far from the strokes they float
+    (:func:`fragment_mask`).
 
     Returns:
         ``count``; ``area`` (their share of the output's ink); ``largest`` (px) and
         ``largest_w2`` (the largest in units of ``stroke_width`` squared, ``nan`` without a
         width). All 0 for the truth itself.
     """
-    gt = _mask(truth, "fragments")
-    out = _mask(output, "fragments", gt)
-    labels, n = ndimage.label(out, structure=_EIGHT)
+    lone_mask = fragment_mask(output, truth, reach)
+    labels, n = ndimage.label(lone_mask, structure=_EIGHT)
     if n == 0:
         return {"count": 0.0, "area": 0.0, "largest": 0.0, "largest_w2": 0.0}
-    close = _distance_to(gt) <= reach
-    touches = ndimage.maximum(close, labels, index=np.arange(1, n + 1)) > 0
-    sizes = np.bincount(labels.ravel(), minlength=n + 1)[1:]
-    lone = sizes[~touches]
-    largest = float(lone.max()) if lone.size else 0.0
+    lone = np.bincount(labels.ravel(), minlength=n + 1)[1:]
+    largest = float(lone.max())
     w2 = stroke_width**2 if stroke_width else math.nan
     return {
         "count": float(lone.size),
-        "area": float(lone.sum() / out.sum()),
+        "area": float(lone.sum() / _mask(output, "fragments").sum()),
         "largest": largest,
         "largest_w2": largest / w2 if stroke_width else math.nan,
     }

@@ -69,6 +69,7 @@ LIMITS: dict[str, Limit] = {
         Limit("strip", "grid.strip", int_rule(1, nullable=True)),  # and <= overlap
         Limit("strip_notch", "grid.strip_notch", int_rule(0, PATCH_SIZE // 2)),
         Limit("defer", "grid.defer", BOOL),
+        Limit("context", "grid.context", int_rule(0, PATCH_SIZE // 2 - 1)),
         Limit("wavefront", "wavefront", BOOL),
         Limit("max_batch", "batch", int_rule(1)),
         Limit("margins", "margins", BOOL),
@@ -109,7 +110,8 @@ def check_relations(
 ) -> None:
     """Checks between options of ``values`` (by :data:`LIMITS` name; absent ones skipped):
     ``strip`` at most ``overlap``, ``overlap`` at most half of ``patch_size`` (the model's,
-    None: unknown).
+    None: unknown); and ``context`` even (the network halves its input twice, so a window
+    and its ring must stay a multiple of 4 px).
 
     Raises:
         ConfigError: the first broken relation, naming both sides (``keys``: see
@@ -122,6 +124,9 @@ def check_relations(
     strip, overlap = values.get("strip"), values.get("overlap")
     if strip is not None and overlap is not None and strip > overlap:
         raise ConfigError(f"{spelled('strip')}={strip}: must be <= {spelled('overlap')}={overlap}")
+    context = values.get("context")
+    if context is not None and context % 2:
+        raise ConfigError(f"{spelled('context')}={context}: must be even (0, 2, 4, ...)")
     if patch_size is not None and overlap is not None and 2 * overlap > patch_size:
         raise ConfigError(
             f"{spelled('overlap')}={overlap}: must be at most half the model's patch size "

@@ -41,6 +41,7 @@ from sketchpatch.quilting.grid import (
 )
 from sketchpatch.quilting.orders import Traversal, make_traversal
 from sketchpatch.quilting.quilt import (
+    CONTEXT,
     MARGINS,
     MAX_BATCH,
     PASTE_KEEP,
@@ -75,6 +76,10 @@ class QuiltSettings:
             along a patch row keep the decoration they spill past it; 0: whole strips.
         defer: a patch leaves the band a later 4-neighbour overwrites anyway unwritten, so
             that neighbour sees it plain (:func:`sketchpatch.quilting.quilt.quilt`).
+        context: px of the canvas around each patch window the network also sees (its
+            output there dropped), so that no stroke ends at the window's edge (default 8,
+            chosen on the validation split: fewer fragments and knots); 0: the window alone.
+            At most ``2 * stride - patch - 1`` px are used (7 px at ``overlap=28``).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -112,6 +117,7 @@ class QuiltSettings:
     strip: int | None = None
     strip_notch: int = STRIP_NOTCH
     defer: bool = False
+    context: int = CONTEXT
     wavefront: bool = True
     max_batch: int = MAX_BATCH
     margins: bool = MARGINS
@@ -329,6 +335,9 @@ def stylize_array(
         strip=settings.strip,
         notch=settings.strip_notch,
         defer=settings.defer,
+        # a ring must not reach a window of its own wavefront (exact batching): overlaps
+        # above 24 px leave room for less
+        context=min(settings.context, max(2 * grid.stride - grid.patch - 1, 0)),
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,

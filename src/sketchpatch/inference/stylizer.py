@@ -424,19 +424,23 @@ class Stylizer:
         """
         if ink.ndim != 3 or ink.shape[0] != self.channels:
             raise ValueError(f"ink must be ({self.channels}, H, W), not {ink.shape}")
-        translate = self.translator(device, settings.max_batch)
+        translate = self.translator(device, settings.max_batch, settings.context)
         width = float(self.meta.get("exemplar_stroke_width", 0.0))
         return stylize_array(
             ink, translate, settings, self.patch_size, width, seed_patch=self.seed_patch
         )
 
     def translator(
-        self, device: torch.device | str | None = None, max_batch: int = MAX_BATCH
+        self,
+        device: torch.device | str | None = None,
+        max_batch: int = MAX_BATCH,
+        context: int = 0,
     ) -> Translator:
-        """The batch translator this engine quilts with: ``(N, C, p, p)`` float32 ink in
-        [0, 1] -> the same (the one given as ``translator=``, the ONNX model's, or a torch
-        one for ``device`` in the stylizer's backend and precision, built once and cached);
-        for methods that cut sketches their own way (the patch baselines).
+        """The batch translator this engine quilts with: ``(N, C, s, s)`` float32 ink in
+        [0, 1] -> the same, ``s = p + 2 * context`` (the one given as ``translator=``, the
+        ONNX model's, or a torch one for ``device`` in the stylizer's backend and precision,
+        built once and cached); for methods that cut sketches their own way (the patch
+        baselines).
 
         Raises:
             ValueError: a device the backend cannot run on.
@@ -450,7 +454,7 @@ class Stylizer:
         import torch
 
         device = self.device if device is None else torch.device(device)
-        return self._translator(device, self._autocast_dtype(device), max_batch)
+        return self._translator(device, self._autocast_dtype(device), max_batch, context)
 
     def _onnx_translator(self) -> Any:
         if "onnx" not in self._translators:
@@ -468,10 +472,12 @@ class Stylizer:
         bf16 = inference_precision(self.precision, device.type) == "bf16"
         return torch.bfloat16 if bf16 else None
 
-    def _translator(self, device: torch.device, dtype: torch.dtype | None, max_batch: int) -> Any:
+    def _translator(
+        self, device: torch.device, dtype: torch.dtype | None, max_batch: int, context: int = 0
+    ) -> Any:
         from sketchpatch.inference.translator import torch_translator
 
-        key = (device, dtype, max_batch)
+        key = (device, dtype, max_batch, context)
         if key not in self._translators:
             self._translators.clear()
             aot_cache = None
@@ -489,7 +495,7 @@ class Stylizer:
                 backend=backend,
                 aot_cache=aot_cache,
                 aot_key=str(self.meta.get("style") or "st"),
-                patch_size=self.patch_size,
+                patch_size=self.patch_size + 2 * context,  # an AOT package's input side
             )
         return self._translators[key]
 

@@ -59,6 +59,12 @@ MARGINS = False
 # ink 2 px past the strip edge); 3 px chosen on the validation split
 # (experiments/quality/lost_lines).
 STRIP_NOTCH = 3
+# Stylization's default context (px): the network also sees this much of the canvas around
+# each window and its output there is dropped. Stray fragments crowd at the windows' edges,
+# where a stroke ends abruptly in what the network sees; 8 px chosen on the validation split
+# over 0 and 16 (fragments 38 -> 26 per sketch on hatched, 9.3 -> 3.9 on barbed, knot peak
+# 1.33 -> 1.26 on double; experiments/quality/validation/context_*, ../fragments).
+CONTEXT = 8
 
 
 @dataclass
@@ -190,8 +196,10 @@ class _Quilter:
         strip: int | None = None,
         notch: int = 0,
         defer: bool = False,
+        context: int = 0,
     ) -> None:
         self.plain = plain
+        self.context = context
         self.seam = seam
         self.notch = notch
         self.defer = defer
@@ -216,6 +224,23 @@ class _Quilter:
 
     def finished_sides(self, rc: Patch) -> list[str]:
         return [side for side, nb in self.grid.neighbours4(rc) if self.done[nb]]
+
+    def with_context(self, rc: Patch, hybrid: np.ndarray) -> np.ndarray:
+        """``hybrid`` inside a ring of ``context`` px of the canvas around its window: styled
+        where some patch wrote, plain elsewhere, paper beyond the canvas; ``(C, p+2m, p+2m)``."""
+        m = self.context
+        rows, cols = self.grid.window(*rc)
+        h, w = self.plain.shape[1:]
+        y0, y1 = max(rows.start - m, 0), min(rows.stop + m, h)
+        x0, x1 = max(cols.start - m, 0), min(cols.stop + m, w)
+        p = self.grid.patch
+        out = np.zeros((hybrid.shape[0], p + 2 * m, p + 2 * m), dtype=hybrid.dtype)
+        dst = (slice(None), slice(y0 - rows.start + m, y1 - rows.start + m),
+               slice(x0 - cols.start + m, x1 - cols.start + m))  # fmt: skip
+        src = (slice(None), slice(y0, y1), slice(x0, x1))
+        out[dst] = np.where(self.written[src[1:]], self.styled[src], self.plain[src])
+        out[:, m : m + p, m : m + p] = hybrid
+        return out
 
     def hybrid(self, rc: Patch, seed: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Hybrid ``(C, p, p)`` of ``rc`` and, when seeded, the seeded pixel mask."""
@@ -273,7 +298,7 @@ class _Quilter:
             hybrids, masks = [], []
             for rc in group:
                 h, m = self.hybrid(rc, rc in seeds)
-                hybrids.append(h)
+                hybrids.append(self.with_context(rc, h) if self.context else h)
                 masks.append(m)
                 if m is not None:
                     self.info.seeded.append(rc)
@@ -284,6 +309,9 @@ class _Quilter:
                 self.info.calls += 1
                 if out.shape != batch.shape:
                     raise ValueError(f"translator returned {out.shape}, expected {batch.shape}")
+                if self.context:  # the patch's own window of each output
+                    c, p = self.context, self.grid.patch
+                    out = out[..., c : c + p, c : c + p]
                 results.extend(np.clip(out.astype(np.float32), 0.0, 1.0))
             for rc, res, m in zip(group, results, masks, strict=True):
                 self.paste(rc, res, m)
@@ -348,6 +376,7 @@ def quilt(
     strip: int | None = None,
     notch: int = 0,
     defer: bool = False,
+    context: int = 0,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -407,6 +436,11 @@ def quilt(
             come overwrites anyway (``overlap - round(paste_keep * strip)`` px along that
             side), so that neighbour's hybrid shows it plain instead of drawn with the little
             context a window's edge has; hybrids take styled strips only where written.
+        context: px of the canvas around each window that the translator also sees (styled
+            where written, plain elsewhere; its output there is dropped), so that no stroke
+            ends at the window's edge: the translator must be fully convolutional. Below
+            ``2 * stride - patch`` px no ring reaches a window of the same wavefront, so
+            wavefront batching stays exact.
 
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
@@ -421,6 +455,10 @@ def quilt(
         raise ValueError(f"strip must be in [1, overlap={grid.overlap}], got {strip}")
     if notch < 0:
         raise ValueError(f"notch must be >= 0, got {notch}")
+    if not 0 <= context < max(2 * grid.stride - grid.patch, 1):
+        raise ValueError(
+            f"context must be in [0, {2 * grid.stride - grid.patch}) px, got {context}"
+        )
     if seam not in SEAMS:
         raise ValueError(f"seam must be one of {SEAMS}, got {seam!r}")
     if max_batch < 1:
@@ -436,7 +474,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step, seam, strip, notch, defer,
+        on_step, seam, strip, notch, defer, context,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)

@@ -53,8 +53,10 @@ logger = logging.getLogger(__name__)
 # the calibration hybrids of an opened float32 model: (N, C, p, p) float32 ink in [0, 1]
 Calibrate = Callable[["OnnxModel"], np.ndarray]
 
-# Bump when the export recipe changes: old files then stop matching.
-RECIPE_VERSION = 1
+# Bump when the export recipe changes: old files then stop matching. 2: the patch's height
+# and width are dynamic too (a window with ``context`` px of canvas around it).
+RECIPE_VERSION = 2
+DYNAMIC_AXES = {0: "n", 2: "h", 3: "w"}  # batch, height and width of input and output
 OPSET = 17
 SUFFIX = ".onnx"
 INPUT, OUTPUT = "ink", "styled"
@@ -362,7 +364,7 @@ def onnx_bytes(
                 dynamo=False,
                 input_names=[INPUT],
                 output_names=[OUTPUT],
-                dynamic_axes={INPUT: {0: "n"}, OUTPUT: {0: "n"}},
+                dynamic_axes={INPUT: DYNAMIC_AXES, OUTPUT: DYNAMIC_AXES},
                 opset_version=OPSET,
             )
     except Exception as err:  # noqa: BLE001 - the exporter raises many kinds
