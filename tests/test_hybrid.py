@@ -147,3 +147,36 @@ def test_dataset_spill_share_changes_only_bordered_hybrids():
     assert moved > 0  # top borders were moved to the spill edge
     with pytest.raises(ValueError, match="spill"):
         HybridPatchDataset(patches, spill=1.5)
+
+
+def test_ringed_crops_draw_window_extents_and_style_the_ring_beside_styled_sides():
+    from sketchpatch.data.hybrid import ringed_extents
+
+    assert ringed_extents((10, 0, 4, 0), 8) == (18, 0, 12, 0)
+    assert ringed_extents((0, 0, 0, 0), 8) == (0, 0, 0, 0)
+    rng = np.random.default_rng(0)
+    patches = (rng.random((12, 2, 1, 80, 80)) > 0.5).astype(np.uint8) * 255
+    ds = HybridPatchDataset(patches, rule="reference", flip=False, context=8)
+    bordered = 0
+    for index, seed in [(i, s) for i in range(12) for s in range(4)]:
+        draw = np.random.default_rng(seed)  # the dataset's draws: the real patch, then extents
+        draw.integers(len(patches))
+        extents = sample_extents(draw, 64, "reference", 8)  # drawn for the 64 px window
+        mask = ds[(index, seed)]["mask"][0].bool().numpy()
+        assert np.array_equal(mask, extents_mask(ringed_extents(extents, 8), 80))
+        bordered += any(extents)
+    assert 0 < bordered < 48
+    with pytest.raises(ValueError, match="context"):
+        HybridPatchDataset(patches, context=40)
+
+
+def test_st_losses_see_the_centre_window_only():
+    import torch
+
+    from helpers import TINY
+    from sketchpatch.models.st_gan import SeamlessTranslationGAN
+
+    model = SeamlessTranslationGAN(**TINY, context=8)
+    x = torch.arange(2 * 80 * 80, dtype=torch.float32).reshape(2, 1, 80, 80)
+    assert torch.equal(model.window(x), x[..., 8:72, 8:72])
+    assert torch.equal(SeamlessTranslationGAN(**TINY).window(x), x)

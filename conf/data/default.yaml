@@ -20,5 +20,7 @@ hybrid:
   flip: true
   spill: 0.0             # share of bordered hybrids with the edge where decoration spills
                          # past it (data/hybrid.py spill_extents; experiments/quality/lost_lines)
+  context: 0             # px of ring mined around each 64 px window, styled beside styled
+                         # borders; losses on the window only (grid.context at inference)
 batch_size: 64
 num_workers: auto

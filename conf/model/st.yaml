@@ -28,3 +28,4 @@ channels_last: false  # NCHW trains 5-11% faster than channels-last on CPU (spee
 compile: false   # true: torch.compile the networks (about 1.5x faster bf16 steps after 1-2 min)
 self_strips: 0.0  # share of hybrids whose styled border is G's own (detached) output
 ema: 0.0        # decay of an EMA of G's weights (e.g. 0.999), saved as the generator; 0: none
+context: ${data.hybrid.context}  # losses on the centre window of ringed training crops

@@ -22,7 +22,7 @@ from sketchpatch.data.mining import MiningConfig, load_patches, pick_seed_patch
 from sketchpatch.inference.run import preview_samples
 from sketchpatch.models.checkpoint import read_checkpoint
 from sketchpatch.models.schedule import schedule_warning
-from sketchpatch.runtime.config_utils import CONFIG_DIR, to_container
+from sketchpatch.runtime.config_utils import CONFIG_DIR, ConfigError, to_container
 from sketchpatch.stages.mining import mine_paired, plain_stroke_width
 from sketchpatch.stages.pairing import pair_from_config
 from sketchpatch.stages.reach import style_reach
@@ -57,10 +57,15 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     ckpt_path = check_resume(cfg.get("ckpt_path"), "st", cfg.model)
     L.seed_everything(int(cfg.seed), workers=True)
     output_dir, exemplars = prepare_run(cfg)
+    context = int(cfg.data.hybrid.get("context", 0))
     if exemplars.paired:
-        mining = MiningConfig(**to_container(cfg.data.mining))
+        # a ring of context px around each window: the crops are mined that much larger
+        side = int(cfg.model.patch_size) + 2 * context
+        mining = MiningConfig(**{**to_container(cfg.data.mining), "patch_size": side})
         pairs_path = mine_paired(exemplars, mining, cfg.paths.cache_dir)
         stroke_width = plain_stroke_width(exemplars)
+    elif context:
+        raise ConfigError("data.hybrid.context: only paired exemplars train with a ring (set 0)")
     else:
         pairs_path, stroke_width, orientation = pair_from_config(exemplars, cfg)
         if orientation is not None:  # measured on the pairs: hybrid flips follow it
@@ -76,6 +81,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
         delta=int(cfg.data.hybrid.delta),
         flip=bool(cfg.data.hybrid.flip),
         spill=float(cfg.data.hybrid.get("spill", 0.0)),
+        context=context,
         batch_size=int(cfg.data.batch_size),
         num_workers=cfg.data.num_workers,
         seed=int(cfg.seed),
@@ -84,7 +90,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     model = hydra.utils.instantiate(
         cfg.model, exemplar_stroke_width=stroke_width, style=exemplars.name, style_info=style_info
     )
-    seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.data.mining.patch_size))
+    seed_patch = pick_seed_patch(exemplars.styled[0], int(cfg.model.patch_size))
     model.seed_patch.copy_(torch.from_numpy(seed_patch))
     trainer = build_trainer(cfg, output_dir=str(output_dir))
     updates = 2 if model.use_disc else 1  # optimiser steps per batch (recon losses: G only)

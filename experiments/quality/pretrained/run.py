@@ -122,7 +122,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--figure", action="store_true", help="only the house figure of the models")
     p.add_argument("--onnx", action="store_true",
                    help="only re-export every shipped model's ONNX and int8 files")  # fmt: skip
+    p.add_argument("--scores", action="store_true",
+                   help="only print the shipped models' house scores (the card's)")  # fmt: skip
     a = p.parse_args(argv)
+    if a.scores:  # after a default changed: the card's columns for the files as shipped
+        from sketchpatch.assets import shipped_checkpoint, shipped_styles
+
+        for style in shipped_styles():
+            s = scores(shipped_checkpoint(style), style)
+            print(f"| {style} | " + " | ".join(f"{s[k]:.3f}" for k in s) + " |")
+        return
     if a.onnx:  # after an export recipe change: the same weights, new files
         from sketchpatch.assets import shipped_checkpoint, shipped_styles
 

@@ -72,7 +72,7 @@ class PairedPatchDataModule(_PatchDataModule):
     Args:
         patches_path: ``.npy`` of ``(N, 2, C, p, p)`` uint8 (styled, plain), ink = 255, as
             written by :func:`sketchpatch.stages.mining.mine_cached` or by the pairing stage.
-        hybrid_rule, delta, flip, spill: see :class:`HybridPatchDataset`.
+        hybrid_rule, delta, flip, spill, context: see :class:`HybridPatchDataset`.
         batch_size, num_workers, seed: loader settings.
     """
 
@@ -83,17 +83,19 @@ class PairedPatchDataModule(_PatchDataModule):
         delta: int = 8,
         flip: bool = True,
         spill: float = 0.0,
+        context: int = 0,
         **kwargs: Any,
     ) -> None:
         super().__init__(**kwargs)
         self.patches_path = patches_path
         self.hybrid_rule, self.delta, self.flip, self.spill = hybrid_rule, delta, flip, spill
+        self.context = context
 
     def setup(self, stage: str | None = None) -> None:
         if self.dataset is None:
             patches = load_patches(self.patches_path)
             self.dataset = HybridPatchDataset(
-                patches, self.hybrid_rule, self.delta, self.flip, self.spill
+                patches, self.hybrid_rule, self.delta, self.flip, self.spill, self.context
             )
             logger.info(
                 "training on %d paired patches (%s hybrids)", len(patches), self.hybrid_rule

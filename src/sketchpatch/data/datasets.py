@@ -18,6 +18,7 @@ from sketchpatch.data.hybrid import (
     extents_mask,
     make_hybrid,
     random_flip,
+    ringed_extents,
     sample_extents,
     spill_extents,
 )
@@ -68,6 +69,10 @@ class HybridPatchDataset(Dataset):
         spill: share of the hybrids with a styled border whose borders are moved to where a
             stroke's decoration spills past the strip edge (:func:`~sketchpatch.data.hybrid.
             spill_extents`); 0 (default): the rule's extents as drawn.
+        context: px of ring around the window in each patch (``p`` = the patches' side - 2
+            ``context``): extents are drawn for the window, a styled side styles its ring
+            too (:func:`~sketchpatch.data.hybrid.ringed_extents`); the model computes its
+            losses on the window only. 0 (default): the patch is the window.
 
     Each item (indexed by ``(index, draw_seed)`` from :class:`SeededSampler`, or a plain int)
     is a dict of uint8 tensors ``(C, p, p)``, ink = 255: ``hybrid``, ``styled``, ``plain``,
@@ -82,6 +87,7 @@ class HybridPatchDataset(Dataset):
         delta: int = 8,
         flip: bool = True,
         spill: float = 0.0,
+        context: int = 0,
     ) -> None:
         if patches.ndim != 5 or patches.shape[1] != 2:
             raise ValueError(f"expected (N, 2, C, p, p) paired patches, got {patches.shape}")
@@ -89,7 +95,11 @@ class HybridPatchDataset(Dataset):
             raise ValueError(f"spill must be a share in [0, 1], got {spill}")
         self.patches, self.rule, self.delta, self.flip = patches, rule, delta, flip
         self.spill = float(spill)
+        self.context = int(context)
         self.patch_size = patches.shape[-1]
+        self.window = self.patch_size - 2 * self.context
+        if self.context < 0 or self.window < 16:
+            raise ValueError(f"context {context} leaves no window in {self.patch_size} px patches")
 
     def __len__(self) -> int:
         return len(self.patches)
@@ -99,10 +109,11 @@ class HybridPatchDataset(Dataset):
         rng = np.random.default_rng(draw_seed)
         styled, plain = np.array(self.patches[index])
         real = np.array(self.patches[int(rng.integers(len(self.patches))), 0])
-        extents = sample_extents(rng, self.patch_size, self.rule, self.delta)
+        extents = sample_extents(rng, self.window, self.rule, self.delta)
         if self.spill > 0 and any(extents) and rng.random() < self.spill:
-            extents = spill_extents(rng, styled, plain, extents)
-        mask = extents_mask(extents, self.patch_size)
+            core = (slice(None), *[slice(self.context, self.context + self.window)] * 2)
+            extents = spill_extents(rng, styled[core], plain[core], extents)
+        mask = extents_mask(ringed_extents(extents, self.context), self.patch_size)
         hybrid = make_hybrid(styled, plain, mask)
         flip = random_flip(rng) if self.flip else "none"
         out = {

@@ -15,6 +15,10 @@ the plain interior and the plain input there is empty. At inference this is how 
 running along a patch row meets the next patch (its plain ink is under the finished
 neighbour's strip), and the networks drop that decoration (``experiments/quality/
 lost_lines``); uniform extents meet the case rarely, so a share of the borders is moved there.
+
+With a context ring (``data.hybrid.context``: the crops are ``p + 2 m`` px, the window their
+centre), the extents are drawn for the window and each styled side styles its ring too
+(:func:`ringed_extents`), as the canvas around a window looks at inference (``grid.context``).
 """
 
 from __future__ import annotations
@@ -134,6 +138,13 @@ def extents_mask(extents: tuple[int, int, int, int], patch_size: int = 64) -> np
     if r:
         mask[:, patch_size - r :] = True
     return mask
+
+
+def ringed_extents(extents: tuple[int, int, int, int], context: int) -> tuple[int, int, int, int]:
+    """The borders of a window's ``extents`` in a crop with ``context`` px of ring around
+    it: a styled side also styles the ring beyond it (a finished neighbour covers both, as
+    at inference), an unstyled side leaves its ring plain."""
+    return tuple(e + context if e else 0 for e in extents)  # type: ignore[return-value]
 
 
 def make_hybrid(styled: np.ndarray, plain: np.ndarray, mask: np.ndarray) -> np.ndarray:

@@ -52,6 +52,10 @@ class SeamlessTranslationGAN(PatchGANModule):
             (:mod:`sketchpatch.models.ema`), e.g. 0.999; 0 (default): none. With it, a saved
             checkpoint holds the average under ``generator.`` (what stylization loads) and
             the last iterate under ``generator_raw.``; resuming swaps them back.
+        context: px of ring around the window in each training patch (``data.hybrid.
+            context``): the generator translates the whole crop, every loss sees the
+            ``patch_size`` window at its centre only, as stylization with ``grid.context``
+            keeps only the window; 0 (default): the patch is the window.
     """
 
     def __init__(
@@ -71,6 +75,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         compile: bool = False,
         self_strips: float = 0.0,
         ema: float = 0.0,
+        context: int = 0,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
@@ -122,6 +127,11 @@ class SeamlessTranslationGAN(PatchGANModule):
         pick = torch.rand(hybrid.shape[0], 1, 1, 1, device=hybrid.device) < share
         return torch.where(pick & border, own, hybrid)
 
+    def window(self, x: torch.Tensor) -> torch.Tensor:
+        """The ``patch_size`` window at the centre of ``(N, C, p + 2 context, ...)``."""
+        m = int(self.hparams.get("context", 0))
+        return x[..., m : x.shape[-2] - m, m : x.shape[-1] - m] if m else x
+
     def generator_losses(
         self, fake: torch.Tensor, styled: torch.Tensor
     ) -> dict[str, torch.Tensor]:
@@ -150,8 +160,8 @@ class SeamlessTranslationGAN(PatchGANModule):
 
         with self.toggled_optimizer(opt_g):
             hybrid = self.own_strip_hybrids(x["hybrid"], x["plain"], batch["mask"] > 0)
-            fake = self.generator(hybrid)
-            terms = self.generator_losses(fake, x["styled"])
+            fake = self.window(self.generator(hybrid))
+            terms = self.generator_losses(fake, self.window(x["styled"]))
             loss_g = sum(terms.values())
             opt_g.zero_grad(set_to_none=True)
             self.manual_backward(loss_g)
@@ -165,7 +175,7 @@ class SeamlessTranslationGAN(PatchGANModule):
         if self.use_disc:
             opt_d = optimizers[1]
             with self.toggled_optimizer(opt_d):
-                loss_d = self.discriminator_loss(x["real"], fake)
+                loss_d = self.discriminator_loss(self.window(x["real"]), fake)
                 opt_d.zero_grad(set_to_none=True)
                 self.manual_backward(loss_d)
                 opt_d.step()
@@ -181,7 +191,7 @@ class SeamlessTranslationGAN(PatchGANModule):
             log_image_rows(
                 self,
                 "train/hybrid|generated|styled|mask",
-                [hybrid, fake, x["styled"], x["mask"]],
+                [self.window(hybrid), fake, self.window(x["styled"]), self.window(x["mask"])],
             )
 
     def configure_optimizers(self) -> Any:
