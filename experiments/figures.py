@@ -168,6 +168,8 @@ FIGURES: list[Figure] = [
             "experiments/quality/validation/no_disc_hatched/grid.png",
             "experiments/quality/validation/self_strips_double/grid.png",
             "experiments/quality/validation/spill_double/grid.png",
+            "experiments/quality/validation/train_context_barbed/grid.png",
+            "experiments/quality/validation/train_context_beads/grid.png",
             "experiments/quality/validation/train_context_hatched/grid.png",
             "experiments/quality/validation/w_disc_barbed/grid.png",
         ),
