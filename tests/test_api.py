@@ -191,3 +191,11 @@ def test_auto_backend_compiles_only_large_generators(monkeypatch):
     assert Stylizer(small, {}, precision="bf16").backend == "aot"  # convolutions in bf16
     with pytest.raises(ValueError, match="backend must be one of"):
         Stylizer(small, {}, backend="fast")
+
+
+@pytest.mark.parametrize("overlap", [26, 28, 30, 32])
+def test_wide_overlaps_take_a_narrower_even_ring(tiny_ckpt, sketch_u8, overlap):
+    # the default ring (8 px) does not fit beside these overlaps: the quilter takes the
+    # widest even ring that does (an odd one would not pass the generator's two halvings)
+    out = Stylizer.from_checkpoint(tiny_ckpt, backend="eager").stylize(sketch_u8, overlap=overlap)
+    assert out.to_array().shape == sketch_u8.shape

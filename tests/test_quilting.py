@@ -622,3 +622,15 @@ def test_context_ring_is_seen_then_dropped_and_wavefront_stays_exact(sketch):
     assert np.array_equal(same, plain)
     with pytest.raises(ValueError, match="context"):
         quilt(canvas, grid, traversal, identity, context=2 * grid.stride - grid.patch)
+
+
+def test_max_context_is_even_and_within_the_ring_room_of_every_overlap():
+    from sketchpatch.quilting.quilt import max_context, ring_room
+
+    for overlap in range(1, 33):
+        grid = PatchGrid(patch=64, overlap=overlap, rows=2, cols=2)
+        room = ring_room(grid)
+        assert room == max(2 * grid.stride - 64 - 1, 0)
+        assert max_context(grid) % 2 == 0 and 0 <= max_context(grid) <= room
+        assert room - max_context(grid) <= 1
+    assert max_context(PatchGrid(patch=64, overlap=28, rows=2, cols=2)) == 6

@@ -49,6 +49,7 @@ from sketchpatch.quilting.quilt import (
     STYLIZE_SEAM,
     QuiltInfo,
     Translator,
+    max_context,
     quilt,
 )
 from sketchpatch.runtime.preload import preload
@@ -79,7 +80,8 @@ class QuiltSettings:
         context: px of the canvas around each patch window the network also sees (its
             output there dropped), so that no stroke ends at the window's edge (default 8,
             chosen on the validation split: fewer fragments and knots); 0: the window alone.
-            At most ``2 * stride - patch - 1`` px are used (7 px at ``overlap=28``).
+            At most :func:`~sketchpatch.quilting.quilt.max_context` px are used (6 px at
+            ``overlap=28``, none at 32).
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -335,9 +337,7 @@ def stylize_array(
         strip=settings.strip,
         notch=settings.strip_notch,
         defer=settings.defer,
-        # a ring must not reach a window of its own wavefront (exact batching): overlaps
-        # above 24 px leave room for less
-        context=min(settings.context, max(2 * grid.stride - grid.patch - 1, 0)),
+        context=min(settings.context, max_context(grid)),  # overlaps above 26 px: less
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,

@@ -67,6 +67,20 @@ STRIP_NOTCH = 3
 CONTEXT = 8
 
 
+def ring_room(grid: PatchGrid) -> int:
+    """The widest ring (px) around a window that reaches no window of its own wavefront
+    (so that wavefront batching stays exact): ``2 * stride - patch - 1``, at least 0."""
+    return max(2 * grid.stride - grid.patch - 1, 0)
+
+
+def max_context(grid: PatchGrid) -> int:
+    """The widest ring a network can be given on ``grid``: :func:`ring_room` rounded down to
+    an even number (the generator halves its input twice, so window and ring must stay a
+    multiple of 4 px); 6 px at ``overlap=28``, 0 at 32."""
+    room = ring_room(grid)
+    return room - room % 2
+
+
 @dataclass
 class QuiltInfo:
     """What a :func:`quilt` run did.
@@ -438,9 +452,8 @@ def quilt(
             context a window's edge has; hybrids take styled strips only where written.
         context: px of the canvas around each window that the translator also sees (styled
             where written, plain elsewhere; its output there is dropped), so that no stroke
-            ends at the window's edge: the translator must be fully convolutional. Below
-            ``2 * stride - patch`` px no ring reaches a window of the same wavefront, so
-            wavefront batching stays exact.
+            ends at the window's edge: the translator must be fully convolutional. At most
+            :func:`ring_room` px, so that wavefront batching stays exact.
 
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
@@ -455,10 +468,8 @@ def quilt(
         raise ValueError(f"strip must be in [1, overlap={grid.overlap}], got {strip}")
     if notch < 0:
         raise ValueError(f"notch must be >= 0, got {notch}")
-    if not 0 <= context < max(2 * grid.stride - grid.patch, 1):
-        raise ValueError(
-            f"context must be in [0, {2 * grid.stride - grid.patch}) px, got {context}"
-        )
+    if not 0 <= context <= ring_room(grid):
+        raise ValueError(f"context must be in [0, {ring_room(grid)}] px, got {context}")
     if seam not in SEAMS:
         raise ValueError(f"seam must be one of {SEAMS}, got {seam!r}")
     if max_batch < 1:
