@@ -151,18 +151,29 @@ def periodic_error(
 # --------------------------------------------------------------------------- fragments
 
 
+def _pieces(
+    output: np.ndarray, truth: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(labels, lone, sizes)`` of the output's 8-connected ink pieces: the label image, for
+    each label (0 = paper) whether it is a piece that comes within ``reach`` px of none of
+    the truth's ink, and each label's pixel count."""
+    gt = _mask(truth, "fragments")
+    out = _mask(output, "fragments", gt)
+    labels, n = ndimage.label(out, structure=_EIGHT)
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    if n == 0:
+        return labels, np.zeros(1, bool), sizes
+    close = _distance_to(gt) <= reach
+    touches = ndimage.maximum(close, labels, np.arange(1, n + 1)) > 0
+    return labels, np.concatenate([[False], ~touches]), sizes
+
+
 def fragment_mask(output: np.ndarray, truth: np.ndarray, reach: float = 1.0) -> np.ndarray:
     """The ``(H, W)`` bool mask of the output's fragments: its connected ink pieces
     (8-connected, ink > 0.5 in ``(C, H, W)`` images in [0, 1], ink = 1) that come within
     ``reach`` px of none of the truth's ink."""
-    gt = _mask(truth, "fragments")
-    out = _mask(output, "fragments", gt)
-    labels, n = ndimage.label(out, structure=_EIGHT)
-    if n == 0:
-        return np.zeros(out.shape, bool)
-    close = _distance_to(gt) <= reach
-    touches = np.concatenate([[True], ndimage.maximum(close, labels, np.arange(1, n + 1)) > 0])
-    return ~touches[labels]
+    labels, lone, _ = _pieces(output, truth, reach)
+    return lone[labels]
 
 
 def fragments(
@@ -180,16 +191,14 @@ def fragments(
         ``largest_w2`` (the largest in units of ``stroke_width`` squared, ``nan`` without a
         width). All 0 for the truth itself.
     """
-    lone_mask = fragment_mask(output, truth, reach)
-    labels, n = ndimage.label(lone_mask, structure=_EIGHT)
-    if n == 0:
+    _, lone, sizes = _pieces(output, truth, reach)
+    if not lone.any():
         return {"count": 0.0, "area": 0.0, "largest": 0.0, "largest_w2": 0.0}
-    lone = np.bincount(labels.ravel(), minlength=n + 1)[1:]
-    largest = float(lone.max())
+    largest = float(sizes[lone].max())
     w2 = stroke_width**2 if stroke_width else math.nan
     return {
-        "count": float(lone.size),
-        "area": float(lone.sum() / _mask(output, "fragments").sum()),
+        "count": float(lone.sum()),
+        "area": float(sizes[lone].sum() / sizes[1:].sum()),
         "largest": largest,
         "largest_w2": largest / w2 if stroke_width else math.nan,
     }
