@@ -56,6 +56,12 @@ VARIANTS = {
 }
 
 
+def validation_subset(every: int) -> dict[str, np.ndarray]:
+    """Every ``every``-th validation sketch, by name: ``{name: (1, H, W) ink}``."""
+    sketches = load_heldout("validation")
+    return {n: sketches[n] for n in sorted(sketches)[::every]}
+
+
 def faint_on_paper(output: np.ndarray, truth: np.ndarray, reach: float = 3.0) -> float:
     """Share of the pixels farther than ``reach`` px from the truth's ink holding ink > 0.1."""
     far = ndimage.distance_transform_edt(truth[0] <= 0.5) > reach
@@ -101,8 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--name", default="results", help="stem of the record files beside this")
     p.add_argument("--backend", default="auto", help="eager for the context_* variants")
     a = p.parse_args(argv)
-    every = load_heldout("validation")
-    sketches = {n: every[n] for n in sorted(every)[:: a.every]}
+    sketches = validation_subset(a.every)
     results = {style: measure(style, sketches, a.variants, a.backend) for style in a.styles}
     command = shlex.join(
         ["python", "-m", "experiments.quality.fragments.run", *(argv or sys.argv[1:])]

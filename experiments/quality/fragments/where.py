@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 from experiments.common import commit_line, fmt, machine_facts, markdown_table, stamp_png
+from experiments.quality.fragments.run import validation_subset
 from scipy import ndimage
 
 from sketchpatch.api import Stylizer
-from sketchpatch.data.heldout import load_heldout
 from sketchpatch.data.procedural import STYLE_NAMES, apply_style
 from sketchpatch.evaluation.defects import fragment_mask
 from sketchpatch.evaluation.tables import write_json
@@ -138,8 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=str(HERE))
     args = p.parse_args(argv)
     command = shlex.join(["python", "-m", "experiments.quality.fragments.where", *sys.argv[1:]])
-    every = load_heldout("validation")
-    chosen = {n: every[n] for n in sorted(every)[:: args.every]}  # as fragments.run picks
+    chosen = validation_subset(args.every)
     results = {"command": command, "machine": machine_facts(), "styles": {}}
     for style in args.styles:
         results["styles"][style] = profile(style, chosen, args.context)

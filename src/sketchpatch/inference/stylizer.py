@@ -507,7 +507,8 @@ def calibration_hybrids(model: OnnxModel) -> np.ndarray:
     (:func:`sketchpatch.runtime.onnx_int8.quantize_bytes` takes them as an argument).
 
     Returns:
-        ``(N, C, p, p)`` float32 ink in [0, 1], N a multiple of
+        ``(N, C, s, s)`` float32 ink in [0, 1] (``s``: the patch side with the default
+        ring, ``grid.context``), N a multiple of
         :data:`~sketchpatch.runtime.onnx_int8.CALIBRATION_BATCH`.
 
     Raises:

@@ -127,7 +127,8 @@ class OnnxModel:
     precision: str = "32"
 
     def translator(self) -> Translator:
-        """``translate(hybrids (N, C, p, p) float32 ink in [0, 1]) -> same shape and range``."""
+        """``translate(hybrids (N, C, s, s) float32 ink in [0, 1]) -> same shape and range``
+        (``s``: the patch side, plus twice the ring of ``grid.context``)."""
         run = self.session.run
 
         def translate(hybrids: np.ndarray) -> np.ndarray:
