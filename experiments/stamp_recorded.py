@@ -59,9 +59,46 @@ def readme_says(quote: str) -> str:
 
 
 # --- commands, as their READMEs give them -----------------------------------------------
-KNOTS = "python -m experiments.quality.knots.run"  # ckpt, tag and variants: results_*.json
-KNOTS_4000 = "reference mincut keep_025 overlap_24_strip_16 mincut_overlap_24_strip_16"
-KNOTS_4000 += " no_margins no_cleanup"
+PAPER_TABLE = "nice -n 10 .venv/bin/python -m experiments.quality.paper_table.run --steps 250"
+PAPER_TABLE_1000 = (
+    "nice -n 19 env OMP_NUM_THREADS=1 python -m experiments.quality.paper_table.run"
+    " --styles double --steps 1000 --no-timing --out outputs/paper_table_1000"
+    "   # copied to double_1000/"
+)
+
+
+RECORDED_NOTE = "recorded; made by the run its README describes"
+# tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures,
+# and the copies of runs' outputs that ``make figures`` redraws from (``<folder>/outputs/``)
+NOT_FIGURES = ("src/", "tests/")
+COPIES = "/outputs/"
+
+
+def is_figure(path: str) -> bool:
+    """Whether a tracked PNG's repository path names a figure, not data or a run's copy."""
+    return not path.startswith(NOT_FIGURES) and COPIES not in path
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """The stamp of one recorded figure."""
+
+    command: str
+    commit: str
+    unclear: bool = False  # no producing command recorded: ``command`` quotes the README
+
+
+def recorded(commit: str) -> str:
+    """A commit that recorded the file, not one its README names as the producing one."""
+    return f"{commit} ({RECORDED_NOTE})"
+
+
+def readme_says(quote: str) -> str:
+    """The stamp command of a figure whose command is not recorded: its README, quoted."""
+    return f'not recorded; its README says: "{quote}"'
+
+
+# --- commands, as their READMEs give them -----------------------------------------------
 PAPER_TABLE = "nice -n 10 .venv/bin/python -m experiments.quality.paper_table.run --steps 250"
 PAPER_TABLE_1000 = (
     "nice -n 19 env OMP_NUM_THREADS=1 python -m experiments.quality.paper_table.run"
@@ -84,81 +121,7 @@ FONTS = {  # as results.json records them
 }
 
 
-def compare(style: str, nice: int, ckpt: str, cleanup: bool, extra: str = "") -> str:
-    """The command of ``experiments/quality/compare/<style>/`` (its README; ``cleanup``: the
-    ``cleanup_all/`` run, which its README gives as "the same with --cleanup all")."""
-    record = f"experiments/quality/compare/{style}" + ("/cleanup_all" if cleanup else "")
-    return (
-        f"nice -n {nice} env OMP_NUM_THREADS=1 SKETCHPATCH_BACKEND=eager python -m "
-        f"experiments.quality.compare.run --style {style} --samples flower house cat word "
-        f"--methods st pix2pix pbcg image_analogies gpdm --st-ckpt {ckpt} --steps 1000 "
-        f"--cg-steps 500{extra} --precision bf16-mixed --work outputs/compare/{style} "
-        f"--record {record} --reuse" + (" --cleanup all" if cleanup else "")
-    )
-
-
-def _compare_entries() -> dict[str, Recorded]:
-    runs = {  # style: (nice, ST checkpoint, extra flags, commit that recorded the files)
-        "barbed": (
-            10,
-            "outputs/learning_curve/barbed/medium-decay/ckpts/batch005000.ckpt",
-            "",
-            recorded("47efe7a0914cd84e4536a7ab956f86f32102f8a1"),
-        ),
-        "beads": (
-            5,
-            "outputs/learning_curve/beads/small/ckpts/batch001940.ckpt",
-            "",
-            recorded("0d9033d6822f87a0589d8a191c6da410a6b31379"),
-        ),
-        "double": (
-            5,
-            "outputs/learning_curve/double/medium-decay/ckpts/batch005000.ckpt",
-            "",
-            recorded("d1ba47e0bbe99c98895d3ad395a098918e7d2495"),
-        ),
-        "hatched": (
-            15,
-            "outputs/learning_curve/hatched/small-fixed/ckpts/batch004000.ckpt",
-            " --mining-stride 4",
-            "092999b3645b17fd4ace7f3f9f2b8d3b9c7a880a (its README: ST and scoring at 'this one';"
-            " the baselines at 7505f3e7169d56ee2f1fb6165ad342c66b16eef3)",
-        ),
-    }
-    entries = {}
-    for style, (nice, ckpt, extra, commit) in runs.items():
-        for cleanup in (False, True):
-            folder = f"experiments/quality/compare/{style}" + ("/cleanup_all" if cleanup else "")
-            # the cleaned runs' detail figure drew the raw outputs: removed, not recorded
-            for name in ("grid.png",) if cleanup else ("grid.png", "detail_house.png"):
-                entries[f"{folder}/{name}"] = Recorded(
-                    compare(style, nice, ckpt, cleanup, extra), commit
-                )
-    first = Recorded(
-        "nice -n 10 .venv/bin/python -m experiments.quality.compare.run --style double"
-        " --samples flower house cat word --steps 800 --cg-steps 400 --fscg-steps 400"
-        " --work outputs/compare/double --record experiments/quality/compare",
-        "6ca9ccbb3f4321ba61ff2b849ccba30da3cad8ea (with uncommitted changes; its README: the"
-        " run started here and ended on d76f8620bb250d342edbeec04de389e8e9d28f29)",
-    )
-    entries["experiments/quality/compare/grid.png"] = first
-    entries["experiments/quality/compare/detail_house.png"] = first
-    return entries
-
-
 RECORDED: dict[str, Recorded] = {
-    # quality/knots: the README's command with the checkpoint, tag and variants that each
-    # results_<style>_<tag>.json records
-    "experiments/quality/knots/detail_double_4000.png": Recorded(
-        f"{KNOTS} --ckpt outputs/learning_curve/double/small/ckpts/batch004000.ckpt"
-        f" --style double --tag 4000 --variants {KNOTS_4000}",
-        recorded("146168620eca0ecf840ce86846248b79397865a5"),
-    ),
-    "experiments/quality/knots/detail_hatched_4000.png": Recorded(
-        f"{KNOTS} --ckpt outputs/learning_curve/hatched/small/ckpts/batch004000.ckpt"
-        f" --style hatched --tag 4000 --variants {KNOTS_4000}",
-        recorded("146168620eca0ecf840ce86846248b79397865a5"),
-    ),
     # quality/paper_table
     **{
         f"experiments/quality/paper_table/contact_{style}_{group}.png": Recorded(
@@ -178,47 +141,10 @@ RECORDED: dict[str, Recorded] = {
         for group in ("hybrids", "loss", "order", "zoom")
     },
     # speed
-    "experiments/speed/bf16_vs_fp32/curves.png": Recorded(
-        ".venv/bin/python -m experiments.speed.bf16_vs_fp32.run --out outputs/bf16_vs_fp32",
-        "229e1c94e5a7f6066a0228cc57e94c91a952653f (its README names it)",
-    ),
-    "experiments/speed/inference_precision/compare.png": Recorded(
-        ".venv/bin/python -m experiments.speed.inference_precision.run"
-        " --ckpt outputs/demo/train/checkpoints/last.ckpt",
-        recorded("e47883843e84c6abc2e703faee0da67fbb00d4bd"),
-    ),
     "experiments/speed/int8_onnx/house.png": Recorded(
         "OMP_NUM_THREADS=1 .venv/bin/python -m experiments.speed.int8_onnx.run",
         "a2880c6148b7a5dcb11b473b50548486288d4c13 (its README and results.json name it)",
     ),
-    # typefaces
-    **{
-        f"experiments/typefaces/cyclegan_double/{name}.png": Recorded(
-            CYCLEGAN_DOUBLE,
-            "c69dcf48d08557952ee1350e1be824b99b65739d (with uncommitted changes; its README"
-            " names it)",
-        )
-        for name in ("figure", "pairs")
-    },
-    **{
-        f"experiments/typefaces/unpaired_typeface/sheet_{name}.png": Recorded(
-            f"{TYPEFACE} --font {name}={font}   # writes outputs/tf_record/{name}/sheet.png",
-            recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
-        )
-        for name, font in FONTS.items()
-    },
-    "experiments/typefaces/unpaired_typeface/sheet_akronim_cyclegan.png": Recorded(
-        f"{TYPEFACE} --pairing cyclegan --font akronim={FONTS['akronim']}"
-        "   # writes outputs/tf_record/akronim_cyclegan/sheet.png",
-        recorded("0d08bddc03d815af01a6a8aa7a7abc67eaf34c33"),
-    ),
-    "experiments/typefaces/unpaired_typeface/threshold.png": Recorded(
-        "OMP_NUM_THREADS=1 .venv/bin/python -m experiments.typefaces.unpaired_typeface.run"
-        f" --font akronim={FONTS['akronim']} --threshold akronim"
-        "   # writes outputs/tf_record/threshold/akronim_morphology_vs_scale.png",
-        "2120e25c5c237f505eaf265e490d8519235d2e71 (its README names it)",
-    ),
-    **_compare_entries(),
 }
 UNCLEAR = sorted(path for path, entry in RECORDED.items() if entry.unclear)
 
