@@ -67,60 +67,6 @@ PAPER_TABLE_1000 = (
 )
 
 
-RECORDED_NOTE = "recorded; made by the run its README describes"
-# tracked PNGs that are data, not figures: the package's assets (sketches), test fixtures,
-# and the copies of runs' outputs that ``make figures`` redraws from (``<folder>/outputs/``)
-NOT_FIGURES = ("src/", "tests/")
-COPIES = "/outputs/"
-
-
-def is_figure(path: str) -> bool:
-    """Whether a tracked PNG's repository path names a figure, not data or a run's copy."""
-    return not path.startswith(NOT_FIGURES) and COPIES not in path
-
-
-@dataclass(frozen=True)
-class Recorded:
-    """The stamp of one recorded figure."""
-
-    command: str
-    commit: str
-    unclear: bool = False  # no producing command recorded: ``command`` quotes the README
-
-
-def recorded(commit: str) -> str:
-    """A commit that recorded the file, not one its README names as the producing one."""
-    return f"{commit} ({RECORDED_NOTE})"
-
-
-def readme_says(quote: str) -> str:
-    """The stamp command of a figure whose command is not recorded: its README, quoted."""
-    return f'not recorded; its README says: "{quote}"'
-
-
-# --- commands, as their READMEs give them -----------------------------------------------
-PAPER_TABLE = "nice -n 10 .venv/bin/python -m experiments.quality.paper_table.run --steps 250"
-PAPER_TABLE_1000 = (
-    "nice -n 19 env OMP_NUM_THREADS=1 python -m experiments.quality.paper_table.run"
-    " --styles double --steps 1000 --no-timing --out outputs/paper_table_1000"
-    "   # copied to double_1000/"
-)
-CYCLEGAN_DOUBLE = (
-    ".venv/bin/python -m experiments.typefaces.cyclegan_double.run"
-    " --overrides plain.cap_height=150 pairing.infer.bf16=true"
-)
-TYPEFACE = (
-    "OMP_NUM_THREADS=1 python -m experiments.typefaces.unpaired_typeface.run --runs outputs/tf"
-    " --out outputs/tf_record --steps 3000"
-)
-FONTS = {  # as results.json records them
-    "akronim": "src/sketchpatch/assets/fonts/Akronim-Regular.ttf",
-    "monoton": "/work/fonts/Monoton-Regular.ttf",
-    "trainone": "/work/fonts/TrainOne-Regular.ttf",
-    "cabinsketch": "/work/fonts/CabinSketch-Bold.ttf",
-}
-
-
 RECORDED: dict[str, Recorded] = {
     # quality/paper_table
     **{
