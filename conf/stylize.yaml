@@ -1,4 +1,4 @@
-# python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR [order=bfs|raster|bfs_mst]
+# python -m sketchpatch.stylize ckpt=PATH input=FILE_OR_DIR output=DIR [order=bfs|raster|bfs_mst|ink_first|stroke_first]
 #   [method=st|pbcg|pix2pix|fscg|image_analogies|gpdm|nst]   (conf/method/: the paper's baselines)
 defaults:
   # the stylization settings below (grid, paste_keep, seam, margins, clean_*, stroke, crop,
@@ -95,7 +95,7 @@ hydra:
       Compose your configuration from those groups (group=option)
 
       method: fscg, gpdm, image_analogies, nst, pbcg, pix2pix, st
-      order: bfs, bfs_mst, raster
+      order: bfs, bfs_mst, ink_first, raster, stroke_first
 
       == Config ==
       Override anything in the config (foo.bar=value)

@@ -24,8 +24,15 @@ from sketchpatch.quilting import (
     save_gif,
     wavefront_levels,
 )
-from sketchpatch.quilting.graph import component_labels, components, node, strip_area
+from sketchpatch.quilting.graph import (
+    component_labels,
+    components,
+    ink_table,
+    node,
+    strip_area,
+)
 from sketchpatch.quilting.grid import SIDES
+from sketchpatch.quilting.orders import FRINGE, fringe_ink
 
 # ---------------------------------------------------------------- synthetic sketches
 
@@ -251,7 +258,7 @@ def test_every_nonempty_patch_once_and_roots(sketch, order):
         assert graph[node(child, grid), node(parent, grid)] > 0
 
 
-@pytest.mark.parametrize("order", ["bfs", "bfs_mst"])
+@pytest.mark.parametrize("order", ["bfs", "bfs_mst", "ink_first"])
 def test_bfs_one_root_per_component(order):
     sketch = multi_component()
     sketch[0, 5:8, 195:198] = 1.0  # one more isolated dot: its own component
@@ -327,6 +334,66 @@ def test_bfs_mst_follows_max_ink_tree_and_root_ink():
     }
     assert len(roots) > 1
     assert strip_area(grid) == 1024
+
+
+def test_ink_first_takes_the_most_inked_patch_next_to_those_done(sketch):
+    canvas, grid = build_canvas(sketch)
+    ink = patch_ink(canvas, grid)
+    graph = overlap_graph(canvas, grid)
+    t = make_traversal("ink_first", canvas, grid, seed=0)
+    done: set = set()
+    for rc in t.order:
+        frontier = {
+            nb
+            for d in done
+            for _, nb in grid.neighbours4(d)
+            if nb not in done and graph[node(d, grid), node(nb, grid)] > 0
+        }
+        if rc in t.roots:  # a new component starts at its most inked patch
+            assert not frontier
+            comp = next(c for c in components(graph, ink > 0, grid) if rc in c)
+            assert ink[rc] == max(ink[x] for x in comp)
+        else:
+            assert rc in frontier and ink[rc] == max(ink[x] for x in frontier)
+        done.add(rc)
+    # the rule, not the seed, picks the patches: only the order of the components is random
+    assert set(make_traversal("ink_first", canvas, grid, seed=5).order) == set(t.order)
+
+
+def test_stroke_first_translates_the_patch_holding_a_stroke_before_its_fringe():
+    # a horizontal stroke just above the lower patch's window (rows 42-47; the lower window
+    # starts at 48) and a vertical one through both: the lower patch would draw the fringe
+    # of the horizontal stroke without holding it, so it waits; BFS takes either first
+    grid = PatchGrid(patch=64, overlap=16, rows=2, cols=1)
+    canvas = np.zeros((1, *grid.canvas_shape), np.float32)
+    canvas[0, 42:48, 4:60] = 1.0
+    canvas[0, 30:110, 28:34] = 1.0
+    for seed in range(6):
+        assert make_traversal("stroke_first", canvas, grid, seed).order == [(0, 0), (1, 0)]
+    firsts = {make_traversal("bfs", canvas, grid, seed).order[0] for seed in range(12)}
+    assert firsts == {(0, 0), (1, 0)}
+
+
+def test_stroke_first_never_takes_a_patch_that_waits_longer(sketch):
+    canvas, grid = build_canvas(sketch)
+    bands = fringe_ink(ink_table(canvas), grid, FRINGE)
+    graph = overlap_graph(canvas, grid)
+    t = make_traversal("stroke_first", canvas, grid, seed=0)
+    done: set = set()
+
+    def wait(rc):
+        return sum(bands[rc, side] for side, nb in grid.neighbours4(rc) if nb not in done)
+
+    for rc in t.order:
+        frontier = {
+            nb
+            for d in done
+            for _, nb in grid.neighbours4(d)
+            if nb not in done and graph[node(d, grid), node(nb, grid)] > 0
+        }
+        if rc not in t.roots:
+            assert rc in frontier and wait(rc) == min(wait(x) for x in frontier)
+        done.add(rc)
 
 
 # ---------------------------------------------------------------- quilting

@@ -6,7 +6,8 @@ translated first (BFS), the double line breaks into dashes.
     .venv/bin/python -m experiments.quality.lost_lines.order_figure --contexts 0 8 16 24 \
         --out outputs/lost/umbrella_contexts.png
 
-``--contexts``: instead, one BFS row per ``grid.context`` (px of ring) into ``--out``.
+``--contexts``: instead, one BFS row per ``grid.context`` (px of ring) into ``--out``;
+``--orders``: one row per traversal order (e.g. ``bfs ink_first raster``) into ``--out``.
 """
 
 from __future__ import annotations
@@ -31,11 +32,12 @@ def main(argv: list[str] | None = None) -> None:
     """Write :data:`OUT` (or, with ``--contexts``, the ring sheet into ``--out``)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--contexts", nargs="+", type=int, default=None)
+    p.add_argument("--orders", nargs="+", default=["bfs", "raster"])
     p.add_argument("--out", type=Path, default=OUT)
     a = p.parse_args(argv)
     engine = Stylizer.from_pretrained("double", backend="eager", precision="32")
     ink = load_heldout("test")["feather-umbrella"]
-    runs = [{"order": o} for o in ("bfs", "raster")]
+    runs = [{"order": o} for o in a.orders]
     if a.contexts:
         runs = [{"order": "bfs", "context": c} for c in a.contexts]
     rows = []

@@ -27,8 +27,11 @@ Quilting uses the stylize defaults (``conf/stylize.yaml``: overlap 16, pad 40, m
 wavefront batches) in fp32. Wavefront timing: the ``full`` network on each sketch, one patch
 per forward vs wavefront batches, fp32 and bf16 autocast.
 
-Writes ``results.json``, ``results.md`` and ``contact_<style>_<group>.png`` into ``--out``;
+Writes ``results.json``, ``results.md`` and ``contact_<style>_<group>.png`` into ``--out``,
+and copies of every image the sheets show into ``<out>/outputs/<style>/<cell>/<sketch>.png``;
 checkpoints, mined patches and every output PNG go under ``--runs`` (default ``<out>/runs``).
+``--sheets`` redraws the contact sheets from those copies, training nothing (what ``make
+figures`` runs); ``--sheets --collect`` first refreshes the copies from ``--runs``.
 Images are ``float32 (C, H, W)`` ink in [0, 1] (ink = 1) throughout.
 """
 
@@ -491,6 +494,65 @@ def write_contact_sheets(
     return written
 
 
+COPIES = "outputs"  # <out>/outputs/<style>/<cell>/<sketch>.png: what the sheets show
+
+
+def collect(runs: Path, out: Path, styles: list[str], sketches: list[str]) -> int:
+    """Copy each cell's outputs of ``runs/<style>/outputs/`` into ``out/outputs/``; how many."""
+    count = 0
+    for style in styles:
+        for key in CELLS:
+            for name in sketches:
+                source = runs / style / "outputs" / key / f"{name}.png"
+                target = out / COPIES / style / key / f"{name}.png"
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(source, target)
+                count += 1
+    return count
+
+
+def load_copies(
+    out: Path, styles: list[str], sketches: list[str]
+) -> dict[str, dict[str, dict[str, np.ndarray]]]:
+    """The committed copies as ``write_contact_sheets`` takes them: style -> cell -> sketch ->
+    ``float32 (1, H, W)`` ink in [0, 1]."""
+    folder = out / COPIES
+    missing = [
+        f"{s}/{k}/{n}.png"
+        for s in styles
+        for k in CELLS
+        for n in sketches
+        if not (folder / s / k / f"{n}.png").is_file()
+    ]
+    if missing:
+        raise SystemExit(
+            f"{folder}: {len(missing)} copies missing (first: {missing[0]}); "
+            "run with --sheets --collect while the run's --runs folder exists"
+        )
+    return {
+        s: {k: {n: io.read_ink(folder / s / k / f"{n}.png") for n in sketches} for k in CELLS}
+        for s in styles
+    }
+
+
+def redraw_sheets(args: argparse.Namespace, argv: list[str] | None) -> list[str]:
+    """``--sheets``: the contact sheets from the copies (``--collect``: copied from ``--runs``
+    first), for the styles, sketches and cell size that ``results.json`` records."""
+    out = Path(args.out)
+    results = json.loads((out / "results.json").read_text())
+    styles = list(results["metrics"])
+    sketches = list(results["sketches"])
+    if args.collect:
+        count = collect(Path(args.runs), out, styles, sketches)
+        print(f"copied {count} images into {out / COPIES}")
+    cell = int(results["settings"].get("cell", args.cell))
+    written = write_contact_sheets(load_copies(out, styles, sketches), out, cell)
+    for name in written:
+        stamp_png(out / name, command_line(MODULE, argv))
+    print(f"redrew {len(written)} contact sheets in {out}")
+    return written
+
+
 # --------------------------------------------------------------------------- main
 
 
@@ -524,6 +586,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--report-only", action="store_true", help="rewrite results.md from results.json"
     )
+    p.add_argument(
+        "--sheets", action="store_true", help="redraw the contact sheets from <out>/outputs/"
+    )
+    p.add_argument(
+        "--collect", action="store_true", help="with --sheets: copy the images from --runs first"
+    )
     args = p.parse_args(argv)
     args.runs = args.runs or str(Path(args.out) / "runs")
     return args
@@ -536,6 +604,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         results = json.loads((Path(args.out) / "results.json").read_text())
         (Path(args.out) / "results.md").write_text(markdown_tables(results))
         return results
+    if args.sheets:
+        redraw_sheets(args, argv)
+        return json.loads((Path(args.out) / "results.json").read_text())
     git_start = git_commit()
     torch.set_num_threads(args.threads)
     start = time.perf_counter()
@@ -622,6 +693,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "mean_over_styles": mean_over_styles,
         "timing": timing,
     }
+    collect(runs, out, args.styles, list(sketches))
     results["contact_sheets"] = write_contact_sheets(images, out, args.cell)
     for name in results["contact_sheets"]:  # the sheets carry the commit and this command
         stamp_png(out / name, command_line(MODULE, argv))

@@ -7,7 +7,9 @@ file, the int8 one (``precision=int8``, :mod:`sketchpatch.runtime.onnx_int8`) an
 autocast (eager), BFS, default stitching; each scored against the procedural ground truth
 (GT SSIM, style distance to the paired exemplar) and against the float32 output (SSIM);
 ``stylize_ink`` seconds over the six sketches and milliseconds per batch of 64 hybrids.
-Writes ``results.json`` and ``house.png`` (per style: float32 | int8 | bf16) beside this file.
+Writes ``results.json`` and ``house.png`` (per style: float32 | int8 | bf16) beside this file,
+and the house outputs it shows into ``outputs/<style>/<variant>.png``; ``--figure`` redraws
+``house.png`` from those copies, measuring nothing (what ``make figures`` runs).
 """
 
 from __future__ import annotations
@@ -20,10 +22,10 @@ from typing import Any
 
 import numpy as np
 import torch
-from experiments.common import git_commit, machine_facts, markdown_table
+from experiments.common import command_line, git_commit, machine_facts, markdown_table, stamp_png
 
 from sketchpatch.assets import shipped_checkpoint
-from sketchpatch.data.io import write_ink
+from sketchpatch.data.io import read_ink, write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity, style_distance
 from sketchpatch.inference.sketch import QuiltSettings
@@ -34,6 +36,8 @@ from sketchpatch.runtime.onnx_backend import load_or_export
 
 HERE = Path(__file__).resolve().parent
 VARIANTS = ("onnx_fp32", "onnx_int8", "torch_bf16")
+MODULE = "experiments.speed.int8_onnx.run"
+COPIES = HERE / "outputs"  # <style>/<variant>.png: the house outputs house.png shows
 
 
 def translators(path: Path) -> tuple[dict[str, Any], float, float]:
@@ -96,16 +100,35 @@ def measure(style: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return row, {name: outputs[name]["house"] for name in VARIANTS}
 
 
+def draw_house(styles: list[str], argv: list[str] | None) -> None:
+    """``house.png`` from the copies: one row per style, float32 | int8 | bf16; stamped."""
+    wanted = [f"{s}/{n}.png" for s in styles for n in VARIANTS]
+    missing = [name for name in wanted if not (COPIES / name).is_file()]
+    if missing:
+        raise SystemExit(f"{COPIES}: no {missing[0]} (a full run writes the copies)")
+    rows = [
+        np.concatenate([read_ink(COPIES / s / f"{n}.png") for n in VARIANTS], axis=2)
+        for s in styles
+    ]
+    write_ink(HERE / "house.png", np.concatenate(rows, axis=1))
+    stamp_png(HERE / "house.png", command_line(MODULE, argv))
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--styles", nargs="+", default=["double", "hatched", "beads", "barbed"])
+    parser.add_argument("--figure", action="store_true", help="only redraw house.png (copies)")
     args = parser.parse_args(argv)
+    if args.figure:
+        record = json.loads((HERE / "results.json").read_text())
+        draw_house(list(record["styles"]), argv)
+        return record
     record: dict[str, Any] = {"commit": git_commit(), "machine": machine_facts(), "styles": {}}
-    rows = []
     for style in args.styles:
         record["styles"][style], houses = measure(style)
-        rows.append(np.concatenate([houses[name] for name in VARIANTS], axis=2))
-    write_ink(HERE / "house.png", np.concatenate(rows, axis=1))
+        for name, house in houses.items():
+            write_ink(COPIES / style / f"{name}.png", house)
+    draw_house(args.styles, argv)
     (HERE / "results.json").write_text(json.dumps(record, indent=2))
     print(table(record))
     return record

@@ -28,9 +28,11 @@ from sketchpatch.quilting.orders import (
     Traversal,
     bfs_mst_order,
     bfs_order,
+    ink_first_order,
     make_traversal,
     max_overlap_forest,
     raster_order,
+    stroke_first_order,
 )
 from sketchpatch.quilting.quilt import (
     MARGINS,
@@ -64,6 +66,8 @@ __all__ = [
     "Traversal",
     "bfs_mst_order",
     "bfs_order",
+    "ink_first_order",
+    "stroke_first_order",
     "build_canvas",
     "clean_paper",
     "components",

@@ -5,6 +5,13 @@
   component, components visited in a random order (paper, Sec. 3.3 "Inference time").
 - ``bfs_mst``: breadth-first search of a maximum-ink-overlap spanning tree, from a random root
   whose ink fraction is moderate (reference behaviour, "Inference (full sketch)").
+- ``ink_first``: best-first growth of each component from its most inked patch: of the
+  patches next to those already translated, the one with the most plain ink goes next, so a
+  stroke is drawn by the patches that hold it before those that only see its fringe.
+- ``stroke_first``: best-first growth in which a patch waits for the neighbours that hold the
+  strokes lying just outside its window (within ``FRINGE`` px): of the patches next to those
+  translated, the one with the least such ink in untranslated neighbours goes next (then the
+  most inked), so no patch draws a stroke's fringe before the patch that holds its body.
 
 Every random choice comes from a seeded ``numpy.random.Generator``.
 """
@@ -27,13 +34,15 @@ from sketchpatch.quilting.graph import (
     patch_of,
     strip_area,
 )
-from sketchpatch.quilting.grid import Patch, PatchGrid
+from sketchpatch.quilting.grid import SIDES, Patch, PatchGrid
 
 # Reference behaviour ("Inference (full sketch)"): the BFS root of the spanning-tree order is
 # drawn among patches whose ink fraction lies in [0.1, 0.67] (any patch when none does).
 ROOT_INK = (0.1, 0.67)
 
-ORDERS = ("raster", "bfs", "bfs_mst")
+ORDERS = ("raster", "bfs", "bfs_mst", "ink_first", "stroke_first")
+# stroke_first: how far beyond a window a stroke still makes the patch wait for its neighbour
+FRINGE = 8
 
 
 @dataclass
@@ -198,6 +207,112 @@ def bfs_mst_order(
     return _tree_order(forest, comps, candidates, grid, rng, "bfs_mst")
 
 
+def ink_first_order(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    rng: np.random.Generator | int | None = None,
+    threshold: float = INK_THRESHOLD,
+) -> Traversal:
+    """Best-first growth over the overlap graph, most plain ink first.
+
+    Each connected component starts from its most inked patch; then, of the patches that
+    overlap one already in the order, the one with the largest ink fraction goes next (ties:
+    raster order). Every patch but a root has a translated neighbour, as in BFS. (It is
+    :func:`stroke_first_order` with no fringe.)
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        rng: generator (or seed) for the order of the components.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+    """
+    traversal = stroke_first_order(canvas, grid, rng, threshold, fringe=0)
+    traversal.name = "ink_first"
+    return traversal
+
+
+def fringe_ink(table: np.ndarray, grid: PatchGrid, fringe: int) -> dict[tuple[Patch, str], int]:
+    """Ink pixels in the ``fringe``-px band just outside each side of each patch's window
+    (inside the neighbour on that side), from the canvas' summed-area table."""
+    h, w = table.shape[0] - 1, table.shape[1] - 1
+
+    def count(y0: int, y1: int, x0: int, x1: int) -> int:
+        y0, y1, x0, x1 = max(y0, 0), min(y1, h), max(x0, 0), min(x1, w)
+        if y0 >= y1 or x0 >= x1:
+            return 0
+        return int(table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0])
+
+    p, out = grid.patch, {}
+    for r, c in grid.positions():
+        y, x = r * grid.stride, c * grid.stride
+        bands = {
+            "top": (y - fringe, y, x, x + p),
+            "bottom": (y + p, y + p + fringe, x, x + p),
+            "left": (y, y + p, x - fringe, x),
+            "right": (y, y + p, x + p, x + p + fringe),
+        }
+        for side in SIDES:
+            out[(r, c), side] = count(*bands[side])
+    return out
+
+
+def stroke_first_order(
+    canvas: np.ndarray,
+    grid: PatchGrid,
+    rng: np.random.Generator | int | None = None,
+    threshold: float = INK_THRESHOLD,
+    fringe: int = FRINGE,
+) -> Traversal:
+    """Best-first growth in which a patch waits for the patches holding the strokes just
+    outside its window.
+
+    A patch's wait is the ink within ``fringe`` px beyond its sides whose neighbour is not yet
+    translated (ink it would otherwise draw the decoration of without holding the stroke).
+    Each component starts from its patch of least total fringe ink (then the most inked);
+    then, of the patches that overlap one already in the order, the one of least wait goes
+    next (then the most inked, then raster order).
+
+    Args:
+        canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
+        grid: its patch grid.
+        rng: generator (or seed) for the order of the components.
+        threshold: a pixel is ink above this; a patch is empty without ink.
+        fringe: px beyond a window that count (0: the order is ``ink_first``'s).
+    """
+    rng = np.random.default_rng(rng)
+    table = ink_table(canvas, threshold)
+    fraction = patch_ink(canvas, grid, threshold, table)
+    graph = overlap_graph(canvas, grid, threshold, table)
+    bands = fringe_ink(table, grid, fringe)
+    comps = components(graph, fraction > 0, grid)
+    done: set[Patch] = set()
+
+    def wait(rc: Patch) -> int:
+        return sum(bands[rc, side] for side, nb in grid.neighbours4(rc) if nb not in done)
+
+    def rank(rc: Patch) -> tuple[int, float, int]:
+        return wait(rc), -float(fraction[rc]), node(rc, grid)
+
+    order: list[Patch] = []
+    roots: list[Patch] = []
+    parents: dict[Patch, Patch] = {}
+    for k in rng.permutation(len(comps)):
+        root = min(comps[k], key=rank)
+        roots.append(root)
+        frontier = {root}
+        while frontier:
+            rc = min(frontier, key=rank)
+            frontier.discard(rc)
+            done.add(rc)
+            order.append(rc)
+            for v in graph.neighbours(node(rc, grid)).tolist():
+                nb = patch_of(v, grid)
+                if nb not in done and nb not in frontier:
+                    frontier.add(nb)
+                    parents[nb] = rc
+    return Traversal(order=order, roots=roots, parents=parents, name="stroke_first")
+
+
 def make_traversal(
     name: str,
     canvas: np.ndarray,
@@ -210,10 +325,11 @@ def make_traversal(
     """Build the traversal called ``name`` (one of :data:`ORDERS`).
 
     Args:
-        name: ``"raster"``, ``"bfs"`` or ``"bfs_mst"``.
+        name: one of :data:`ORDERS`.
         canvas: ``(C, *grid.canvas_shape)`` in ``[0, 1]``, ink = 1.
         grid: its patch grid.
-        seed: seed of the random choices (unused by ``raster``).
+        seed: seed of the random choices (unused by ``raster``; ``ink_first``: the order of
+            the components only).
         root_ink: root ink-fraction range of ``bfs_mst``.
         threshold: a pixel is ink above this; a patch is empty without ink.
 
@@ -226,4 +342,8 @@ def make_traversal(
         return bfs_order(canvas, grid, np.random.default_rng(seed), threshold)
     if name == "bfs_mst":
         return bfs_mst_order(canvas, grid, np.random.default_rng(seed), root_ink, threshold)
+    if name == "ink_first":
+        return ink_first_order(canvas, grid, np.random.default_rng(seed), threshold)
+    if name == "stroke_first":
+        return stroke_first_order(canvas, grid, np.random.default_rng(seed), threshold)
     raise ValueError(f"unknown order {name!r}; expected one of {', '.join(ORDERS)}")
