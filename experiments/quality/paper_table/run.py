@@ -148,6 +148,7 @@ GROUPS: dict[str, tuple[str, list[str]]] = {
         ["truth", "truth_tiles", "input", "input_tiles"],
     ),
 }
+SHOWN = [k for k in CELLS if not k.endswith("_tiles")]  # the *_tiles cells repeat input/truth
 # (metric key, column header) of the Markdown tables.
 COLUMNS = [
     ("seam_visibility", "seams (1 = none)"),
@@ -476,7 +477,7 @@ def write_contact_sheets(
     written = []
     for style, per_cell in images.items():
         sketches = list(per_cell["input"])
-        keys = [k for k in CELLS if not k.endswith("_tiles")]
+        keys = SHOWN
         windows = {s: zoom_window(per_cell["input"][s], cell // 2) for s in sketches}
         rows = [[per_cell[k][s][(slice(None), *windows[s])] for s in sketches] for k in keys]
         path = out / f"contact_{style}_zoom.png"
@@ -501,7 +502,7 @@ def collect(runs: Path, out: Path, styles: list[str], sketches: list[str]) -> in
     """Copy each cell's outputs of ``runs/<style>/outputs/`` into ``out/outputs/``; how many."""
     count = 0
     for style in styles:
-        for key in CELLS:
+        for key in SHOWN:
             for name in sketches:
                 source = runs / style / "outputs" / key / f"{name}.png"
                 target = out / COPIES / style / key / f"{name}.png"
@@ -520,7 +521,7 @@ def load_copies(
     missing = [
         f"{s}/{k}/{n}.png"
         for s in styles
-        for k in CELLS
+        for k in SHOWN
         for n in sketches
         if not (folder / s / k / f"{n}.png").is_file()
     ]
@@ -530,7 +531,7 @@ def load_copies(
             "run with --sheets --collect while the run's --runs folder exists"
         )
     return {
-        s: {k: {n: io.read_ink(folder / s / k / f"{n}.png") for n in sketches} for k in CELLS}
+        s: {k: {n: io.read_ink(folder / s / k / f"{n}.png") for n in sketches} for k in SHOWN}
         for s in styles
     }
 
