@@ -43,7 +43,7 @@ web: install  ## local web demo on http://127.0.0.1:7860/ (PORT=..., CKPT=a chec
 bench: install  ## training and stylization speed benchmarks -> experiments/speed/bench/bench.{json,md}
 	$(BIN)/python -m experiments.speed.bench.run
 
-figures: install  ## rebuild every figure and table that recorded runs allow, stamped (experiments/figures.py)
+figures: install  ## rebuild every committed figure and table from recorded runs, stamped (experiments/figures.py)
 	$(BIN)/python -m experiments.figures
 
 clean:  ## remove build products and caches (keeps .venv)

@@ -128,6 +128,21 @@ FIGURES: list[Figure] = [
         ("experiments/quality/lost_lines/umbrella_bfs_raster.png",),
     ),
     Figure(
+        "lost-lines-orders",
+        (
+            "-m",
+            "experiments.quality.lost_lines.order_figure",
+            "--orders",
+            "bfs",
+            "ink_first",
+            "stroke_first",
+            "raster",
+            "--out",
+            "experiments/quality/lost_lines/umbrella_orders.png",
+        ),
+        ("experiments/quality/lost_lines/umbrella_orders.png",),
+    ),
+    Figure(
         "clean-raw-figure",
         ("-m", "experiments.quality.clean_raw.figure"),
         ("experiments/quality/clean_raw/figure.png",),
@@ -166,6 +181,10 @@ FIGURES: list[Figure] = [
             "experiments/quality/validation/no_disc_barbed/grid.png",
             "experiments/quality/validation/no_disc_beads/grid.png",
             "experiments/quality/validation/no_disc_hatched/grid.png",
+            "experiments/quality/validation/order_barbed/grid.png",
+            "experiments/quality/validation/order_beads/grid.png",
+            "experiments/quality/validation/order_double/grid.png",
+            "experiments/quality/validation/order_hatched/grid.png",
             "experiments/quality/validation/self_strips_double/grid.png",
             "experiments/quality/validation/spill_double/grid.png",
             "experiments/quality/validation/train_context_barbed/grid.png",
@@ -241,6 +260,34 @@ FIGURES: list[Figure] = [
             "bfs",
         ),
         ("experiments/demo/web/screenshot.png", "experiments/demo/web/run.json"),
+    ),
+    Figure(
+        "paper-table",
+        ("-m", "experiments.quality.paper_table.run", "--sheets"),
+        tuple(
+            f"experiments/quality/paper_table/contact_{style}_{group}.png"
+            for style in ("double", "hatched")
+            for group in ("hybrids", "loss", "order", "zoom")
+        ),
+    ),
+    Figure(
+        "paper-table-1000",
+        (
+            "-m",
+            "experiments.quality.paper_table.run",
+            "--sheets",
+            "--out",
+            "experiments/quality/paper_table/double_1000",
+        ),
+        tuple(
+            f"experiments/quality/paper_table/double_1000/contact_double_{group}.png"
+            for group in ("hybrids", "loss", "order", "zoom")
+        ),
+    ),
+    Figure(
+        "int8-house",
+        ("-m", "experiments.speed.int8_onnx.run", "--figure"),
+        ("experiments/speed/int8_onnx/house.png",),
     ),
     Figure(
         "heldout-tables",

@@ -18,7 +18,7 @@ from PIL import Image, PngImagePlugin
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("sketchpatch:commit", "sketchpatch:command")
-# tracked PNGs that are data, not figures (experiments/stamp_recorded.py: NOT_FIGURES)
+# tracked PNGs that are data, not figures: the package's sketches and the tests' fixtures
 NOT_FIGURES = ("src/", "tests/")
 COPIES = "/outputs/"  # the runs' output copies that figure steps redraw from
 
@@ -57,7 +57,7 @@ def test_every_tracked_figure_carries_its_commit_and_command():
     figures = tracked_figures()
     assert len(figures) >= 40, figures  # the experiments' figures, not a partial listing
     missing = unstamped(figures)
-    assert missing == [], "stamp them (python -m experiments.stamp_recorded / figures)"
+    assert missing == [], "make figures stamps what it rebuilds (experiments.common.stamp_png)"
 
 
 def _pictures(folder: Path) -> dict[str, Path]:
@@ -171,9 +171,13 @@ def test_readme_captions_name_the_commit_their_figures_carry():
         assert stamp["sketchpatch:command"] == command
 
 
-@pytest.mark.slow
-def test_every_figure_names_the_command_that_made_it():
-    # --check fails on a stamp that only quotes a README, a figure without a stamp, and a
-    # table entry whose file is gone
-    checked = run("-m", "experiments.stamp_recorded", "--check")
-    assert checked.returncode == 0, checked.stdout + checked.stderr
+def test_every_tracked_figure_is_rebuilt_by_a_figures_step():
+    # make figures redraws every committed figure: none is a picture nothing can remake
+    listed = run("-m", "experiments.figures", "--list")
+    assert listed.returncode == 0, listed.stderr
+    outputs = {line.strip() for line in listed.stdout.splitlines() if line.startswith("    ")}
+    figures = tracked_figures()
+    assert [f for f in figures if f not in outputs] == []
+    # each step's command names the script that stamps it: the stamp and the step agree
+    for path in figures:
+        assert stamp_of(ROOT / path)["sketchpatch:command"].startswith("python -m "), path
