@@ -31,6 +31,7 @@ from sketchpatch.assets import CHECKPOINT_DIR
 from sketchpatch.data import io
 from sketchpatch.data.procedural import sample_sketches
 from sketchpatch.models.st_gan import SeamlessTranslationGAN
+from sketchpatch.quilting.orders import ORDERS
 from sketchpatch.web.app import (
     MAX_UPLOAD_BYTES,
     PAGE,
@@ -140,7 +141,7 @@ def test_api_stylizes_an_upload(server, tiny_ckpt, house):
     with urllib.request.urlopen(server + "api/options") as reply:
         options = json.loads(reply.read())
     assert {"id": "ckpt:tiny", "label": f"tiny ({tiny_ckpt})"} in options["models"]
-    assert options["orders"] == ["raster", "bfs", "bfs_mst"] and "house" in options["samples"]
+    assert options["orders"] == list(ORDERS) and "house" in options["samples"]
     image = "data:image/png;base64," + base64.b64encode(house.read_bytes()).decode()
     status, r = _post(
         server, {"image": image, "model": "ckpt:tiny", "order": "raster", "stroke_adjust": "1"}
