@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 import torch
 
@@ -56,8 +57,26 @@ def test_reach_gate_clears_ink_far_from_the_input_only():
     y = torch.ones(1, 1, 32, 32)  # the network inks everything
     out = reach_gate(x, y, 3)
     ink = out[0, 0] > 0
-    assert ink[7:14, 7:14].all() and ink.sum() == 49  # the 7 x 7 square around it stays
+    yy, xx = torch.meshgrid(torch.arange(32), torch.arange(32), indexing="ij")
+    disc = (yy - 10) ** 2 + (xx - 10) ** 2 <= 9  # the disc of radius 3 around it stays
+    assert torch.equal(ink, disc) and ink.sum() == 29
     assert (out[0, 0][~ink] == -1).all()
+
+
+def test_disc_max_is_the_maximum_over_a_disc_for_every_radius():
+    from scipy import ndimage
+
+    from sketchpatch.nn.generators import disc_max
+
+    g = torch.Generator().manual_seed(1)
+    for radius in range(0, 14):
+        x = (torch.rand(2, 1, 21, 27, generator=g) > 0.97) * torch.rand(2, 1, 21, 27, generator=g)
+        r = np.arange(-radius, radius + 1)
+        footprint = r[:, None] ** 2 + r[None, :] ** 2 <= radius**2
+        want = np.stack(
+            [ndimage.maximum_filter(a[0].numpy(), footprint=footprint, mode="constant") for a in x]
+        )[:, None]
+        assert np.array_equal(disc_max(x, radius).numpy(), want), radius
 
 
 def test_running_max_is_a_centred_window_maximum_for_every_radius():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -49,14 +51,42 @@ class PaperSnap(nn.Module):
 def reach_gate(x: torch.Tensor, y: torch.Tensor, reach: int) -> torch.Tensor:
     """``y`` with paper wherever the input ``x`` has no ink within ``reach`` px.
 
-    Both ``(N, C, H, W)`` in network range [-1, 1] (ink = +1); "within" is the square
-    (Chebyshev) neighbourhood, a superset of the disc of radius ``reach``. A translation of a
-    sketch puts its decoration near the sketch's strokes; ink far from every input stroke is
-    what the style never draws (most of a raw output's stray fragments lie there).
+    Both ``(N, C, H, W)`` in network range [-1, 1] (ink = +1); "within" is the disc of radius
+    ``reach`` (Euclidean, between pixel centres: :func:`disc_max`). A translation of a sketch
+    puts its decoration near the sketch's strokes; ink far from every input stroke is what the
+    style never draws (most of a raw output's stray fragments lie there). (Until 2026-12-18
+    the neighbourhood was the square, which reaches 1.41x as far along the diagonals, where a
+    hatching's stray ends lay.)
     """
     ink = (x > 0).any(dim=1, keepdim=True).to(y.dtype)
-    near = running_max(running_max(ink, reach, dim=2), reach, dim=3)
-    return torch.where(near > 0, y, torch.full_like(y, -1.0))
+    return torch.where(disc_max(ink, reach) > 0, y, torch.full_like(y, -1.0))
+
+
+def disc_max(t: torch.Tensor, radius: int) -> torch.Tensor:
+    """The maximum of ``t`` over the disc of ``radius`` px around each pixel.
+
+    ``t``: ``(N, C, H, W)`` of values >= 0 (outside the tensor counts as 0); same shape back.
+    The disc (offsets ``dy**2 + dx**2 <= radius**2``) is the union of its rows: a running
+    maximum along the width for each row half-width, then the rows' results shifted into
+    place and combined; pairwise maxima of slices only, as :func:`running_max`.
+    """
+    if radius <= 0:
+        return t
+    rows = {}  # half-width -> running maximum along the width
+    out = None
+    height = t.shape[2]
+    for dy in range(-radius, radius + 1):
+        half = math.isqrt(radius * radius - dy * dy)
+        if half not in rows:
+            rows[half] = running_max(t, half, dim=3)
+        row = rows[half]
+        if abs(dy) >= height:
+            continue
+        # out[i] = row[i + dy]: shift by dy along the height, zeros past the edge
+        pad = [0, 0, max(-dy, 0), max(dy, 0)]
+        shifted = F.pad(row, pad).narrow(2, max(dy, 0), height)
+        out = shifted if out is None else torch.maximum(out, shifted)
+    return out
 
 
 def running_max(t: torch.Tensor, radius: int, dim: int) -> torch.Tensor:
