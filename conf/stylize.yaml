@@ -53,6 +53,9 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 # grid.context          px of canvas around each window the network also sees, its output
 #                       there dropped (default 8: fewer fragments and knots; 0: none;
 #                       experiments/quality/validation/context_*)
+# grid.plain_gate       true: each translated patch keeps ink only within the model's reach
+#                       gate (a disc) of the plain sketch, not of the hybrid's styled strips
+#                       (experiments/quality/validation/plain_gate_*)
 # paste_keep            reference 0.5: half of a finished neighbour's strip keeps its pixels
 # seam                  mincut (minimum-error cut per strip: no knots) | straight (cut at
 #                       paste_keep, the reference)

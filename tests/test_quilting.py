@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PIL import Image
+from scipy.ndimage import distance_transform_edt as ndimage_distance
 from scipy.ndimage import gaussian_filter, maximum_filter
 from scipy.sparse.csgraph import connected_components
 from skimage.draw import circle_perimeter_aa, line_aa
@@ -33,6 +34,7 @@ from sketchpatch.quilting.graph import (
 )
 from sketchpatch.quilting.grid import SIDES
 from sketchpatch.quilting.orders import FRINGE, fringe_ink
+from sketchpatch.quilting.quilt import near_ink
 
 # ---------------------------------------------------------------- synthetic sketches
 
@@ -397,6 +399,26 @@ def test_stroke_first_never_takes_a_patch_that_waits_longer(sketch):
 
 
 # ---------------------------------------------------------------- quilting
+
+
+def test_plain_reach_keeps_ink_only_within_a_disc_of_the_plain_strokes(sketch):
+    # a translator that inks every pixel of its window: with plain_reach, what is left is
+    # exactly the disc dilation of the plain ink (where patches were translated); the hybrid's
+    # styled strips (here all ink) do not widen it
+    canvas, grid = build_canvas(sketch)
+    traversal = make_traversal("bfs", canvas, grid, seed=0)
+    styled, _ = quilt(canvas, grid, traversal, np.ones_like, margins=False, plain_reach=5)
+    covered = np.zeros(grid.canvas_shape, dtype=bool)
+    for rc in traversal.order:
+        covered[grid.window(*rc)] = True
+    near = ndimage_distance(~ink_mask(canvas)) <= 5
+    assert np.array_equal(styled[0] > 0.5, near & covered)
+    ungated, _ = quilt(canvas, grid, traversal, np.ones_like, margins=False)
+    assert (ungated[0] > 0.5).sum() > (styled[0] > 0.5).sum()
+    assert np.array_equal(near_ink(canvas, 5), near)
+
+
+# ---------------------------------------------------------------- quilting (order, seams)
 
 
 def test_wavefront_levels_rule():

@@ -70,6 +70,7 @@ LIMITS: dict[str, Limit] = {
         Limit("strip_notch", "grid.strip_notch", int_rule(0, PATCH_SIZE // 2)),
         Limit("defer", "grid.defer", BOOL),
         Limit("context", "grid.context", int_rule(0, PATCH_SIZE // 2 - 1)),
+        Limit("plain_gate", "grid.plain_gate", BOOL),
         Limit("wavefront", "wavefront", BOOL),
         Limit("max_batch", "batch", int_rule(1)),
         Limit("margins", "margins", BOOL),

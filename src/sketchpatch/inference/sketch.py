@@ -82,6 +82,11 @@ class QuiltSettings:
             chosen on the validation split: fewer fragments and knots); 0: the window alone.
             At most :func:`~sketchpatch.quilting.quilt.max_context` px are used (6 px at
             ``overlap=28``, none at 32).
+        plain_gate: each translated patch keeps ink only within the model's reach (its
+            generator's ``reach``, a disc) of the *plain* sketch: the generator's own gate
+            measures from the hybrid, whose styled strips reach past the plain strokes, so
+            stray ends next to a strip survived it (fewer fragments on the validation split);
+            nothing for a model without a reach gate.
         wavefront: batch all patches whose earlier neighbours are done (exact).
         max_batch: cap of patches per forward pass (memory).
         margins: afterwards complete empty patches that ornaments spilled into (ink they
@@ -120,6 +125,7 @@ class QuiltSettings:
     strip_notch: int = STRIP_NOTCH
     defer: bool = False
     context: int = CONTEXT
+    plain_gate: bool = True
     wavefront: bool = True
     max_batch: int = MAX_BATCH
     margins: bool = MARGINS
@@ -265,6 +271,7 @@ def stylize_array(
     exemplar_width: float = 0.0,
     seed_patch: np.ndarray | None = None,
     on_step: Callable[[np.ndarray, int], None] | None = None,
+    gate_reach: int = 0,
 ) -> StylizeResult:
     """Restyle a whole sketch.
 
@@ -275,6 +282,7 @@ def stylize_array(
         settings: cutting, ordering and stitching settings.
         patch_size: the translator's patch side (from the checkpoint).
         exemplar_width: the training plain stroke width (for ``stroke_adjust="auto"``).
+        gate_reach: the generator's reach gate, px (``settings.plain_gate``; 0: none).
         seed_patch: ``(C, p, p)`` styled exemplar patch for orientation seeding, or None.
         on_step: extra progress callback ``(canvas, patches_done)``.
 
@@ -297,6 +305,7 @@ def stylize_array(
             exemplar_width,
             seed_patch,
             on_step,
+            gate_reach,
         )
         result.styled_at_scale = result.styled
         if settings.stroke_output == "training" and not result.empty:
@@ -338,6 +347,7 @@ def stylize_array(
         notch=settings.strip_notch,
         defer=settings.defer,
         context=min(settings.context, max_context(grid)),  # overlaps above 26 px: less
+        plain_reach=gate_reach if settings.plain_gate else 0,
         wavefront=settings.wavefront,
         max_batch=settings.max_batch,
         margins=settings.margins,

@@ -427,8 +427,19 @@ class Stylizer:
         translate = self.translator(device, settings.max_batch, settings.context)
         width = float(self.meta.get("exemplar_stroke_width", 0.0))
         return stylize_array(
-            ink, translate, settings, self.patch_size, width, seed_patch=self.seed_patch
+            ink,
+            translate,
+            settings,
+            self.patch_size,
+            width,
+            seed_patch=self.seed_patch,
+            gate_reach=self.gate_reach,
         )
+
+    @property
+    def gate_reach(self) -> int:
+        """The generator's reach gate, px (``meta["generator"]["reach"]``; 0: none or unknown)."""
+        return int(self.meta.get("generator", {}).get("reach", 0) or 0)
 
     def translator(
         self,

@@ -73,6 +73,19 @@ def ring_room(grid: PatchGrid) -> int:
     return max(2 * grid.stride - grid.patch - 1, 0)
 
 
+def near_ink(canvas: np.ndarray, reach: int, threshold: float = INK_THRESHOLD) -> np.ndarray:
+    """``(H, W)`` bool: pixels within ``reach`` px (Euclidean, a disc) of ``canvas``' ink.
+
+    ``canvas``: ``(C, H, W)`` in [0, 1], ink = 1; the same disc as the generator's reach gate
+    (:func:`sketchpatch.nn.generators.disc_max`)."""
+    from scipy import ndimage
+
+    ink = ink_mask(canvas, threshold)
+    if not ink.any():
+        return ink
+    return ndimage.distance_transform_edt(~ink) <= reach
+
+
 def max_context(grid: PatchGrid) -> int:
     """The widest ring a network can be given on ``grid``: :func:`ring_room` rounded down to
     an even number (the generator halves its input twice, so window and ring must stay a
@@ -211,9 +224,12 @@ class _Quilter:
         notch: int = 0,
         defer: bool = False,
         context: int = 0,
+        plain_reach: int = 0,
     ) -> None:
         self.plain = plain
         self.context = context
+        # where a translated patch may keep ink: within plain_reach px of the plain sketch
+        self.near_plain = near_ink(plain, plain_reach, threshold) if plain_reach > 0 else None
         self.seam = seam
         self.notch = notch
         self.defer = defer
@@ -327,6 +343,9 @@ class _Quilter:
                     c, p = self.context, self.grid.patch
                     out = out[..., c : c + p, c : c + p]
                 results.extend(np.clip(out.astype(np.float32), 0.0, 1.0))
+            if self.near_plain is not None:
+                for rc, res in zip(group, results, strict=True):
+                    res[:, ~self.near_plain[self.grid.window(*rc)]] = 0.0
             for rc, res, m in zip(group, results, masks, strict=True):
                 self.paste(rc, res, m)
             for rc in group:
@@ -391,6 +410,7 @@ def quilt(
     notch: int = 0,
     defer: bool = False,
     context: int = 0,
+    plain_reach: int = 0,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -455,6 +475,11 @@ def quilt(
             ends at the window's edge: the translator must be fully convolutional. At most
             :func:`ring_room` px, so that wavefront batching stays exact.
 
+        plain_reach: > 0: each translated patch keeps ink only within this many px (a disc)
+            of the plain sketch's ink (:func:`near_ink`); the generator's own reach gate
+            measures from the hybrid, whose styled strips reach past the plain strokes.
+            0: off.
+
     Returns:
         ``(styled, info)``: the float32 styled canvas (same shape, ink = 1, in ``[0, 1]``) and
         a :class:`QuiltInfo`.
@@ -485,7 +510,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step, seam, strip, notch, defer, context,
+        on_step, seam, strip, notch, defer, context, plain_reach,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)

@@ -38,8 +38,9 @@ from sketchpatch.runtime.cpuinfo import cpu_flags
 
 logger = logging.getLogger(__name__)
 
-# Bump when the export recipe below changes: old packages then stop matching.
-RECIPE_VERSION = 1
+# Bump when the export recipe below changes: old packages then stop matching. 2: the reach
+# gate is a disc (``nn.generators.disc_max``), not a square.
+RECIPE_VERSION = 2
 CACHE_ENV = cache_dirs.CACHE_ENV
 PACKAGE_SUFFIX = ".pt2"
 # Inductor settings of a package build: weights frozen into the library (constant-folded,

@@ -54,8 +54,9 @@ logger = logging.getLogger(__name__)
 Calibrate = Callable[["OnnxModel"], np.ndarray]
 
 # Bump when the export recipe changes: old files then stop matching. 2: the patch's height
-# and width are dynamic too (a window with ``context`` px of canvas around it).
-RECIPE_VERSION = 2
+# and width are dynamic too (a window with ``context`` px of canvas around it). 3: the reach
+# gate is a disc (``nn.generators.disc_max``), not a square.
+RECIPE_VERSION = 3
 DYNAMIC_AXES = {0: "n", 2: "h", 3: "w"}  # batch, height and width of input and output
 OPSET = 17
 SUFFIX = ".onnx"
