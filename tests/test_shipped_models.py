@@ -61,3 +61,25 @@ def test_shipped_model_meets_its_thresholds(style: str) -> None:
     assert np.isfinite(ssim) and ssim >= min_ssim, ssim
     assert seams <= max_seams, seams
     assert content["spurious"] <= max_spurious and content["coverage"] >= min_coverage, content
+
+
+def test_stylizer_gates_each_patch_by_the_reach_around_the_plain_sketch() -> None:
+    from scipy import ndimage
+
+    from sketchpatch.api import Stylizer
+    from sketchpatch.imaging.ink import ink_mask
+
+    model = Stylizer.from_pretrained("hatched", backend="onnx")
+    reach = model.gate_reach
+    assert (
+        reach
+        == read_checkpoint(shipped_checkpoint("hatched"))["sketchpatch"]["generator"]["reach"]
+    )
+    house = sample_sketches(384, 6.0)["house"]
+    raw = {"clean_paper": 0, "clean_detached": 0}
+    gated = model.stylize_ink(house, model.settings(**raw)).styled
+    far = ndimage.distance_transform_edt(~ink_mask(house)) > reach
+    assert reach > 0 and not ink_mask(gated)[far].any()
+    ungated = model.stylize_ink(house, model.settings(plain_gate=False, **raw)).styled
+    # without it, ink the hybrid's styled strips let through lies beyond the reach (316 px)
+    assert ink_mask(ungated)[far].sum() > 50
