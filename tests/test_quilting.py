@@ -28,12 +28,13 @@ from sketchpatch.quilting import (
 from sketchpatch.quilting.graph import (
     component_labels,
     components,
+    fringe_ink,
     ink_table,
     node,
     strip_area,
 )
 from sketchpatch.quilting.grid import SIDES
-from sketchpatch.quilting.orders import FRINGE, fringe_ink
+from sketchpatch.quilting.orders import FRINGE
 from sketchpatch.quilting.quilt import near_ink
 
 # ---------------------------------------------------------------- synthetic sketches
@@ -338,6 +339,16 @@ def test_bfs_mst_follows_max_ink_tree_and_root_ink():
     assert strip_area(grid) == 1024
 
 
+def _frontier(done: set, graph, grid) -> set:
+    """The patches not in ``done`` that overlap one in it (share ink in a strip)."""
+    return {
+        nb
+        for d in done
+        for _, nb in grid.neighbours4(d)
+        if nb not in done and graph[node(d, grid), node(nb, grid)] > 0
+    }
+
+
 def test_ink_first_takes_the_most_inked_patch_next_to_those_done(sketch):
     canvas, grid = build_canvas(sketch)
     ink = patch_ink(canvas, grid)
@@ -345,12 +356,7 @@ def test_ink_first_takes_the_most_inked_patch_next_to_those_done(sketch):
     t = make_traversal("ink_first", canvas, grid, seed=0)
     done: set = set()
     for rc in t.order:
-        frontier = {
-            nb
-            for d in done
-            for _, nb in grid.neighbours4(d)
-            if nb not in done and graph[node(d, grid), node(nb, grid)] > 0
-        }
+        frontier = _frontier(done, graph, grid)
         if rc in t.roots:  # a new component starts at its most inked patch
             assert not frontier
             comp = next(c for c in components(graph, ink > 0, grid) if rc in c)
@@ -376,6 +382,24 @@ def test_stroke_first_translates_the_patch_holding_a_stroke_before_its_fringe():
     assert firsts == {(0, 0), (1, 0)}
 
 
+def test_fringe_ink_counts_the_band_beyond_each_side(sketch):
+    canvas, grid = build_canvas(sketch)
+    bands = fringe_ink(ink_table(canvas), grid, 8)
+    ink = ink_mask(canvas)
+    p, s = grid.patch, grid.stride
+    for r, c in grid.positions():
+        y, x = r * s, c * s
+        want = {
+            "top": ink[y - 8 : y, x : x + p].sum() if r > 0 else 0,
+            "bottom": ink[y + p : y + p + 8, x : x + p].sum() if r < grid.rows - 1 else 0,
+            "left": ink[y : y + p, x - 8 : x].sum() if c > 0 else 0,
+            "right": ink[y : y + p, x + p : x + p + 8].sum() if c < grid.cols - 1 else 0,
+        }
+        assert {side: int(bands[side][r, c]) for side in want} == want
+    with pytest.raises(ValueError, match="fringe"):
+        fringe_ink(ink_table(canvas), grid, grid.stride + 1)
+
+
 def test_stroke_first_never_takes_a_patch_that_waits_longer(sketch):
     canvas, grid = build_canvas(sketch)
     bands = fringe_ink(ink_table(canvas), grid, FRINGE)
@@ -384,15 +408,10 @@ def test_stroke_first_never_takes_a_patch_that_waits_longer(sketch):
     done: set = set()
 
     def wait(rc):
-        return sum(bands[rc, side] for side, nb in grid.neighbours4(rc) if nb not in done)
+        return sum(bands[side][rc] for side, nb in grid.neighbours4(rc) if nb not in done)
 
     for rc in t.order:
-        frontier = {
-            nb
-            for d in done
-            for _, nb in grid.neighbours4(d)
-            if nb not in done and graph[node(d, grid), node(nb, grid)] > 0
-        }
+        frontier = _frontier(done, graph, grid)
         if rc not in t.roots:
             assert rc in frontier and wait(rc) == min(wait(x) for x in frontier)
         done.add(rc)

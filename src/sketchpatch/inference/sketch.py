@@ -63,7 +63,7 @@ class QuiltSettings:
     implementation's inference).
 
     Attributes:
-        order: ``"raster"``, ``"bfs"``, ``"bfs_mst"`` or ``"ink_first"``.
+        order: one of :data:`sketchpatch.quilting.orders.ORDERS` (``"bfs"``: the paper).
         seed: seed of the traversal's random root choices.
         overlap: strip shared by neighbouring patches (paper: o = 16, so stride 48).
         pad: paper px around the ink box (reference: 40).

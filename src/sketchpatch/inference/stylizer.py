@@ -374,7 +374,7 @@ class Stylizer:
                 0..255 or float in [0, 1], black on white. Read as the command line reads
                 files: grey from colour by luminance for a grey model, white-on-black
                 flipped.
-            order: ``"bfs"`` (the paper), ``"raster"``, ``"bfs_mst"`` or ``"ink_first"``.
+            order: one of :data:`sketchpatch.quilting.orders.ORDERS` (``"bfs"``: the paper).
             stroke_adjust: ``"auto"`` (match the training stroke width) or N dilation (> 0) /
                 erosion (< 0) steps.
             seed: seed of the traversal's random roots.

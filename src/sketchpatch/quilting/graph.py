@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sketchpatch.imaging.ink import INK_THRESHOLD, ink_mask
-from sketchpatch.quilting.grid import Patch, PatchGrid
+from sketchpatch.quilting.grid import SIDES, Patch, PatchGrid
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -114,6 +114,32 @@ def _boxes(table: np.ndarray, ys: np.ndarray, xs: np.ndarray, h: int, w: int) ->
     top, bottom = ys[:, None], ys[:, None] + h
     left, right = xs[None, :], xs[None, :] + w
     return table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left]
+
+
+def fringe_ink(table: np.ndarray, grid: PatchGrid, fringe: int) -> dict[str, np.ndarray]:
+    """Ink pixels in the ``fringe``-px band just outside each side of each patch's window.
+
+    Args:
+        table: the canvas's :func:`ink_table`.
+        grid: its patch grid.
+        fringe: the band's width, px, in ``[0, grid.stride]`` (the band then lies inside
+            the neighbour's window on that side).
+
+    Returns:
+        side (``"top"``, ``"left"``, ``"right"``, ``"bottom"``) -> ``(rows, cols)`` int
+        counts; 0 where the side has no neighbour.
+    """
+    if not 0 <= fringe <= grid.stride:
+        raise ValueError(f"fringe must be in [0, stride={grid.stride}] px, got {fringe}")
+    ys, xs = _origins(grid)
+    p = grid.patch
+    out = {side: np.zeros((grid.rows, grid.cols), dtype=np.int64) for side in SIDES}
+    if fringe:
+        out["top"][1:] = _boxes(table, ys[1:] - fringe, xs, fringe, p)
+        out["bottom"][:-1] = _boxes(table, ys[:-1] + p, xs, fringe, p)
+        out["left"][:, 1:] = _boxes(table, ys, xs[1:] - fringe, p, fringe)
+        out["right"][:, :-1] = _boxes(table, ys, xs[:-1] + p, p, fringe)
+    return out
 
 
 def _check(canvas: np.ndarray, grid: PatchGrid) -> None:

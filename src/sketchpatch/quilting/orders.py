@@ -27,6 +27,7 @@ from sketchpatch.imaging.ink import INK_THRESHOLD
 from sketchpatch.quilting.graph import (
     OverlapGraph,
     components,
+    fringe_ink,
     ink_table,
     node,
     overlap_graph,
@@ -34,7 +35,7 @@ from sketchpatch.quilting.graph import (
     patch_of,
     strip_area,
 )
-from sketchpatch.quilting.grid import SIDES, Patch, PatchGrid
+from sketchpatch.quilting.grid import Patch, PatchGrid
 
 # Reference behaviour ("Inference (full sketch)"): the BFS root of the spanning-tree order is
 # drawn among patches whose ink fraction lies in [0.1, 0.67] (any patch when none does).
@@ -93,10 +94,11 @@ def _bfs(adjacency: OverlapGraph, root: int, grid: PatchGrid) -> tuple[list[Patc
 
 
 def _ink_and_graph(
-    canvas: np.ndarray, grid: PatchGrid, threshold: float
+    canvas: np.ndarray, grid: PatchGrid, threshold: float, table: np.ndarray | None = None
 ) -> tuple[np.ndarray, OverlapGraph]:
-    """Patch ink fractions and the overlap graph, from one summed-area table."""
-    table = ink_table(canvas, threshold)
+    """Patch ink fractions and the overlap graph, from one summed-area table (``table``,
+    when already computed)."""
+    table = ink_table(canvas, threshold) if table is None else table
     return (
         patch_ink(canvas, grid, threshold, table),
         overlap_graph(canvas, grid, threshold, table),
@@ -231,31 +233,6 @@ def ink_first_order(
     return traversal
 
 
-def fringe_ink(table: np.ndarray, grid: PatchGrid, fringe: int) -> dict[tuple[Patch, str], int]:
-    """Ink pixels in the ``fringe``-px band just outside each side of each patch's window
-    (inside the neighbour on that side), from the canvas' summed-area table."""
-    h, w = table.shape[0] - 1, table.shape[1] - 1
-
-    def count(y0: int, y1: int, x0: int, x1: int) -> int:
-        y0, y1, x0, x1 = max(y0, 0), min(y1, h), max(x0, 0), min(x1, w)
-        if y0 >= y1 or x0 >= x1:
-            return 0
-        return int(table[y1, x1] - table[y0, x1] - table[y1, x0] + table[y0, x0])
-
-    p, out = grid.patch, {}
-    for r, c in grid.positions():
-        y, x = r * grid.stride, c * grid.stride
-        bands = {
-            "top": (y - fringe, y, x, x + p),
-            "bottom": (y + p, y + p + fringe, x, x + p),
-            "left": (y, y + p, x - fringe, x),
-            "right": (y, y + p, x + p, x + p + fringe),
-        }
-        for side in SIDES:
-            out[(r, c), side] = count(*bands[side])
-    return out
-
-
 def stroke_first_order(
     canvas: np.ndarray,
     grid: PatchGrid,
@@ -281,14 +258,13 @@ def stroke_first_order(
     """
     rng = np.random.default_rng(rng)
     table = ink_table(canvas, threshold)
-    fraction = patch_ink(canvas, grid, threshold, table)
-    graph = overlap_graph(canvas, grid, threshold, table)
+    fraction, graph = _ink_and_graph(canvas, grid, threshold, table)
     bands = fringe_ink(table, grid, fringe)
     comps = components(graph, fraction > 0, grid)
     done: set[Patch] = set()
 
     def wait(rc: Patch) -> int:
-        return sum(bands[rc, side] for side, nb in grid.neighbours4(rc) if nb not in done)
+        return sum(int(bands[side][rc]) for side, nb in grid.neighbours4(rc) if nb not in done)
 
     def rank(rc: Patch) -> tuple[int, float, int]:
         return wait(rc), -float(fraction[rc]), node(rc, grid)

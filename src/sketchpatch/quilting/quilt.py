@@ -297,6 +297,8 @@ class _Quilter:
         """Paste a translated ``(C, p, p)`` patch, keeping the outer bands of finished sides."""
         win = (slice(None), *self.grid.window(*rc))
         p = self.grid.patch
+        if self.near_plain is not None:  # paper beyond the reach of the plain strokes
+            result[:, ~self.near_plain[win[1:]]] = 0.0
         if mask is not None:
             # Remove the orientation seed: seeded pixels go back to the plain content (paper),
             # so only the styled stroke, grown under the seed's guidance, remains.
@@ -343,9 +345,6 @@ class _Quilter:
                     c, p = self.context, self.grid.patch
                     out = out[..., c : c + p, c : c + p]
                 results.extend(np.clip(out.astype(np.float32), 0.0, 1.0))
-            if self.near_plain is not None:
-                for rc, res in zip(group, results, strict=True):
-                    res[:, ~self.near_plain[self.grid.window(*rc)]] = 0.0
             for rc, res, m in zip(group, results, masks, strict=True):
                 self.paste(rc, res, m)
             for rc in group:
@@ -474,7 +473,6 @@ def quilt(
             where written, plain elsewhere; its output there is dropped), so that no stroke
             ends at the window's edge: the translator must be fully convolutional. At most
             :func:`ring_room` px, so that wavefront batching stays exact.
-
         plain_reach: > 0: each translated patch keeps ink only within this many px (a disc)
             of the plain sketch's ink (:func:`near_ink`); the generator's own reach gate
             measures from the hybrid, whose styled strips reach past the plain strokes.
