@@ -64,7 +64,7 @@ from sketchpatch.data.procedural import STYLE_NAMES, apply_style, sample_sketche
 from sketchpatch.data.style_source import load_exemplars
 from sketchpatch.evaluation.contact_sheet import contact_sheet
 from sketchpatch.evaluation.metrics import score_all
-from sketchpatch.evaluation.report import mean_metrics
+from sketchpatch.evaluation.report import mean_metrics, read_ink_as_is
 from sketchpatch.evaluation.tables import finite_or_none
 from sketchpatch.imaging.ink import INK_THRESHOLD, ink_bbox
 from sketchpatch.inference.sketch import QuiltSettings
@@ -531,14 +531,15 @@ def load_copies(
             "run with --sheets --collect while the run's --runs folder exists"
         )
     return {
-        s: {k: {n: io.read_ink(folder / s / k / f"{n}.png") for n in sketches} for k in SHOWN}
+        s: {k: {n: read_ink_as_is(folder / s / k / f"{n}.png") for n in sketches} for k in SHOWN}
         for s in styles
     }
 
 
-def redraw_sheets(args: argparse.Namespace, argv: list[str] | None) -> list[str]:
+def redraw_sheets(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
     """``--sheets``: the contact sheets from the copies (``--collect``: copied from ``--runs``
-    first), for the styles, sketches and cell size that ``results.json`` records."""
+    first), for the styles, sketches and cell size that ``results.json`` records; returns
+    that record."""
     out = Path(args.out)
     results = json.loads((out / "results.json").read_text())
     styles = list(results["metrics"])
@@ -551,7 +552,7 @@ def redraw_sheets(args: argparse.Namespace, argv: list[str] | None) -> list[str]
     for name in written:
         stamp_png(out / name, command_line(MODULE, argv))
     print(f"redrew {len(written)} contact sheets in {out}")
-    return written
+    return results
 
 
 # --------------------------------------------------------------------------- main
@@ -606,8 +607,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         (Path(args.out) / "results.md").write_text(markdown_tables(results))
         return results
     if args.sheets:
-        redraw_sheets(args, argv)
-        return json.loads((Path(args.out) / "results.json").read_text())
+        return redraw_sheets(args, argv)
     git_start = git_commit()
     torch.set_num_threads(args.threads)
     start = time.perf_counter()

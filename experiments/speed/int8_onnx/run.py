@@ -25,9 +25,10 @@ import torch
 from experiments.common import command_line, git_commit, machine_facts, markdown_table, stamp_png
 
 from sketchpatch.assets import shipped_checkpoint
-from sketchpatch.data.io import read_ink, write_ink
+from sketchpatch.data.io import write_ink
 from sketchpatch.data.procedural import apply_style, paired_exemplar, sample_sketches
 from sketchpatch.evaluation.metrics import ground_truth_similarity, style_distance
+from sketchpatch.evaluation.report import read_ink_as_is
 from sketchpatch.inference.sketch import QuiltSettings
 from sketchpatch.inference.stylizer import Stylizer, calibration_hybrids
 from sketchpatch.inference.translator import torch_translator
@@ -107,7 +108,7 @@ def draw_house(styles: list[str], argv: list[str] | None) -> None:
     if missing:
         raise SystemExit(f"{COPIES}: no {missing[0]} (a full run writes the copies)")
     rows = [
-        np.concatenate([read_ink(COPIES / s / f"{n}.png") for n in VARIANTS], axis=2)
+        np.concatenate([read_ink_as_is(COPIES / s / f"{n}.png") for n in VARIANTS], axis=2)
         for s in styles
     ]
     write_ink(HERE / "house.png", np.concatenate(rows, axis=1))
