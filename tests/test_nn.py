@@ -69,8 +69,10 @@ def test_disc_max_is_the_maximum_over_a_disc_for_every_radius():
     from sketchpatch.nn.generators import disc_max
 
     g = torch.Generator().manual_seed(1)
-    for radius in range(0, 14):
-        x = (torch.rand(2, 1, 21, 27, generator=g) > 0.97) * torch.rand(2, 1, 21, 27, generator=g)
+    for radius, height in [(r, 21) for r in range(14)] + [(6, 4), (9, 3)]:  # and past the edge
+        x = (torch.rand(2, 1, height, 27, generator=g) > 0.9) * torch.rand(
+            2, 1, height, 27, generator=g
+        )
         r = np.arange(-radius, radius + 1)
         footprint = r[:, None] ** 2 + r[None, :] ** 2 <= radius**2
         want = np.stack(

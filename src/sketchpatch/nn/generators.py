@@ -75,13 +75,11 @@ def disc_max(t: torch.Tensor, radius: int) -> torch.Tensor:
     rows = {}  # half-width -> running maximum along the width
     out = None
     height = t.shape[2]
-    for dy in range(-radius, radius + 1):
+    for dy in range(-min(radius, height - 1), min(radius, height - 1) + 1):  # rows in reach
         half = math.isqrt(radius * radius - dy * dy)
         if half not in rows:
             rows[half] = running_max(t, half, dim=3)
         row = rows[half]
-        if abs(dy) >= height:
-            continue
         # out[i] = row[i + dy]: shift by dy along the height, zeros past the edge
         pad = [0, 0, max(-dy, 0), max(dy, 0)]
         shifted = F.pad(row, pad).narrow(2, max(dy, 0), height)
