@@ -48,6 +48,10 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 #                       stays plain in the hybrid, so strokes along a patch row keep the
 #                       decoration they spill past it (0: whole strips, the paper;
 #                       experiments/quality/lost_lines)
+# grid.strip_along      px: a plain stroke crossing a strip's inner edge along this many px
+#                       in a row (it runs along the patch row, mostly under the strip)
+#                       stays plain in the hybrid too, so the later patch sees all of it
+#                       (default 8; 0: off; experiments/quality/validation/along_*)
 # grid.defer            true: a patch leaves the band a later neighbour overwrites anyway
 #                       unwritten, so that neighbour's hybrid shows it plain
 # grid.context          px of canvas around each window the network also sees, its output

@@ -18,6 +18,7 @@ from PIL import Image
 
 from sketchpatch.api import Stylizer
 from sketchpatch.app.config_check import STYLIZE_RULES, check_config
+from sketchpatch.app.configs import register_configs
 from sketchpatch.app.methods import build_method
 from sketchpatch.inference.limits import LIMITS, MAX_SEED
 from sketchpatch.inference.sketch import QuiltSettings
@@ -124,6 +125,7 @@ SKETCH[18:23, 6:34] = 0  # one short black stroke
 @pytest.fixture(scope="module")
 def base_cfg() -> DictConfig:
     """``python -m sketchpatch.stylize style=beads`` composed (CPU, eager torch)."""
+    register_configs()  # what the command's entry point does first
     with initialize_config_dir(config_dir=CONFIG_DIR, version_base="1.3"):
         return compose(
             "stylize",

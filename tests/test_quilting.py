@@ -487,6 +487,63 @@ def test_strip_mask_notches_strokes_that_end_inside_the_strip(side):
     assert not got[16:].any()  # never past the strip
 
 
+def test_runs_at_least_keeps_only_long_runs():
+    from sketchpatch.quilting.quilt import runs_at_least
+
+    row = np.array([1, 1, 0, 1, 1, 1, 1, 0, 1, 1, 1], bool)
+    assert runs_at_least(row, 3).tolist() == [0, 0, 0, 1, 1, 1, 1, 0, 1, 1, 1]
+    assert runs_at_least(row, 4).tolist() == [0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0]
+    assert not runs_at_least(row, 5).any() and runs_at_least(row, 1).tolist() == row.tolist()
+    assert not runs_at_least(np.zeros(0, bool), 2).size
+
+
+@pytest.mark.parametrize("side", ["top", "bottom", "left", "right"])
+def test_strip_mask_leaves_plain_a_stroke_running_along_the_inner_edge(side):
+    from sketchpatch.imaging.sides import side_unview, side_view
+    from sketchpatch.quilting.quilt import strip_mask
+
+    up = np.zeros((64, 64), bool)  # drawn with ``side`` as row 0, then turned into place
+    up[11:19, 2:40] = True  # a stroke along the edge (row 16), 38 px of it across the edge
+    up[0:40, 50:56] = True  # a stroke crossing the edge: 6 px of the edge
+    ink = side_unview(up, side)
+    band = side_unview(np.arange(64)[:, None].repeat(64, 1) < 16, side)
+    assert np.array_equal(strip_mask(side, 16, ink, 3, 0), band)  # along 0: whole bands
+    got = side_view(strip_mask(side, 16, ink, 3, 16), side)
+    assert not got[11:16, 2:40].any()  # the stroke's part under the strip stays plain
+    assert got[:11, 2:40].all()  # outside it (its decoration's other side) stays styled
+    assert got[:16, 50:56].all() and got[:16, 40:50].all()  # the crossing stroke: band
+    assert not got[16:].any()  # never past the strip
+    assert np.array_equal(strip_mask(side, 16, ink, 3, 39), band)  # a run too short
+
+
+def test_strip_along_mends_a_stroke_on_a_patch_row_translated_from_below():
+    """The upper patch, translated after the lower one, sees only a 3 px sliver of a stroke
+    that lies under the lower one's strip; with ``along`` it sees the whole stroke plain. The
+    translator stands in for a network that needs a stroke's plain source: it draws a line
+    3 px above every plain run at least 6 px tall, nothing for slivers."""
+    grid = PatchGrid(patch=64, overlap=16, rows=2, cols=1)  # rows 0..63 and 48..111
+    canvas = np.zeros((1, *grid.canvas_shape), np.float32)
+    canvas[0, 45:55, 4:60] = 1.0  # crosses the upper patch's strip edge (row 48) lengthwise
+    traversal = Traversal(order=[(1, 0), (0, 0)], roots=[(1, 0)])
+
+    def above(h: np.ndarray) -> np.ndarray:
+        ink = h[:, 0] == 1.0
+        tall = ink.copy()
+        for k in range(1, 6):
+            tall[:, :-k] &= ink[:, k:]
+            tall[:, -k:] = False
+        top = tall & ~np.pad(ink, ((0, 0), (1, 0), (0, 0)))[:, :-1]
+        out = np.zeros_like(h)
+        out[:, 0, :-3] = top[:, 3:]
+        return out
+
+    kw = {"margins": False, "wavefront": False, "seam": "straight", "notch": 3}
+    whole, _ = quilt(canvas, grid, traversal, above, **kw)
+    along, _ = quilt(canvas, grid, traversal, above, along=16, **kw)
+    assert along[0, 42, 4:60].all()  # the line above the stroke, drawn by the upper patch
+    assert not whole[0, 42].any()  # whole strips: the upper patch sees a sliver only
+
+
 @pytest.mark.parametrize("seam", ["straight", "mincut"])
 def test_deferred_bands_are_written_by_the_later_neighbour(sketch, seam):
     canvas, grid = build_canvas(sketch)

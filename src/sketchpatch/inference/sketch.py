@@ -45,6 +45,7 @@ from sketchpatch.quilting.quilt import (
     MARGINS,
     MAX_BATCH,
     PASTE_KEEP,
+    STRIP_ALONG,
     STRIP_NOTCH,
     STYLIZE_SEAM,
     QuiltInfo,
@@ -75,6 +76,9 @@ class QuiltSettings:
         strip_notch: px: a plain stroke ending this close inside a strip's inner edge stays
             plain in the hybrid (:func:`sketchpatch.quilting.quilt.strip_mask`), so strokes
             along a patch row keep the decoration they spill past it; 0: whole strips.
+        strip_along: px: a plain stroke crossing a strip's inner edge along this many px in
+            a row (one that runs along the patch row, mostly under the strip) stays plain in
+            the hybrid too; 0: off.
         defer: a patch leaves the band a later 4-neighbour overwrites anyway unwritten, so
             that neighbour sees it plain (:func:`sketchpatch.quilting.quilt.quilt`).
         context: px of the canvas around each patch window the network also sees (its
@@ -123,6 +127,7 @@ class QuiltSettings:
     seam: str = STYLIZE_SEAM
     strip: int | None = None
     strip_notch: int = STRIP_NOTCH
+    strip_along: int = STRIP_ALONG
     defer: bool = False
     context: int = CONTEXT
     plain_gate: bool = True
@@ -345,6 +350,7 @@ def stylize_array(
         seam=settings.seam,
         strip=settings.strip,
         notch=settings.strip_notch,
+        along=settings.strip_along,
         defer=settings.defer,
         context=min(settings.context, max_context(grid)),  # overlaps above 26 px: less
         plain_reach=gate_reach if settings.plain_gate else 0,

@@ -59,6 +59,14 @@ MARGINS = False
 # ink 2 px past the strip edge); 3 px chosen on the validation split
 # (experiments/quality/lost_lines).
 STRIP_NOTCH = 3
+# Stylization's default run (px, see :func:`strip_mask`): a plain stroke that crosses a
+# strip's inner edge along this many px of it in a row runs along the patch row, mostly
+# under the strip, and stays plain in the hybrid, so the later patch sees all of it, not a
+# sliver (the double line's dashes along the umbrella's rim in BFS order). 8 px chosen on
+# the validation split over 0, 16 and 24 (fragments 0.31 -> 0.06 per sketch on double, 2.97
+# -> 2.75 on barbed, hatched's element error 7.2 -> 6.1; beads 1.84 -> 2.03 fragments;
+# experiments/quality/validation/along_*); 0: off.
+STRIP_ALONG = 8
 # Stylization's default context (px): the network also sees this much of the canvas around
 # each window and its output there is dropped. Stray fragments crowd at the windows' edges,
 # where a stroke ends abruptly in what the network sees; 8 px chosen on the validation split
@@ -142,7 +150,20 @@ def _strip(side: str, width: int, p: int) -> tuple[slice, slice]:
     return full, slice(p - width, p)
 
 
-def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> np.ndarray:
+def runs_at_least(row: np.ndarray, length: int) -> np.ndarray:
+    """``(n,)`` bool: the ``True`` entries of ``row`` that lie in runs of at least ``length``."""
+    edges = np.diff(np.concatenate([[0], row.astype(np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    keep = np.zeros(row.size + 1, dtype=np.int64)
+    long = stops - starts >= length
+    np.add.at(keep, starts[long], 1)
+    np.add.at(keep, stops[long], -1)
+    return np.cumsum(keep[:-1]) > 0
+
+
+def strip_mask(
+    side: str, width: int, plain_ink: np.ndarray, notch: int = 0, along: int = 0
+) -> np.ndarray:
     """The pixels of a patch that take a finished neighbour's styled strip along ``side``.
 
     The ``width`` px band along ``side``, less a notch wherever a plain stroke *ends* within
@@ -150,13 +171,17 @@ def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> 
     none in the first row past it): there the band stops short of that stroke's whole run,
     so the hybrid shows the plain stroke and the network draws the decoration it spills past
     the edge (the network sees no source for it under a styled strip). Strokes that cross
-    the edge keep the band: the interior shows their plain source anyway.
+    the edge keep the band: the interior shows their plain source anyway, except, with
+    ``along``, a stroke that crosses it along at least ``along`` px in a row (ink on both
+    sides of the edge): one that runs along the patch row, whose interior part is a sliver;
+    there the band also stops short of that stroke's run, as for a notch.
 
     Args:
         side: ``"top"``, ``"bottom"``, ``"left"`` or ``"right"``.
         width: band width (px), at most half the patch.
         plain_ink: ``(p, p)`` bool, the patch's plain ink.
         notch: px; 0: the whole band (the paper).
+        along: px; 0: strokes that cross the edge keep the band.
 
     Returns:
         ``(p, p)`` bool mask.
@@ -165,9 +190,13 @@ def strip_mask(side: str, width: int, plain_ink: np.ndarray, notch: int = 0) -> 
     p = ink.shape[0]
     band = np.zeros_like(ink)
     band[:width] = True
-    if notch <= 0 or width >= p:
+    if (notch <= 0 and along <= 0) or width >= p:
         return side_unview(band, side)
-    near = ink[max(0, width - notch) : width].any(axis=0) & ~ink[width]
+    near = np.zeros(p, dtype=bool)
+    if notch > 0:
+        near |= ink[max(0, width - notch) : width].any(axis=0) & ~ink[width]
+    if along > 0:
+        near |= runs_at_least(ink[width - 1] & ink[width], along)
     if near.any():
         # the top row of the ink run that holds each column's lowest ink row in the band
         start = np.zeros(ink.shape, dtype=np.int64)
@@ -225,6 +254,7 @@ class _Quilter:
         defer: bool = False,
         context: int = 0,
         plain_reach: int = 0,
+        along: int = 0,
     ) -> None:
         self.plain = plain
         self.context = context
@@ -232,6 +262,7 @@ class _Quilter:
         self.near_plain = near_ink(plain, plain_reach, threshold) if plain_reach > 0 else None
         self.seam = seam
         self.notch = notch
+        self.along = along
         self.defer = defer
         # px of a finished neighbour's pixels given to the hybrid (default: the whole overlap)
         self.strip = grid.overlap if strip is None else strip
@@ -243,7 +274,8 @@ class _Quilter:
         self.seed_clearance = seed_clearance
         self.threshold = threshold
         self.on_step = on_step
-        self.plain_ink = ink_mask(plain, threshold) if notch > 0 else None  # (H, W)
+        notched = notch > 0 or along > 0
+        self.plain_ink = ink_mask(plain, threshold) if notched else None  # (H, W)
         self.styled = np.zeros_like(plain)
         # canvas pixels some patch has written (a deferred band stays unwritten until the
         # later neighbour writes it; a hybrid takes styled strips only where written)
@@ -284,7 +316,7 @@ class _Quilter:
             if plain_ink is None:
                 strips[_strip(side, o, p)] = True
             else:
-                strips |= strip_mask(side, o, plain_ink, self.notch)
+                strips |= strip_mask(side, o, plain_ink, self.notch, self.along)
         strips &= self.written[win[1:]]
         out[:, strips] = styled[:, strips]
         mask = None
@@ -410,6 +442,7 @@ def quilt(
     defer: bool = False,
     context: int = 0,
     plain_reach: int = 0,
+    along: int = 0,
 ) -> tuple[np.ndarray, QuiltInfo]:
     """Stylize a canvas patch by patch, each patch a hybrid of plain and already styled pixels.
 
@@ -465,6 +498,8 @@ def quilt(
             ``paste_keep`` and the minimum-error cut then apply within this band.
         notch: px: the styled strips leave plain a stroke that ends this close inside their
             inner edge (:func:`strip_mask`); 0 (this function's default): whole bands.
+        along: px: the styled strips also leave plain a stroke that crosses their inner edge
+            along this many px in a row (:func:`strip_mask`); 0 (this function's default): off.
         defer: a patch leaves unwritten the band of its window that a 4-neighbour still to
             come overwrites anyway (``overlap - round(paste_keep * strip)`` px along that
             side), so that neighbour's hybrid shows it plain instead of drawn with the little
@@ -489,8 +524,8 @@ def quilt(
         raise ValueError(f"paste_keep must be in [0, 1], got {paste_keep}")
     if strip is not None and not 1 <= strip <= grid.overlap:
         raise ValueError(f"strip must be in [1, overlap={grid.overlap}], got {strip}")
-    if notch < 0:
-        raise ValueError(f"notch must be >= 0, got {notch}")
+    if notch < 0 or along < 0:
+        raise ValueError(f"notch and along must be >= 0, got {notch} and {along}")
     if not 0 <= context <= ring_room(grid):
         raise ValueError(f"context must be in [0, {ring_room(grid)}] px, got {context}")
     if seam not in SEAMS:
@@ -508,7 +543,7 @@ def quilt(
 
     q = _Quilter(
         plain, grid, translate, paste_keep, max_batch, seed_patch, seed_clearance, threshold,
-        on_step, seam, strip, notch, defer, context, plain_reach,
+        on_step, seam, strip, notch, defer, context, plain_reach, along,
     )  # fmt: skip
     seeds = set(traversal.roots) if seed_patch is not None else set()
     levels = wavefront_levels(order, grid)
