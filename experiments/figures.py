@@ -124,8 +124,21 @@ FIGURES: list[Figure] = [
     ),
     Figure(
         "lost-lines-order",
-        ("-m", "experiments.quality.lost_lines.order_figure"),
+        ("-m", "experiments.quality.lost_lines.order_figure", "--along", "0"),
         ("experiments/quality/lost_lines/umbrella_bfs_raster.png",),
+    ),
+    Figure(
+        "lost-lines-along",
+        (
+            "-m",
+            "experiments.quality.lost_lines.order_figure",
+            "--along",
+            "0",
+            "8",
+            "--out",
+            "experiments/quality/lost_lines/umbrella_along.png",
+        ),
+        ("experiments/quality/lost_lines/umbrella_along.png",),
     ),
     Figure(
         "lost-lines-orders",
@@ -137,6 +150,8 @@ FIGURES: list[Figure] = [
             "ink_first",
             "stroke_first",
             "raster",
+            "--along",
+            "0",
             "--out",
             "experiments/quality/lost_lines/umbrella_orders.png",
         ),

@@ -7,7 +7,8 @@ translated first (BFS), the double line breaks into dashes.
         --out outputs/lost/umbrella_contexts.png
 
 ``--contexts``: instead, one BFS row per ``grid.context`` (px of ring) into ``--out``;
-``--orders``: one row per traversal order (e.g. ``bfs ink_first raster``) into ``--out``.
+``--orders``: one row per traversal order (e.g. ``bfs ink_first raster``) into ``--out``;
+``--along``: the orders' rows once per ``grid.strip_along`` (px; default: the default's).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from PIL import Image
 from sketchpatch.data.heldout import load_heldout
 from sketchpatch.imaging.ink import to_paper
 from sketchpatch.inference.stylizer import Stylizer
+from sketchpatch.quilting.quilt import STRIP_ALONG
 
 OUT = Path(__file__).resolve().parent / "umbrella_bfs_raster.png"
 
@@ -33,11 +35,12 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--contexts", nargs="+", type=int, default=None)
     p.add_argument("--orders", nargs="+", default=["bfs", "raster"])
+    p.add_argument("--along", nargs="+", type=int, default=[STRIP_ALONG])
     p.add_argument("--out", type=Path, default=OUT)
     a = p.parse_args(argv)
     engine = Stylizer.from_pretrained("double", backend="eager", precision="32")
     ink = load_heldout("test")["feather-umbrella"]
-    runs = [{"order": o} for o in a.orders]
+    runs = [{"order": o, "strip_along": v} for v in a.along for o in a.orders]
     if a.contexts:
         runs = [{"order": "bfs", "context": c} for c in a.contexts]
     rows = []

@@ -55,6 +55,21 @@ THEN: dict[str, tuple[dict[str, Any], str]] = {
     "no_disc_hatched": ({**WHOLE_STRIPS, **NO_CONTEXT}, "eager"),
     "self_strips_double": ({**WHOLE_STRIPS, "margins": True, **NO_CONTEXT}, "onnx"),
 }
+# strips whole where a stroke runs along their edge (grid.strip_along, default 8 px) for
+# every record up to the along_* ones, whose arms name their own
+NO_ALONG = {"strip_along": 0}
+BEFORE_ALONG = (
+    *BEFORE_CONTEXT, "along_barbed", "along_beads", "along_double", "along_hatched",
+    "order_barbed", "order_beads", "order_double", "order_hatched", "plain_gate_barbed",
+    "plain_gate_beads", "plain_gate_double", "plain_gate_hatched", "train_context_barbed",
+    "train_context_beads", "train_context_hatched",
+)  # fmt: skip
+
+
+def settings_then(name: str) -> tuple[dict[str, Any], str]:
+    """The settings (over the defaults) and backend that record ``name`` was made with."""
+    then, backend = THEN.get(name, ({}, "eager"))
+    return ({**NO_ALONG, **then} if name in BEFORE_ALONG else then), backend
 
 
 def records() -> list[str]:
@@ -71,7 +86,7 @@ def collect(name: str, root: Path = ROOT) -> Path:
     """Re-make the images of record ``name``'s grid beside it; the copies' folder."""
     record = json.loads((HERE / name / "metrics.json").read_text())
     a = run.parse_args(shlex.split(record["command"])[3:])  # after "python -m MODULE"
-    then, backend = THEN.get(name, ({}, "eager"))
+    then, backend = settings_then(name)
     sketches = load_heldout("validation")
     sketches = {s: sketches[s] for s in sorted(sketches)[:: run.GRID_EVERY]}
     truths = run.truths_of(sketches, a.style)
