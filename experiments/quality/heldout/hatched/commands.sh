@@ -27,3 +27,13 @@ OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st i
 
 # stylize st_recipe_clean
 OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st_recipe_clean exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/hatched/train/st_clean/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
+
+# 2026-12-18, commit aca21a94aa41e49a74f85cd08ab573c3f0fd5d6e (with uncommitted changes): python -m experiments.quality.heldout.run --style hatched --reuse --methods st st_recipe st_recipe_clean pix2pix pbcg image_analogies gpdm
+# stylize st
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/src/sketchpatch/assets/checkpoints/hatched.ckpt clean_paper=0 clean_detached=0 order=bfs
+
+# stylize st_recipe
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st_recipe exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/hatched/train/st/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
+
+# stylize st_recipe_clean
+OMP_NUM_THREADS=1 /work/main/.venv/bin/python -m sketchpatch.stylize method=st input=/work/main/outputs/heldout/test/hatched/sketches output=/work/main/outputs/heldout/test/hatched/stylized/st_recipe_clean exemplar=/work/main/outputs/heldout/test/hatched/exemplar/styled.png progress=false ckpt=/work/main/outputs/heldout/test/hatched/train/st_clean/checkpoints/last.ckpt clean_paper=0 clean_detached=0 order=bfs
