@@ -181,6 +181,10 @@ FIGURES: list[Figure] = [
         "validation-grids",
         ("-m", "experiments.quality.validation.grid_figure"),
         (
+            "experiments/quality/validation/along_barbed/grid.png",
+            "experiments/quality/validation/along_beads/grid.png",
+            "experiments/quality/validation/along_double/grid.png",
+            "experiments/quality/validation/along_hatched/grid.png",
             "experiments/quality/validation/context_barbed/grid.png",
             "experiments/quality/validation/context_beads/grid.png",
             "experiments/quality/validation/context_double/grid.png",
