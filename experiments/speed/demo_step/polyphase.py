@@ -63,7 +63,7 @@ def main() -> None:
                 ("NCHW", torch.contiguous_format),
                 ("channels-last", torch.channels_last),
             ):
-                xf = x.contiguous(memory_format=fmt).requires_grad_(c_in > 1)
+                xf = x.clone(memory_format=fmt).requires_grad_(c_in > 1)
                 wf = w.clone().requires_grad_(True)
 
                 def conv(xf=xf, wf=wf, s=s) -> torch.Tensor:
