@@ -137,13 +137,13 @@ def score(result: Any, sketch: np.ndarray, glyphs: np.ndarray) -> dict[str, floa
     return metrics
 
 
-SEAM = {"seam": "straight"}  # --seam
+SETTINGS: dict[str, Any] = {"seam": "straight"}  # --seam and --setting: QuiltSettings
 
 
 def stylize_one(engine: Stylizer, sketch: np.ndarray, adjust: str) -> tuple[Any, float]:
     start = time.process_time()
     result = engine.stylize_ink(
-        sketch, QuiltSettings(order="bfs", stroke_adjust=adjust, seam=SEAM["seam"])
+        sketch, QuiltSettings(order="bfs", stroke_adjust=adjust, **SETTINGS)
     )
     return result, time.process_time() - start
 
@@ -319,6 +319,9 @@ def main() -> None:
     parser.add_argument("--figure", nargs="*", default=None, help="NAMES: only the figure")
     parser.add_argument("--seam", default="mincut", choices=("straight", "mincut"))
     parser.add_argument(
+        "--setting", action="append", default=[], help="NAME=VALUE: a QuiltSettings field (JSON)"
+    )
+    parser.add_argument(
         "--summary", action="store_true", help="only rewrite OUT/results.md from results.json"
     )
     parser.add_argument(
@@ -328,7 +331,8 @@ def main() -> None:
         help="how plain partners are made; cyclegan runs are recorded as NAME_cyclegan",
     )
     args = parser.parse_args()
-    SEAM["seam"] = args.seam
+    SETTINGS["seam"] = args.seam
+    SETTINGS.update({k: json.loads(v) for k, v in (a.split("=", 1) for a in args.setting)})
     torch.set_num_threads(1)
     fonts = dict(spec.split("=", 1) for spec in args.font)
     args.out.mkdir(parents=True, exist_ok=True)
