@@ -51,7 +51,8 @@ backend: ${oc.env:SKETCHPATCH_BACKEND,auto}  # auto | onnx | aot | eager | compi
 # grid.strip_along      px: a plain stroke crossing a strip's inner edge along this many px
 #                       in a row (it runs along the patch row, mostly under the strip)
 #                       stays plain in the hybrid too, so the later patch sees all of it
-#                       (default 8; 0: off; experiments/quality/validation/along_*)
+#                       (default auto: 4/3 of the training stroke width, 8 px at 6 px;
+#                       0: off; experiments/quality/validation/along_*)
 # grid.defer            true: a patch leaves the band a later neighbour overwrites anyway
 #                       unwritten, so that neighbour's hybrid shows it plain
 # grid.context          px of canvas around each window the network also sees, its output

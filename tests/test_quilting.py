@@ -516,6 +516,15 @@ def test_strip_mask_leaves_plain_a_stroke_running_along_the_inner_edge(side):
     assert np.array_equal(strip_mask(side, 16, ink, 3, 39), band)  # a run too short
 
 
+def test_along_px_counts_auto_in_training_stroke_widths():
+    from sketchpatch.quilting.quilt import STRIP_ALONG_PX, along_px
+
+    assert along_px("auto", 6.0) == 8  # the built-in styles' 6 px strokes
+    assert along_px("auto", 22.4) == 30  # a typeface learned at 22.4 px
+    assert along_px("auto", 0.0) == STRIP_ALONG_PX  # width unknown
+    assert along_px(12, 22.4) == 12 and along_px(0, 6.0) == 0  # px as given
+
+
 def test_strip_along_mends_a_stroke_on_a_patch_row_translated_from_below():
     """The upper patch, translated after the lower one, sees only a 3 px sliver of a stroke
     that lies under the lower one's strip; with ``along`` it sees the whole stroke plain. The

@@ -8,7 +8,7 @@ translated first (BFS), the double line breaks into dashes.
 
 ``--contexts``: instead, one BFS row per ``grid.context`` (px of ring) into ``--out``;
 ``--orders``: one row per traversal order (e.g. ``bfs ink_first raster``) into ``--out``;
-``--along``: the orders' rows once per ``grid.strip_along`` (px; default: the default's).
+``--along``: the orders' rows once per ``grid.strip_along`` (px or ``auto``; default: auto).
 """
 
 from __future__ import annotations
@@ -30,12 +30,17 @@ from sketchpatch.quilting.quilt import STRIP_ALONG
 OUT = Path(__file__).resolve().parent / "umbrella_bfs_raster.png"
 
 
+def along_value(text: str) -> int | str:
+    """A ``--along`` value: px, or ``auto``."""
+    return text if text == "auto" else int(text)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Write :data:`OUT` (or, with ``--contexts``, the ring sheet into ``--out``)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--contexts", nargs="+", type=int, default=None)
     p.add_argument("--orders", nargs="+", default=["bfs", "raster"])
-    p.add_argument("--along", nargs="+", type=int, default=[STRIP_ALONG])
+    p.add_argument("--along", nargs="+", type=along_value, default=[STRIP_ALONG])
     p.add_argument("--out", type=Path, default=OUT)
     a = p.parse_args(argv)
     engine = Stylizer.from_pretrained("double", backend="eager", precision="32")

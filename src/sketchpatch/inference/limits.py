@@ -68,7 +68,7 @@ LIMITS: dict[str, Limit] = {
         Limit("seam", "seam", choice_rule(*SEAMS)),
         Limit("strip", "grid.strip", int_rule(1, nullable=True)),  # and <= overlap
         Limit("strip_notch", "grid.strip_notch", int_rule(0, PATCH_SIZE // 2)),
-        Limit("strip_along", "grid.strip_along", int_rule(0, PATCH_SIZE)),
+        Limit("strip_along", "grid.strip_along", int_rule(0, PATCH_SIZE, choices=("auto",))),
         Limit("defer", "grid.defer", BOOL),
         Limit("context", "grid.context", int_rule(0, PATCH_SIZE // 2 - 1)),
         Limit("plain_gate", "grid.plain_gate", BOOL),

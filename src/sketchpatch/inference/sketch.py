@@ -50,6 +50,7 @@ from sketchpatch.quilting.quilt import (
     STYLIZE_SEAM,
     QuiltInfo,
     Translator,
+    along_px,
     max_context,
     quilt,
 )
@@ -78,7 +79,8 @@ class QuiltSettings:
             along a patch row keep the decoration they spill past it; 0: whole strips.
         strip_along: px: a plain stroke crossing a strip's inner edge along this many px in
             a row (one that runs along the patch row, mostly under the strip) stays plain in
-            the hybrid too; 0: off.
+            the hybrid too; ``"auto"``: 4/3 of the training stroke width (8 px at 6 px,
+            :func:`sketchpatch.quilting.quilt.along_px`); 0: off.
         defer: a patch leaves the band a later 4-neighbour overwrites anyway unwritten, so
             that neighbour sees it plain (:func:`sketchpatch.quilting.quilt.quilt`).
         context: px of the canvas around each patch window the network also sees (its
@@ -127,7 +129,7 @@ class QuiltSettings:
     seam: str = STYLIZE_SEAM
     strip: int | None = None
     strip_notch: int = STRIP_NOTCH
-    strip_along: int = STRIP_ALONG
+    strip_along: int | str = STRIP_ALONG
     defer: bool = False
     context: int = CONTEXT
     plain_gate: bool = True
@@ -350,7 +352,7 @@ def stylize_array(
         seam=settings.seam,
         strip=settings.strip,
         notch=settings.strip_notch,
-        along=settings.strip_along,
+        along=along_px(settings.strip_along, exemplar_width),
         defer=settings.defer,
         context=min(settings.context, max_context(grid)),  # overlaps above 26 px: less
         plain_reach=gate_reach if settings.plain_gate else 0,

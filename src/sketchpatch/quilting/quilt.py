@@ -59,14 +59,30 @@ MARGINS = False
 # ink 2 px past the strip edge); 3 px chosen on the validation split
 # (experiments/quality/lost_lines).
 STRIP_NOTCH = 3
-# Stylization's default run (px, see :func:`strip_mask`): a plain stroke that crosses a
-# strip's inner edge along this many px of it in a row runs along the patch row, mostly
-# under the strip, and stays plain in the hybrid, so the later patch sees all of it, not a
-# sliver (the double line's dashes along the umbrella's rim in BFS order). 8 px chosen on
-# the validation split over 0, 16 and 24 (fragments 0.31 -> 0.06 per sketch on double, 2.97
-# -> 2.75 on barbed, hatched's element error 7.2 -> 6.1; beads 1.84 -> 2.03 fragments;
-# experiments/quality/validation/along_*); 0: off.
-STRIP_ALONG = 8
+# Stylization's default run (see :func:`strip_mask`), in training stroke widths: a plain
+# stroke that crosses a strip's inner edge along this many widths in a row runs along the
+# patch row, mostly under the strip, and stays plain in the hybrid, so the later patch sees
+# all of it, not a sliver (the double line's dashes along the umbrella's rim in BFS order).
+# A stroke crossing the edge at a right angle meets it over one width, so the run is counted
+# in widths: 8 px at the built-in styles' 6 px, chosen on their validation split over 0, 16
+# and 24 px (fragments 0.31 -> 0.06 per sketch on double, 2.97 -> 2.75 on barbed, hatched's
+# element error 7.2 -> 6.1; beads 1.84 -> 2.03 fragments; experiments/quality/validation/
+# along_*); as a fixed 8 px it notched every stroke of the 22 px typeface strokes.
+STRIP_ALONG_WIDTHS = 4.0 / 3.0
+STRIP_ALONG = "auto"
+# the run when the training stroke width is unknown (px)
+STRIP_ALONG_PX = 8
+
+
+def along_px(setting: int | str, stroke_width: float) -> int:
+    """The ``strip_along`` run in px: a number as given, ``"auto"``
+    :data:`STRIP_ALONG_WIDTHS` training stroke widths (``stroke_width`` px, 0 when unknown:
+    :data:`STRIP_ALONG_PX`)."""
+    if setting != "auto":
+        return int(setting)
+    return int(round(STRIP_ALONG_WIDTHS * stroke_width)) if stroke_width > 0 else STRIP_ALONG_PX
+
+
 # Stylization's default context (px): the network also sees this much of the canvas around
 # each window and its output there is dropped. Stray fragments crowd at the windows' edges,
 # where a stroke ends abruptly in what the network sees; 8 px chosen on the validation split
