@@ -170,11 +170,11 @@ def runs_at_least(row: np.ndarray, length: int) -> np.ndarray:
     """``(n,)`` bool: the ``True`` entries of ``row`` that lie in runs of at least ``length``."""
     edges = np.diff(np.concatenate([[0], row.astype(np.int8), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    keep = np.zeros(row.size + 1, dtype=np.int64)
     long = stops - starts >= length
-    np.add.at(keep, starts[long], 1)
-    np.add.at(keep, stops[long], -1)
-    return np.cumsum(keep[:-1]) > 0
+    change = np.zeros(row.size + 1, dtype=np.int64)  # runs are disjoint: no index twice
+    change[starts[long]] += 1
+    change[stops[long]] -= 1
+    return np.cumsum(change[:-1]) > 0
 
 
 def strip_mask(
@@ -243,11 +243,7 @@ def seed_area(
     Returns:
         ``(p, p)`` bool mask: far from the stroke and outside the styled strips.
     """
-    from scipy.ndimage import distance_transform_edt  # imported on use (seeding is optional)
-
-    ink = ink_mask(plain, threshold)
-    far = distance_transform_edt(~ink) > clearance if ink.any() else np.ones_like(ink)
-    return far & ~styled_strips
+    return ~near_ink(plain, clearance, threshold) & ~styled_strips
 
 
 class _Quilter:
